@@ -176,7 +176,9 @@ def _part(request: StrokeRequest, frames: np.ndarray) -> StrokeRequest:
                          target_length_mm=float(step.sum()), target_depth_mm=np.asarray(request.target_depth_mm)[frames],
                          target_width_mm=np.asarray(request.target_width_mm)[frames],
                          limit_depth_mm=np.asarray(request.limit_depth_mm)[frames], step_mm=step,
-                         finishing=request.finishing)
+                         finishing=request.finishing,
+                         tool_angle_bounds_deg=None if request.tool_angle_bounds_deg is None
+                         else np.asarray(request.tool_angle_bounds_deg)[frames])
 
 
 def _with_margin(constraints, margin):

@@ -57,6 +57,9 @@ class StrokeRequest:
         Path length each frame stands for (for volume and time).
     finishing : bool
         Track the target (finishing) or remove the most without overcut (roughing).
+    tool_angle_bounds_deg : ndarray of shape (n, 2), optional
+        Per-frame (lowest, highest) tool angle, intersected with the problem's own bounds: how
+        the robot's reach, joint limits and singularities are fed back into the plan.
     """
 
     grain_angle_deg: np.ndarray
@@ -67,6 +70,7 @@ class StrokeRequest:
     limit_depth_mm: np.ndarray
     step_mm: np.ndarray
     finishing: bool = True
+    tool_angle_bounds_deg: np.ndarray | None = None
 
     @property
     def n_frames(self) -> int:
@@ -152,12 +156,31 @@ class StrokeProblem:
         if not 1 <= m <= self.n:
             raise PlannerError(f"a stroke of {m} frames does not fit a problem of {self.n} frames")
         p = self.parameters(request)
-        x0 = self._initial_guess(request, warm_start)
+        lbx, ubx = self.variable_bounds(request)
+        x0 = np.clip(self._initial_guess(request, warm_start), lbx, ubx)
         start = time.perf_counter()
-        out = self._solver(x0=x0, p=p, lbx=self.lbx, ubx=self.ubx, lbg=self.lbg, ubg=self.ubg)
+        out = self._solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg)
         elapsed = time.perf_counter() - start
         stats = self._solver.stats()
         return self._result(np.asarray(out["x"]).ravel(), p, m, stats, elapsed)
+
+    def variable_bounds(self, request: StrokeRequest):
+        """(lbx, ubx) of shape (3n,): the problem's bounds, narrowed by the request's tool-angle bounds."""
+        lbx, ubx = self.lbx.copy(), self.ubx.copy()
+        if request.tool_angle_bounds_deg is None:
+            return lbx, ubx
+        bounds = np.asarray(request.tool_angle_bounds_deg, float)
+        m = request.n_frames
+        if bounds.shape != (m, 2) or not np.isfinite(bounds).all():
+            raise PlannerError(f"tool_angle_bounds_deg has shape {bounds.shape}; it must be ({m}, 2) and finite")
+        low, high = np.maximum(lbx[:m], bounds[:, 0]), np.minimum(ubx[:m], bounds[:, 1])
+        empty = np.flatnonzero(low > high)
+        if empty.size:
+            i = int(empty[0])
+            raise PlannerError(f"frame {i}: the tool-angle bounds [{bounds[i, 0]:g}, {bounds[i, 1]:g}] deg leave "
+                               f"nothing inside the problem's [{lbx[i]:g}, {ubx[i]:g}] deg")
+        lbx[:m], ubx[:m] = low, high
+        return lbx, ubx
 
     def parameters(self, request: StrokeRequest) -> np.ndarray:
         m, n = request.n_frames, self.n
