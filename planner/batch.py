@@ -35,6 +35,7 @@ from targets.io import PATTERN_PREFIX, READERS
 PATTERN_LIST = "patterns.txt"
 SUMMARY = "summary.json"
 _UNSAFE = re.compile(r"[^A-Za-z0-9._-]")
+_OUTPUTS = ("done.json", "failed.json", "plan.json", "evaluation.json")
 _LOST = "its worker process died while planning it (killed, crashed or out of memory)"
 
 
@@ -189,6 +190,7 @@ def run_batch(folder, out, settings: BatchSettings = BatchSettings(), scheduler:
     backend = _Workers(scheduler, workers, len(pending))
     bar = tqdm(total=len(targets), initial=len(results), unit="target", desc="batch", disable=not progress)
     try:
+        _remove_stale_temporaries(out)
         for target in pending:
             _clear(out / target.name)
         in_flight, suspects = {}, deque()
@@ -318,8 +320,16 @@ class _Workers:
 
 def _clear(folder: Path):
     """Remove what an earlier run left for a target about to be redone, its status first."""
-    for name in ("done.json", "failed.json", "plan.json", "evaluation.json"):
+    for name in _OUTPUTS:
         (folder / name).unlink(missing_ok=True)
+    _remove_stale_temporaries(folder)
+
+
+def _remove_stale_temporaries(folder: Path):
+    """The temporary files of a run killed while it wrote them (a kill leaves no time to remove them)."""
+    for name in (*_OUTPUTS, SUMMARY):
+        for stale in folder.glob(f".{name}.*.tmp"):
+            stale.unlink(missing_ok=True)
 
 
 def _one_line(error: BaseException) -> str:
