@@ -7,6 +7,7 @@ POSIX and Windows). The leaf package holds this so that every package can use it
 """
 
 import contextlib
+import errno
 import hashlib
 import os
 import tempfile
@@ -19,7 +20,10 @@ def atomic_output(path, mode: str = "w", **open_kwargs):
 
     The new file gets the permissions an ordinary ``open`` would give it (the process umask),
     not the private ones of a temporary file. On any exception the temporary file is removed
-    and the target is left as it was.
+    and the target is left as it was. A failure to write (a full disk, a read-only or missing
+    folder) raises the ``OSError`` naming ``path``, not the temporary file; a ``path`` that is a
+    device, a pipe or a socket is refused before anything is written, since a rename would
+    replace it with a plain file.
 
     Examples
     --------
@@ -30,9 +34,12 @@ def atomic_output(path, mode: str = "w", **open_kwargs):
     >>> (folder / "plan.json").read_text()
     '{}'
     """
-    path = Path(path)
-    handle = tempfile.NamedTemporaryFile(mode, dir=path.parent, prefix=f".{path.name}.",
-                                         suffix=".tmp", delete=False, **open_kwargs)
+    path = _plain_file_target(path)
+    try:
+        handle = tempfile.NamedTemporaryFile(mode, dir=path.parent, prefix=f".{path.name}.",
+                                             suffix=".tmp", delete=False, **open_kwargs)
+    except OSError as error:
+        raise _naming(error, path) from None
     try:
         with handle as file:
             yield file
@@ -40,6 +47,10 @@ def atomic_output(path, mode: str = "w", **open_kwargs):
             os.fsync(file.fileno())
         os.chmod(handle.name, 0o666 & ~_umask())
         os.replace(handle.name, path)
+    except OSError as error:
+        if error.filename not in (None, handle.name):   # the writer's own error, about another file
+            raise
+        raise _naming(error, path) from None
     finally:
         with contextlib.suppress(FileNotFoundError):
             os.remove(handle.name)
@@ -62,8 +73,11 @@ def atomic_path(path):
     >>> (folder / "model.txt").read_text(), sorted(p.name for p in folder.iterdir())
     ('solid', ['model.txt'])
     """
-    path = Path(path)
-    handle, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    path = _plain_file_target(path)
+    try:
+        handle, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as error:
+        raise _naming(error, path) from None
     os.close(handle)
     try:
         yield Path(name)
@@ -71,9 +85,26 @@ def atomic_path(path):
             os.fsync(file.fileno())
         os.chmod(name, 0o666 & ~_umask())
         os.replace(name, path)
+    except OSError as error:
+        if error.filename not in (None, name):
+            raise
+        raise _naming(error, path) from None
     finally:
         with contextlib.suppress(FileNotFoundError):
             os.remove(name)
+
+
+def _plain_file_target(path) -> Path:
+    path = Path(path)
+    if path.exists() and not (path.is_file() or path.is_dir()):
+        raise FileExistsError(errno.EEXIST, "it is a device, a pipe or a socket, not a file that can be replaced "
+                                            "whole; give a file path", str(path))
+    return path
+
+
+def _naming(error: OSError, path: Path) -> OSError:
+    """The same error (its subclass picked by errno) about ``path``, where the caller can see it."""
+    return OSError(error.errno, error.strerror or str(error), str(path))
 
 
 def _umask() -> int:

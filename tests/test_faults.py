@@ -2,9 +2,13 @@
 training run interrupted, a stroke whose solver fails. Each must end with the rest of the work
 kept, a clear report, and a rerun that resumes rather than repeats."""
 
+import errno
 import json
 import os
+import resource
+import shlex
 import signal
+import stat
 import subprocess
 import sys
 import time
@@ -14,6 +18,7 @@ import numpy as np
 import pytest
 
 from planner.batch import BatchSettings, plan_one, run_batch
+from robot_model.files import atomic_output
 
 BOOLEAN = BatchSettings("boolean", pixel_mm=1.0)
 NAMES = ("a.npy", "b.npy", "c.npy", "d.npy")
@@ -48,7 +53,8 @@ def statuses(rows) -> dict:
 
 
 def plan_mtimes(out: Path) -> dict:
-    return {name: (out / name / "plan.json").stat().st_mtime_ns for name in NAMES if (out / name / "plan.json").exists()}
+    plans = {name: out / name / "plan.json" for name in NAMES}
+    return {name: path.stat().st_mtime_ns for name, path in plans.items() if path.exists()}
 
 
 def test_a_sigkilled_pool_worker_fails_its_target_only_and_a_rerun_redoes_it_alone(folder, tmp_path):
@@ -104,6 +110,137 @@ def test_a_rerun_removes_the_temporary_files_a_killed_run_left(folder, tmp_path)
     run_batch(folder, out, BOOLEAN, workers=1)
     assert not any(path.exists() for path in stale)
     assert not list(out.rglob("*.tmp"))
+
+
+# --- an output that cannot be written: a full disk, a read-only folder, a device ---------------
+
+PLAN_FLUTES = ["plan", "--target", "pattern:flutes", "--pixel-mm", "2", "--planner", "boolean", "--workers", "1"]
+
+
+def carve_lines(*args, **options) -> tuple:
+    """(exit status, last line of standard error) of ``carve ARGS``."""
+    done = subprocess.run([*CARVE, *map(str, args)], capture_output=True, text=True, timeout=300, **options)
+    return done.returncode, (done.stderr.strip().splitlines() or [""])[-1].split("\r")[-1]
+
+
+def in_a_small_filesystem(mount: Path, options: str, commands) -> list:
+    """Run ``commands`` (argument lists) with ``mount`` a fresh tmpfs mounted with ``options``, in a
+    user and mount namespace of their own (no privileges needed, nothing left mounted).
+
+    Returns each command's (exit status, last line of standard error) and then the names left in
+    the filesystem, which vanishes with the namespace.
+    """
+    probe = subprocess.run(["unshare", "--user", "--map-root-user", "--mount", "true"], capture_output=True)
+    if probe.returncode != 0:
+        pytest.skip(f"no user and mount namespaces here (unshare: {probe.stderr.decode().strip()[:80]}), so no "
+                    "small filesystem to fill")
+    mount.mkdir(exist_ok=True)
+    script = [f"mount -t tmpfs -o {options} tmpfs {shlex.quote(str(mount))} || exit 99"]
+    for command in commands:
+        script.append(f"{shlex.join(map(str, command))} 2>&1 >/dev/null | tr '\\r' '\\n' | tail -n 1; "
+                      "echo \"rc=${PIPESTATUS[0]}\"")
+    script.append(f"find {shlex.quote(str(mount))} -mindepth 1 -printf '%P\\n' | sort | sed 's/^/left: /'")
+    done = subprocess.run(["unshare", "--user", "--map-root-user", "--mount", "bash", "-c", "\n".join(script)],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout + done.stderr
+    lines = done.stdout.splitlines()
+    results, left = [], [line[len("left: "):] for line in lines if line.startswith("left: ")]
+    messages = [line for line in lines if not line.startswith("left: ")]
+    for message, status in zip(messages[0::2], messages[1::2]):
+        results.append((int(status[len("rc="):]), message))
+    assert len(results) == len(commands), done.stdout
+    return results, left
+
+
+@pytest.fixture(scope="module")
+def a_plan(tmp_path_factory):
+    path = tmp_path_factory.mktemp("plan") / "flutes.json"
+    assert carve_lines(*PLAN_FLUTES, "--out", path)[0] == 0
+    return path
+
+
+@pytest.mark.slow
+def test_a_full_disk_fails_each_command_in_one_line_and_leaves_nothing(tmp_path, folder, a_plan):
+    full = tmp_path / "full"
+    commands = [[*CARVE, *PLAN_FLUTES, "--out", full / "plan.json"],
+                [*CARVE, "rapid", a_plan, "--out", full / "carve.mod"],
+                [*CARVE, "target", "pattern:flutes", "--out", full / "flutes.npy"],
+                [*CARVE, "batch", folder, "--out", full / "batch", "--planner", "boolean", "--pixel-mm", "1",
+                 "--workers", "1"]]
+    results, left = in_a_small_filesystem(full, "size=12k", commands)
+    for (status, message), name in zip(results, ("plan.json", "carve.mod", "flutes.npy", "batch")):
+        assert status == 1 and message.endswith(": No space left on device"), message
+        assert f"'{full / name}" in message   # the output, never a temporary file, is named
+    assert not [name for name in left if name.endswith(".tmp") or not name.startswith("batch")], left
+    # The batch keeps what it finished whole: a target's files, done.json last, or none of them.
+    finished = {name.split("/")[1] for name in left if name.endswith("done.json")}
+    assert all(f"batch/{target}/plan.json" in left for target in finished)
+
+
+@pytest.mark.slow
+def test_a_read_only_folder_fails_each_command_in_one_line(tmp_path, folder, a_plan):
+    read_only = tmp_path / "read-only"
+    commands = [[*CARVE, *PLAN_FLUTES, "--out", read_only / "plan.json"],
+                [*CARVE, "rapid", a_plan, "--out", read_only / "carve.mod"],
+                [*CARVE, "batch", folder, "--out", read_only / "batch", "--planner", "boolean"]]
+    results, left = in_a_small_filesystem(read_only, "ro,size=64k", commands)
+    outputs = (("plan", "plan.json"), ("rapid", "carve.mod"), ("batch", "batch"))
+    for (status, message), (command, name) in zip(results, outputs):
+        assert (status, message) == (1, f"carve {command}: cannot use '{read_only / name}': Read-only file system")
+    assert left == []
+
+
+def test_a_folder_without_write_permission_fails_in_one_line(tmp_path, a_plan):
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(stat.S_IRUSR | stat.S_IXUSR)
+    try:
+        probe = locked / "probe"
+        try:
+            probe.touch()
+        except PermissionError:
+            pass
+        else:
+            probe.unlink()
+            pytest.skip("this user (root) writes into a folder whatever its mode; the read-only filesystem test "
+                        "covers it")
+        status, message = carve_lines("rapid", a_plan, "--out", locked / "carve.mod")
+        assert (status, message) == (1, f"carve rapid: cannot use '{locked / 'carve.mod'}': Permission denied")
+        assert list(locked.iterdir()) == []
+    finally:
+        locked.chmod(stat.S_IRWXU)
+
+
+def test_a_file_size_limit_fails_the_write_in_one_line_and_leaves_nothing(tmp_path):
+    """The same write error as a full disk, without a filesystem of its own: RLIMIT_FSIZE makes
+    every write past 8 KiB fail (EFBIG) in the child."""
+    def limited():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)   # an error from write(), not a signal that kills
+        resource.setrlimit(resource.RLIMIT_FSIZE, (8192, 8192))
+
+    status, message = carve_lines(*PLAN_FLUTES, "--out", tmp_path / "plan.json", preexec_fn=limited)
+    assert (status, message) == (1, f"carve plan: cannot use '{tmp_path / 'plan.json'}': File too large")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_write_that_fails_names_the_output_and_leaves_the_old_file(tmp_path):
+    path = tmp_path / "plan.json"
+    path.write_text("old")
+    with pytest.raises(OSError) as raised:
+        with atomic_output(path) as file:
+            file.write("new, half")
+            raise OSError(errno.ENOSPC, "No space left on device")
+    assert (raised.value.errno, raised.value.filename) == (errno.ENOSPC, str(path))
+    assert path.read_text() == "old" and [p.name for p in tmp_path.iterdir()] == ["plan.json"]
+
+
+@pytest.mark.skipif(not Path("/dev/null").is_char_device(), reason="no /dev/null device here")
+def test_a_device_is_never_replaced_by_a_file():
+    with pytest.raises(FileExistsError, match="it is a device, a pipe or a socket"):
+        with atomic_output("/dev/null") as file:
+            file.write("a plan")
+    assert Path("/dev/null").is_char_device()
+    assert not [p for p in Path("/dev").glob(".null.*.tmp")]
 
 
 @pytest.fixture(scope="module")
