@@ -5,6 +5,8 @@ A bundle is a directory: one ``.npz`` of weights per net (never a pickle) and a
 the SHA-256 of its weight file, the domain of validity, the training data's SHA-256, the
 library versions and the cross-validation results under ``"cv"``. Loading checks all of it
 and refuses a missing, changed, truncated or mismatched file with a message that says which.
+A bundle trained on designer labels holds a fourth net, ``designer``, a classifier like the
+others (one logit per label); bundles without it load as before.
 """
 
 import json
@@ -19,6 +21,7 @@ import numpy as np
 
 from nets.domain import DomainOfValidity
 from nets.errors import NetsError
+from nets.features import DESIGNER
 from nets.mlp import NUMPY_ACTIVATIONS, numpy_forward
 from robot_model.files import atomic_output, file_sha256
 
@@ -35,7 +38,7 @@ class TrainedNet:
     Attributes
     ----------
     name : str
-        ``forward``, ``classifier`` or ``inverse``.
+        ``forward``, ``classifier``, ``inverse`` or ``designer``.
     kind : {"regression", "classification"}
         A classifier's outputs are logits (one per label).
     inputs, outputs : tuple of str
@@ -129,6 +132,12 @@ class ModelBundle:
             raise NetsError(f"the bundle has no {name!r} net; it has {', '.join(self.nets)}")
         return self.nets[name]
 
+    @property
+    def designer_labels(self) -> tuple:
+        """The designer labels this bundle has learned (its designer net's outputs); () if none."""
+        net = self.nets.get(DESIGNER)
+        return net.outputs if net is not None else ()
+
     def save(self, directory) -> Path:
         """Write the bundle to ``directory``; an existing bundle there is replaced whole."""
         directory = Path(directory)
@@ -164,6 +173,9 @@ class ModelBundle:
         for required in ("forward", "classifier"):
             if required not in nets:
                 raise NetsError(f"bundle {directory} has no {required!r} net; a planner needs forward and classifier")
+        if DESIGNER in nets and nets[DESIGNER].kind != "classification":
+            raise NetsError(f"net {DESIGNER!r} of bundle {directory} has kind {nets[DESIGNER].kind!r}; the designer "
+                            "net gives one logit per designer label, so it must be a classification net")
         domain = DomainOfValidity.from_dict(_field(manifest, "domain", dict))
         return cls(nets, domain, _field(manifest, "cv", dict), manifest.get("cv_details", {}),
                    _field(manifest, "training_data", dict), manifest.get("libraries", {}))

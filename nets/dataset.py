@@ -22,7 +22,7 @@ import numpy as np
 
 from nets.dataset_rules import (COLUMN_RULES, CONTRACT_COLUMNS, INPUT_COLUMNS, LABEL_COLUMNS,
                                 OUTCOME_COLUMNS, PER_CUT_COLUMNS, TEXT_COLUMNS, ColumnRule,
-                                first_appearance, validate_columns)
+                                first_appearance, validate_columns, validate_label)
 from nets.dataset_summary import DatasetSummary
 from nets.errors import DatasetError
 from robot_model.files import atomic_output
@@ -161,6 +161,40 @@ class CutDataset:
         index, first_rows = first_appearance(self._columns["cut_id"])
         index.flags.writeable = False
         return index, first_rows
+
+    def label(self, name: str) -> np.ndarray:
+        """A 0/1 label column, int8 of shape (n_rows,): a built-in label, or an extra column
+        (a designer label such as ``rough_surface``) checked here to hold only 0 and 1.
+
+        Raises
+        ------
+        DatasetError
+            The column is missing, is a contract column that is not a label, or holds a value
+            other than 0 or 1 (named with its row).
+
+        Examples
+        --------
+        >>> same = {"tool_angle_deg": 25.0, "grain_angle_deg": 0.0, "force_n": 12.0,
+        ...         "feed_mm_s": 10.0, "target_depth_mm": 2.0, "target_length_mm": 80.0,
+        ...         "depth_mm": 1.9, "width_mm": 11.5, "length_mm": 79.0, "tool_damaging": 0,
+        ...         "material_removal": 1, "session": "robot", "cut_id": "c0"}
+        >>> columns = {name: [value] * 2 for name, value in same.items()}
+        >>> ds = CutDataset({**columns, "frame": [0, 1], "s_mm": [0.0, 5.0], "rough": [0, 2]})
+        >>> ds.label("rough")
+        Traceback (most recent call last):
+        ...
+        nets.errors.DatasetError: rough in row 2 of <memory> is 2.0; it must be 0 or 1
+        """
+        if name in LABEL_COLUMNS:
+            return self[name]
+        if name in CONTRACT_COLUMNS:
+            raise DatasetError(f"{name!r} is a contract column of {self._source}, not a 0/1 label; a label "
+                               f"is {', '.join(LABEL_COLUMNS)} or an extra 0/1 column")
+        if name not in self._columns:
+            extras = ", ".join(self.extra_columns) or "none"
+            raise DatasetError(f"{self._source} has no column {name!r} to train as a label; its extra columns "
+                               f"are: {extras}")
+        return validate_label(name, self._columns[name], self._source)
 
     def select(self, rows: np.ndarray) -> CutDataset:
         """The rows picked by a boolean mask of shape (n_rows,) or by integer indices.

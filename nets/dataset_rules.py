@@ -158,6 +158,22 @@ def validate_columns(columns: Mapping[str, object], source: str,
     return {name: _read_only(column) for name, column in converted.items()}
 
 
+def validate_label(name: str, values: np.ndarray, source: str) -> np.ndarray:
+    """An extra column checked as a 0/1 label (a designer label), as int8 of shape (n_rows,).
+
+    Extra columns are kept as they are when a dataset is read; this check is made only when a
+    column is to be trained as a label, so a dataset with, say, a roughness score in mm stays
+    valid until someone asks to learn it as 0/1.
+
+    Raises
+    ------
+    DatasetError
+        At the first value that is not 0 or 1, naming the column, the row and the value.
+    """
+    rule = ColumnRule(name, "0/1", 0, 1, meaning="a designer label")
+    return _read_only(_converted(rule, values, _Where(source)))
+
+
 def _converted(rule: ColumnRule, raw, where: _Where) -> np.ndarray:
     """One contract column in its dtype, refused at the first value that breaks its rule."""
     def refuse_unless(ok: np.ndarray, shown: Callable[[int], str], requirement: str) -> None:

@@ -2,6 +2,8 @@
 
 The planner cannot know the force of a cut before making it, so the planning nets read only
 commands; the paper's table is reproduced by a variant that also reads the recorded force.
+Designer labels (extra 0/1 columns of a dataset, paper section 3.2) are learned by a net of
+their own, :func:`designer_features`, so that adding one leaves the built-in classifier as it is.
 """
 
 from dataclasses import dataclass
@@ -9,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nets.dataset import CutDataset
-from nets.dataset_rules import COLUMN_RULES
+from nets.dataset_rules import COLUMN_RULES, CONTRACT_COLUMNS
 from nets.errors import NetsError
 
 _UNITS = {rule.name: rule.unit for rule in COLUMN_RULES} | {"success": "0/1"}
@@ -29,15 +31,19 @@ class FeatureSet:
         ran to their end without damage (a stalled cut's length and later frames describe the
         stall, which the classifiers predict, not the cut); or ``"clean"``, completed cuts that
         removed material at every frame (a groove whose whole length shows in the wood).
+    designer_labels : tuple of str
+        Outputs that are extra columns of the dataset learned as 0/1 labels; each is checked
+        to hold only 0 and 1 when the matrices are built.
     """
 
     name: str
     inputs: tuple
     outputs: tuple
     rows: str = "all"
+    designer_labels: tuple = ()
 
     def units(self, columns) -> list:
-        return [_UNITS[c] for c in columns]
+        return ["0/1" if c in self.designer_labels else _UNITS[c] for c in columns]
 
     def select(self, dataset: CutDataset) -> CutDataset:
         """The frames this net learns from."""
@@ -53,12 +59,21 @@ class FeatureSet:
 
     def matrices(self, dataset: CutDataset):
         """``X`` of shape (n, n_inputs) and ``Y`` of shape (n, n_outputs), float64."""
-        return column_matrix(dataset, self.inputs), column_matrix(dataset, self.outputs)
+        return column_matrix(dataset, self.inputs), column_matrix(dataset, self.outputs, self.designer_labels)
 
 
-def column_matrix(dataset: CutDataset, columns) -> np.ndarray:
-    """Columns of a dataset side by side, shape (n_rows, len(columns)), float64."""
-    return np.column_stack([dataset.success if c == "success" else dataset[c] for c in columns]).astype(float)
+def column_matrix(dataset: CutDataset, columns, labels=()) -> np.ndarray:
+    """Columns of a dataset side by side, shape (n_rows, len(columns)), float64.
+
+    Columns named in ``labels`` are read with :meth:`CutDataset.label`, which refuses any
+    value other than 0 or 1 with its row.
+    """
+    def column(name):
+        if name == "success":
+            return dataset.success
+        return dataset.label(name) if name in labels else dataset[name]
+
+    return np.column_stack([column(c) for c in columns]).astype(float)
 
 
 COMMANDS = ("tool_angle_deg", "grain_angle_deg", "feed_mm_s", "target_depth_mm", "target_length_mm", "s_mm")
@@ -73,6 +88,48 @@ FORWARD_PAPER = FeatureSet("forward-with-force", COMMANDS + ("force_n",), ("dept
 
 CLASSIFIER = FeatureSet("classifier", COMMANDS, LABELS, "all")
 """One logit per label, from the commands."""
+
+DESIGNER = "designer"
+"""The name of the net that learns the designer labels."""
+
+
+def designer_features(labels) -> FeatureSet:
+    """The designer net's features: one logit per designer label, from the commands.
+
+    It reads what the classifier reads (:data:`COMMANDS`), so the planner can constrain it
+    the same way, and learns from every frame.
+
+    Parameters
+    ----------
+    labels : sequence of str
+        Extra 0/1 columns of the dataset, e.g. ``("rough_surface",)``.
+
+    Raises
+    ------
+    NetsError
+        No labels, a label named twice, or a name that is a contract column or a built-in label.
+
+    Examples
+    --------
+    >>> designer_features(["rough_surface"]).outputs
+    ('rough_surface',)
+    >>> designer_features(["success"])
+    Traceback (most recent call last):
+    ...
+    nets.errors.NetsError: designer label 'success' is a built-in label or a contract column; a designer label must be an extra column of the dataset
+    """
+    labels = tuple(labels)
+    if not labels:
+        raise NetsError("no designer labels were given; name at least one extra 0/1 column")
+    for name in labels:
+        if not isinstance(name, str) or not name.strip():
+            raise NetsError(f"designer label {name!r} is not a column name")
+        if name in CONTRACT_COLUMNS or name in LABELS:
+            raise NetsError(f"designer label {name!r} is a built-in label or a contract column; a designer label "
+                            "must be an extra column of the dataset")
+        if labels.count(name) > 1:
+            raise NetsError(f"designer label {name!r} is named {labels.count(name)} times; name each label once")
+    return FeatureSet(DESIGNER, COMMANDS, labels, "all", designer_labels=labels)
 
 INVERSE = FeatureSet("inverse", ("depth_mm", "width_mm", "length_mm", "grain_angle_deg", "s_mm"),
                      ("tool_angle_deg", "target_length_mm", "target_depth_mm", "feed_mm_s"), "clean")

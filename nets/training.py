@@ -3,7 +3,9 @@
 The bundle holds three nets, each an ensemble of a few members fitted from different seeds:
 the planning forward net (commands to depth, width, length and force), the classifier (one
 logit each for tool damage, material removal and success) and the inverse net (a carved
-geometry to the commands that made it). Cross-validation scores one member per fold.
+geometry to the commands that made it). Cross-validation scores one member per fold. A
+designer who has labelled frames of their own (extra 0/1 columns such as ``rough_surface``)
+adds a fourth, the designer net (:func:`designer_recipe`), scored the same way.
 """
 
 import hashlib
@@ -17,7 +19,7 @@ from nets.crossval import cross_validate
 from nets.dataset import CutDataset
 from nets.domain import DomainOfValidity
 from nets.estimators import EnsembleClassifier, EnsembleRegressor, SmoothMLPClassifier, SmoothMLPRegressor
-from nets.features import CLASSIFIER, FORWARD_PLANNING, INVERSE, FeatureSet
+from nets.features import CLASSIFIER, DESIGNER, FORWARD_PLANNING, INVERSE, FeatureSet, designer_features
 
 
 @dataclass(frozen=True)
@@ -53,6 +55,28 @@ BUNDLE_RECIPES = (
 )
 
 
+def designer_recipe(labels, hidden: tuple = (16, 16), alpha: float = 1.0, max_iter: int = 400,
+                    members: int = 3) -> NetRecipe:
+    """The recipe of the designer net: one logit per designer label, from the commands.
+
+    Its defaults are the classifier's, for the same reason: the planner follows its logits to a
+    margin inside the NLP, which needs them smooth.
+
+    Parameters
+    ----------
+    labels : sequence of str
+        Extra 0/1 columns of the training data (see :func:`nets.features.designer_features`).
+
+    Examples
+    --------
+    >>> recipes = BUNDLE_RECIPES + (designer_recipe(["rough_surface"]),)
+    >>> [r.name for r in recipes], recipes[-1].features.outputs
+    (['forward', 'classifier', 'inverse', 'designer'], ('rough_surface',))
+    """
+    return NetRecipe(DESIGNER, designer_features(labels), classifier=True, hidden=hidden, alpha=alpha,
+                     max_iter=max_iter, members=members)
+
+
 @dataclass(frozen=True)
 class TrainingReport:
     """What :func:`train_bundle` measured and built."""
@@ -70,6 +94,7 @@ def train_bundle(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: int = 5, 
     dataset : CutDataset
         All training data (several sessions may be concatenated).
     recipes : sequence of NetRecipe
+        :data:`BUNDLE_RECIPES` by default; add :func:`designer_recipe` to learn designer labels.
     n_folds : int
         Folds of the grouped cross-validation (the paper uses 5).
     seed : int
@@ -79,6 +104,8 @@ def train_bundle(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: int = 5, 
     files : sequence of (name, sha256)
         The source files, recorded in the manifest.
     """
+    for recipe in recipes:   # refuse data a net cannot learn from (a label that is not 0/1) before any training
+        recipe.features.matrices(recipe.features.select(dataset))
     scores, nets = {}, {}
     for recipe in recipes:
         scores[recipe.name] = cross_validate(recipe.estimator(seed), recipe.features, dataset, n_folds, seed, progress)
@@ -95,11 +122,14 @@ def train_bundle(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: int = 5, 
 
 
 def contract_cv(scores: dict, n_folds: int) -> dict:
-    """The ``"cv"`` block of contract 4, exactly as DESIGN.md shows it."""
+    """The ``"cv"`` block of contract 4, as DESIGN.md shows it; designer labels join the
+    built-in ones under ``"classification"``."""
     pick = lambda net, names: {n: v for n, v in scores[net].as_contract().items() if n in names} if net in scores else {}
+    designer = scores[DESIGNER].outputs if DESIGNER in scores else ()
     return {"folds": n_folds,
             "regression": pick("forward", ("depth_mm", "width_mm", "length_mm")),
-            "classification": pick("classifier", ("tool_damaging", "material_removal", "success")),
+            "classification": pick("classifier", ("tool_damaging", "material_removal", "success"))
+                              | pick(DESIGNER, designer),
             "inverse": pick("inverse", ("tool_angle_deg", "target_length_mm"))}
 
 

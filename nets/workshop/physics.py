@@ -121,6 +121,10 @@ class FrameOutcomes:
         The frame was reached and carved deeper than a scan resolves.
     true_grain_angle_deg : ndarray
         The angle to the fibres the edge actually met (the nominal plus the wood's deviation).
+    tearout_depth_mm : ndarray
+        How far below the edge's path the fibres were torn out at the frame: the groove's
+        depth minus the edge's (0 where nothing was carved). What a designer sees as a rough
+        floor (see :mod:`nets.workshop.designer_labels`).
     """
 
     depth_mm: np.ndarray
@@ -130,6 +134,7 @@ class FrameOutcomes:
     tool_damaging: np.ndarray
     material_removal: np.ndarray
     true_grain_angle_deg: np.ndarray
+    tearout_depth_mm: np.ndarray
 
 
 def simulate_cuts(commands: FrameCommands, wood: WoodState, species: Species, gouge: Gouge,
@@ -183,9 +188,10 @@ def simulate_cuts(commands: FrameCommands, wood: WoodState, species: Species, go
     width = np.where(reached, width, 0.0)
     force = np.where(reached, force, 0.0)
     removal = reached & (depth > TOLERANCES.removal_depth_mm)
+    torn = np.where(reached, depth - edge_depth, 0.0)
 
     length = _carved_length(commands, depth, removal, stalled, tearout, layout, model)
-    return FrameOutcomes(depth, width, force, layout.per_frame(length), stalled, removal, grain)
+    return FrameOutcomes(depth, width, force, layout.per_frame(length), stalled, removal, grain, torn)
 
 
 @dataclass(frozen=True)

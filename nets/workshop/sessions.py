@@ -23,6 +23,7 @@ from nets.dataset import CutDataset
 from nets.domain import ExplorationDomain, latin_hypercube_cuts
 from nets.errors import NetsError
 from nets.workshop.commands import CutLayout, FrameCommands
+from nets.workshop.designer_labels import simulated_designer_label
 from nets.workshop.measurement import ForceSensor, MotionCapture, Photogrammetry
 from nets.workshop.workshop import Workshop
 
@@ -85,7 +86,7 @@ class Instruments:
 
 def record_session(session: str, workshop: Workshop, n_cuts: int | None = None,
                    frames_per_cut: int = DEFAULT_FRAMES_PER_CUT, seed: int = 0,
-                   human: CutDataset | None = None) -> CutDataset:
+                   human: CutDataset | None = None, designer_labels: tuple = ()) -> CutDataset:
     """Simulate one of :data:`SESSIONS` and return its dataset.
 
     Parameters
@@ -102,12 +103,18 @@ def record_session(session: str, workshop: Workshop, n_cuts: int | None = None,
     human : CutDataset, optional
         For ``robot`` only: the human dataset whose domain the robot explores. Without it a
         default human session (same workshop, same seed) is simulated first.
+    designer_labels : sequence of str
+        Simulated designer labels to add as extra 0/1 columns, by name (see
+        :mod:`nets.workshop.designer_labels`); none by default. They change no other column.
 
     Examples
     --------
     >>> data = record_session("human", Workshop(seed=0), n_cuts=5, frames_per_cut=6, seed=0)
     >>> data.n_cuts, len(data)
     (5, 30)
+    >>> record_session("human", Workshop(seed=0), n_cuts=5, frames_per_cut=6, seed=0,
+    ...                designer_labels=("rough_surface",)).extra_columns[-1]
+    'rough_surface'
     """
     if session not in SESSIONS:
         raise NetsError(f"session {session!r} is unknown; choose one of {', '.join(SESSIONS)}")
@@ -116,19 +123,22 @@ def record_session(session: str, workshop: Workshop, n_cuts: int | None = None,
         raise NetsError(f"cuts is {n_cuts}; a session needs at least 1 cut")
     if frames_per_cut < 2:
         raise NetsError(f"frames per cut is {frames_per_cut}; a cut needs at least 2 frames")
+    labels = tuple(designer_labels)
+    for name in labels:
+        simulated_designer_label(name)
     if session == "human":
-        return record_human_session(workshop, n_cuts, frames_per_cut, seed)
+        return record_human_session(workshop, n_cuts, frames_per_cut, seed, designer_labels=labels)
     if session == "robot":
         if human is None:
             human = record_human_session(workshop, DEFAULT_CUTS["human"], frames_per_cut, seed)
         return record_robot_session(workshop, ExplorationDomain.from_dataset(human), n_cuts,
-                                    frames_per_cut, seed)
-    return record_robot_only_session(workshop, n_cuts, frames_per_cut, seed)
+                                    frames_per_cut, seed, designer_labels=labels)
+    return record_robot_only_session(workshop, n_cuts, frames_per_cut, seed, designer_labels=labels)
 
 
 def record_human_session(workshop: Workshop, n_cuts: int, frames_per_cut: int, seed: int,
                          carver: SkilledCarver = SkilledCarver(),
-                         instruments: Instruments = Instruments()) -> CutDataset:
+                         instruments: Instruments = Instruments(), designer_labels: tuple = ()) -> CutDataset:
     """The skilled carver's session: safe cuts, recorded by motion capture."""
     rng = np.random.default_rng([seed, 1])
     grain = rng.uniform(0.0, 180.0, n_cuts)
@@ -156,21 +166,22 @@ def record_human_session(workshop: Workshop, n_cuts: int, frames_per_cut: int, s
     recorded = dict(tool_angle_deg=mocap.tool_angle(angle, rng),
                     grain_angle_deg=np.clip(grain[cut] + rng.normal(0.0, mocap.angle_sd_deg, n_cuts)[cut], 0.0, 180.0),
                     feed_mm_s=mocap.feed(true_feed, rng))
-    return _record("human", workshop, commands, recorded, frame, instruments, rng)
+    return _record("human", workshop, commands, recorded, frame, instruments, rng, designer_labels)
 
 
 def record_robot_session(workshop: Workshop, domain: ExplorationDomain, n_cuts: int,
                          frames_per_cut: int, seed: int,
-                         instruments: Instruments = Instruments()) -> CutDataset:
+                         instruments: Instruments = Instruments(), designer_labels: tuple = ()) -> CutDataset:
     """The paper's second stage: a Latin hypercube inside a human dataset's domain."""
     cuts = latin_hypercube_cuts(domain, n_cuts, seed)
     rng = np.random.default_rng([seed, 2])
-    return _robot_cuts("robot", workshop, cuts, frames_per_cut, instruments, rng)
+    return _robot_cuts("robot", workshop, cuts, frames_per_cut, instruments, rng, designer_labels)
 
 
 def record_robot_only_session(workshop: Workshop, n_cuts: int, frames_per_cut: int, seed: int,
                               ranges: WideRange = WideRange(),
-                              instruments: Instruments = Instruments()) -> CutDataset:
+                              instruments: Instruments = Instruments(),
+                              designer_labels: tuple = ()) -> CutDataset:
     """The paper's single-stage experiment: a Latin hypercube over arbitrary wide ranges."""
     unit = qmc.LatinHypercube(d=6, seed=np.random.default_rng([seed, 3])).random(n_cuts)
     scale = lambda k, bounds: bounds[0] + unit[:, k] * (bounds[1] - bounds[0])
@@ -182,10 +193,10 @@ def record_robot_only_session(workshop: Workshop, n_cuts: int, frames_per_cut: i
             "target_length_mm": scale(4, ranges.target_length_mm),
             "grain_angle_deg": scale(5, ranges.grain_angle_deg)}
     rng = np.random.default_rng([seed, 4])
-    return _robot_cuts("robot-only", workshop, cuts, frames_per_cut, instruments, rng)
+    return _robot_cuts("robot-only", workshop, cuts, frames_per_cut, instruments, rng, designer_labels)
 
 
-def _robot_cuts(session, workshop, cuts, frames_per_cut, instruments, rng):
+def _robot_cuts(session, workshop, cuts, frames_per_cut, instruments, rng, designer_labels=()):
     """Straight robot cuts whose tool angle runs linearly from its start to its end value."""
     n_cuts = cuts["grain_angle_deg"].shape[0]
     frame = np.tile(np.arange(frames_per_cut), n_cuts)
@@ -199,7 +210,7 @@ def _robot_cuts(session, workshop, cuts, frames_per_cut, instruments, rng):
     # A robot knows its own commands: they are recorded as sent.
     recorded = dict(tool_angle_deg=commands.tool_angle_deg, grain_angle_deg=commands.grain_angle_deg,
                     feed_mm_s=commands.feed_mm_s)
-    return _record(session, workshop, commands, recorded, frame, instruments, rng)
+    return _record(session, workshop, commands, recorded, frame, instruments, rng, designer_labels)
 
 
 def _place(cut, s, angle, grain, feed, depth, length, session, rng) -> FrameCommands:
@@ -223,8 +234,8 @@ def _place(cut, s, angle, grain, feed, depth, length, session, rng) -> FrameComm
                          board=board[cut])
 
 
-def _record(session, workshop, commands, recorded, frame, instruments, rng) -> CutDataset:
-    """Carve the commands and write down what the instruments saw."""
+def _record(session, workshop, commands, recorded, frame, instruments, rng, designer_labels=()) -> CutDataset:
+    """Carve the commands and write down what the instruments saw, and any designer labels."""
     truth = workshop.carve(commands)
     scan = instruments.scan
     first = np.r_[0, np.flatnonzero(np.diff(commands.cut)) + 1]
@@ -253,6 +264,7 @@ def _record(session, workshop, commands, recorded, frame, instruments, rng) -> C
         "x_mm": commands.x_mm,
         "y_mm": commands.y_mm,
         "heading_deg": commands.grain_angle_deg,
+        **{name: simulated_designer_label(name).label(truth) for name in designer_labels},
     }, source=f"the simulated {session} session")
 
 

@@ -10,21 +10,31 @@ def add_parser(commands):
         description="Read one or more cut datasets (contract 1), cross-validate the forward net, "
                     "the classifiers and the inverse net with K folds grouped by cut (printing the "
                     "paper's table: MAE or accuracy and SD across folds), fit each as an ensemble on "
-                    "all the data, and write the model bundle (contract 4) to --out.")
+                    "all the data, and write the model bundle (contract 4) to --out. With --labels, "
+                    "extra 0/1 columns of the data (designer labels, such as rough_surface) are "
+                    "learned too, by a designer net cross-validated like the classifiers.")
     parser.add_argument("--data", nargs="+", required=True, metavar="FILE.csv", help="cut datasets to train on")
     parser.add_argument("--out", required=True, metavar="DIR", help="the bundle folder to write")
     parser.add_argument("--folds", type=int, default=5, help="cross-validation folds (default 5, as the paper)")
     parser.add_argument("--seed", type=int, default=0, help="seeds the folds and the networks")
+    parser.add_argument("--labels", nargs="+", default=(), metavar="LABEL",
+                        help="extra 0/1 columns of the data to learn as designer labels (every file must hold "
+                             "them, with only 0 and 1)")
     parser.set_defaults(run=run)
 
 
 def run(args):
-    from nets.training import format_scores, train_bundle  # torch loads only for the subcommands that train
+    # torch loads only for the subcommands that train
+    from nets.training import BUNDLE_RECIPES, designer_recipe, format_scores, train_bundle
 
+    recipes = BUNDLE_RECIPES + ((designer_recipe(args.labels),) if args.labels else ())
     datasets = [load_dataset(path) for path in args.data]
+    for dataset in datasets:   # checked file by file, so that a refusal names the file's own row
+        for label in args.labels:
+            dataset.label(label)
     data = CutDataset.concat(datasets)
     files = [(str(path), file_sha256(path)) for path in args.data]
-    report = train_bundle(data, n_folds=args.folds, seed=args.seed, files=files)
+    report = train_bundle(data, recipes, n_folds=args.folds, seed=args.seed, files=files)
     print(f"cross-validation, {args.folds} folds grouped by cut, on {len(data)} frames of {data.n_cuts} cuts")
     print(format_scores(report.scores))
     path = report.bundle.save(args.out)

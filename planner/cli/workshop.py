@@ -2,6 +2,7 @@
 
 from nets.dataset import load_dataset, save_dataset
 from nets.errors import NetsError
+from nets.workshop.designer_labels import SIMULATED_DESIGNER_LABELS
 from nets.workshop.sessions import DEFAULT_CUTS, DEFAULT_FRAMES_PER_CUT, SESSIONS, record_session
 from nets.workshop.species import SPECIES
 from nets.workshop.workshop import Workshop
@@ -24,6 +25,10 @@ def add_parser(commands):
     parser.add_argument("--seed", type=int, default=0, help="fixes the wood, the choices and the noise")
     parser.add_argument("--species", default="lime", choices=sorted(SPECIES), help="wood species (default lime)")
     parser.add_argument("--human", metavar="FILE.csv", help="human dataset whose domain the robot session explores")
+    parser.add_argument("--designer-labels", nargs="+", default=(), choices=sorted(SIMULATED_DESIGNER_LABELS),
+                        metavar="LABEL",
+                        help="simulated designer labels to add as extra 0/1 columns (known: "
+                             + ", ".join(sorted(SIMULATED_DESIGNER_LABELS)) + "; default none)")
     parser.add_argument("--out", required=True, metavar="FILE.csv", help="where to write the dataset")
     parser.set_defaults(run=run)
 
@@ -33,7 +38,8 @@ def run(args):
         raise NetsError(f"--human is only used by the robot session, not by {args.session!r}")
     human = load_dataset(args.human) if args.human else None
     data = record_session(args.session, Workshop(species=args.species, seed=args.seed), args.cuts,
-                          args.frames, args.seed, human=human)
+                          args.frames, args.seed, human=human, designer_labels=tuple(args.designer_labels))
     path = save_dataset(data, args.out)
-    print(f"wrote {data.n_cuts} simulated {args.session} cuts ({len(data)} frames) to {path}")
+    labelled = "".join(f"; {name} on {int(data[name].sum())} frames" for name in args.designer_labels)
+    print(f"wrote {data.n_cuts} simulated {args.session} cuts ({len(data)} frames) to {path}{labelled}")
 
