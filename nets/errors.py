@@ -9,3 +9,7 @@ class NetsError(CarvingError):
 
 class DatasetError(NetsError):
     """A cut dataset that breaks contract 1 (the cut dataset of ``DESIGN.md``)."""
+
+
+class ScanError(NetsError):
+    """A scan of a carved board that cannot be read, registered to the board or measured."""

@@ -1,0 +1,132 @@
+"""Scans of carved boards: from a mesh file to the removal heightfield, and grooves measured on it.
+
+The flow is ``load_scan`` (read the mesh, register it to the board frame, sample its top
+onto the grid of contract 3) and then ``measure_cut`` along each recorded cut; docs/
+recordings.md ("Scans") gives the definitions. ``write_synthetic_scan`` makes scans for
+tests and fixtures. The pieces live in their own modules; this one ties them together.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from nets.errors import ScanError
+from nets.recordings.removal_field import RemovalField
+from nets.recordings.scan_measure import CutMeasurement, measure_cut
+from nets.recordings.scan_mesh import MM_PER_UNIT, read_scan_mesh, write_synthetic_scan
+from nets.recordings.scan_icp import fit_board_icp
+from nets.recordings.scan_register import ScanLimits, ScanRegistration, fit_fiducials
+
+__all__ = ["CutMeasurement", "RemovalField", "ScanLimits", "ScanRegistration", "load_scan", "measure_cut",
+           "sample_removal", "write_synthetic_scan"]
+
+#: Relative slack within which a board's size counts as a whole number of pixels.
+_WHOLE_PIXELS = 1e-6
+
+
+def load_scan(path, *, board_length_mm: float, board_width_mm: float, pixel_mm: float = 0.5,
+              fiducials_board_mm=None, fiducials_scan_mm=None, units: str = "mm", initial_scan_to_board=None,
+              limits: ScanLimits = ScanLimits()) -> RemovalField:
+    """Read a scan of a carved board, put it in the board frame and sample its removal.
+
+    Parameters
+    ----------
+    path : str or Path
+        An STL, PLY or OBJ mesh of the board's top (and, for ICP, its sides).
+    board_length_mm, board_width_mm : float
+        The board's rectangle from the origin along x and y (mm), whole pixels of ``pixel_mm``.
+    pixel_mm : float
+        Pixel size of the returned field (mm).
+    fiducials_board_mm, fiducials_scan_mm : ndarray, shape (k, 3), optional
+        The same fiducials on the board (mm) and in the scan (in ``units``); given, they
+        register the scan; otherwise ICP against the uncarved board does.
+    units : str
+        The scan's length unit: ``mm``, ``cm``, ``m`` or ``in``.
+    initial_scan_to_board : ndarray, shape (4, 4), optional
+        A coarse pose (mm) for ICP to start from; default from the scan's principal axes.
+    limits : ScanLimits
+        When a registration is good enough.
+
+    Returns
+    -------
+    RemovalField
+        Removal (mm) at each pixel centre, NaN where the scan has no surface; its
+        ``registration`` says how it was placed and how well.
+
+    Raises
+    ------
+    ScanError
+        For a file that cannot be read as a triangle mesh, fiducials that cannot be used, or
+        a registration outside ``limits``, naming the file and the problem.
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile, pathlib
+    >>> depth = np.zeros((60, 120)); depth[20:40, 20:100] = 1.0
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "scan.ply"
+    >>> found = write_synthetic_scan(RemovalField(depth, 0.5), path, rng=np.random.default_rng(1))
+    >>> corners = [[5, 5, 0], [55, 5, 0], [55, 25, 0], [5, 25, 0]]   # write_synthetic_scan's default
+    >>> field = load_scan(path, board_length_mm=60, board_width_mm=30, fiducials_board_mm=corners,
+    ...                   fiducials_scan_mm=found)
+    >>> field.registration.method, round(float(np.nanmedian(field.depth_mm[25:35, 30:90])), 1)
+    ('fiducials', 1.0)
+    """
+    path = Path(path)
+    source = f"scan {path}"
+    shape = _grid_shape(board_length_mm, board_width_mm, pixel_mm, source)
+    vertices, faces = read_scan_mesh(path, units)
+    if (fiducials_board_mm is None) != (fiducials_scan_mm is None):
+        given = "fiducials_board_mm" if fiducials_scan_mm is None else "fiducials_scan_mm"
+        raise ScanError(f"{source}: {given} was given without its partner; fiducials need their places on the "
+                        "board and in the scan")
+    if fiducials_board_mm is not None:
+        scan_points = np.asarray(fiducials_scan_mm, dtype=float) * MM_PER_UNIT[units]
+        registration = fit_fiducials(fiducials_board_mm, scan_points, limits, source)
+    else:
+        registration = fit_board_icp(vertices, board_length_mm, board_width_mm,
+                                     initial_scan_to_board=initial_scan_to_board, limits=limits, source=source)
+    transform = registration.scan_to_board
+    board_vertices = vertices @ transform[:3, :3].T + transform[:3, 3]
+    return sample_removal(board_vertices, faces, shape, pixel_mm, registration)
+
+
+def sample_removal(vertices_mm: np.ndarray, faces: np.ndarray, shape: tuple, pixel_mm: float,
+                   registration: ScanRegistration | None = None) -> RemovalField:
+    """Removal at each pixel centre of a board-frame surface: -z of its highest point there.
+
+    Parameters
+    ----------
+    vertices_mm : ndarray, shape (n, 3)
+        Board-frame points (mm).
+    faces : ndarray of int, shape (m, 3)
+    shape : tuple of int
+        (ny, nx) pixels of the grid.
+    pixel_mm : float
+    registration : ScanRegistration, optional
+        Kept with the field.
+    """
+    mesh = trimesh.Trimesh(vertices_mm, faces, process=False)
+    grid = RemovalField(np.zeros(shape), pixel_mm)
+    x, y = np.meshgrid(grid.x_mm, grid.y_mm)
+    above = max(float(vertices_mm[:, 2].max()), 0.0) + 1.0
+    origins = np.column_stack([x.ravel(), y.ravel(), np.full(x.size, above)])
+    directions = np.tile([0.0, 0.0, -1.0], (x.size, 1))
+    # The first hit of a downward ray is the highest surface over the pixel: the carved top.
+    hits, rays, _ = mesh.ray.intersects_location(origins, directions, multiple_hits=False)
+    z = np.full(x.size, np.nan)
+    z[rays] = hits[:, 2]
+    return RemovalField(-z.reshape(shape), pixel_mm, registration)
+
+
+def _grid_shape(length_mm, width_mm, pixel_mm, source) -> tuple:
+    if not np.isfinite(pixel_mm) or pixel_mm <= 0:
+        raise ScanError(f"{source}: pixel_mm is {pixel_mm}; it must be > 0 mm")
+    counts = []
+    for name, size in (("board_width_mm", width_mm), ("board_length_mm", length_mm)):
+        count = round(size / pixel_mm) if np.isfinite(size) else 0
+        if count < 1 or abs(count * pixel_mm - size) > _WHOLE_PIXELS * size:
+            raise ScanError(f"{source}: {name} is {size} mm, which is not a whole number (>= 1) of {pixel_mm:g} mm "
+                            "pixels; give a pixel size that divides it")
+        counts.append(count)
+    return tuple(counts)
