@@ -16,6 +16,7 @@ from pathlib import Path
 from nets.bundle import ModelBundle
 from planner.panel import PanelSettings, plan_panel
 from planner.plan import Plan
+from planner.reachability import RobotCell
 from targets.board import Board
 from targets.heightfield import Heightfield
 from targets.io import load_target
@@ -64,7 +65,7 @@ class PlannedCarving:
 
 def plan_target(target, models=None, planner: str = "learned", pixel_mm: float | None = None,
                 depth_mm: float | None = None, board: Board | None = None, workers: int | None = None,
-                progress: bool = False) -> PlannedCarving:
+                progress: bool = False, robot: RobotCell | str | None = "irb1600-10-1.45") -> PlannedCarving:
     """Plan a target from any source of contract 3.
 
     Parameters
@@ -80,8 +81,15 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
         Processes for the learned planner (default: every core).
     progress : bool
         Progress bars on standard error.
+    robot : RobotCell, str or None
+        The cell every stroke is checked and re-planned in (``planner.reachability``); a variant's
+        name puts the board at the default work object; None plans without the robot.
     """
     heightfield = target if isinstance(target, Heightfield) else load_target(target, pixel_mm, depth_mm, board)
     bundle = None if planner == "boolean" else load_bundle(models)
-    result = plan_panel(heightfield, planner, bundle, PanelSettings(workers=workers, progress=progress))
+    if isinstance(robot, str):
+        from robot_model import Robot
+
+        robot = RobotCell(Robot.load(robot))
+    result = plan_panel(heightfield, planner, bundle, PanelSettings(workers=workers, progress=progress, robot=robot))
     return PlannedCarving(result.plan, heightfield, result.predicted)

@@ -16,6 +16,7 @@ import numpy as np
 from tqdm import tqdm
 
 from planner.plan import Cut, Plan
+from planner.reachability import RobotAwarePlanner, RobotCell, StrokePath
 from planner.strategies import BOOLEAN_ANGLE_DEG, BOOLEAN_FEED_MM_S, IdealGouge, LearnedPlanner, human_medians
 from planner.stroke import StrokeRequest
 from robot_model.gouge import DEFAULT_GOUGE
@@ -41,6 +42,9 @@ class PanelSettings:
         Passes allowed beyond the layers the target's depth needs (``max depth / max_cut_mm``,
         rounded up), to take off what the planned cuts are expected to leave.
     progress : bool
+    robot : RobotCell or None
+        When given, every stroke is checked on the robot as it is planned, and re-planned inside
+        the tool angles the robot reaches (``planner.reachability``).
     """
 
     layout: LayoutSettings = LayoutSettings()
@@ -48,6 +52,7 @@ class PanelSettings:
     clean_up_passes: int = 1
     workers: int | None = None
     progress: bool = True
+    robot: RobotCell | None = None
 
 
 @dataclass(frozen=True)
@@ -79,7 +84,8 @@ def plan_panel(target: Heightfield, planner: str = "learned", bundle=None, setti
             requests, sources = [], []
             for stroke in laid.strokes:
                 for part, suffix, note in _split_long(stroke, max_stroke):
-                    requests.append(_request(target, stroke, part, settings.layout, gouge))
+                    path = StrokePath(stroke.x_mm[part], stroke.y_mm[part], stroke.heading_deg, stroke.surface_mm[part])
+                    requests.append((_request(target, stroke, part, settings.layout, gouge), path))
                     sources.append((stroke, part, stroke.name + suffix, note))
             results = runner.map(requests, f"pass {index}")
             predicted_strokes = []
@@ -100,7 +106,8 @@ def plan_panel(target: Heightfield, planner: str = "learned", bundle=None, setti
             current = after
     plan = Plan(board=target.board.to_dict(), tool={"name": gouge.name, "width_mm": gouge.width_mm,
                                                      "radius_mm": gouge.radius_mm},
-                cuts=tuple(cuts), planner=planner, notes=tuple(notes))
+                cuts=tuple(cuts), planner=planner, notes=tuple(notes),
+                robot=settings.robot.to_dict() if settings.robot is not None else None)
     return PanelResult(plan, current, tuple(times))
 
 
@@ -176,12 +183,16 @@ def _predicted_stroke(stroke, frames, planned, gouge, name) -> Stroke:
 _WORKER = {}
 
 
-def _worker_init(bundle):
-    _WORKER["planner"] = LearnedPlanner(bundle)
+def _worker_init(bundle, cell, strategy=None):
+    strategy = strategy or LearnedPlanner(bundle)
+    _WORKER["planner"] = strategy if cell is None else RobotAwarePlanner(strategy, cell)
+    _WORKER["robot"] = cell is not None
 
 
-def _worker_plan(request):
-    return _WORKER["planner"].plan(request)
+def _worker_plan(job):
+    request, path = job
+    planner = _WORKER["planner"]
+    return planner.plan(request, path) if _WORKER["robot"] else planner.plan(request)
 
 
 class _Runner:
@@ -192,12 +203,12 @@ class _Runner:
         self.pool = None
 
     def __enter__(self):
-        if self.strategy is None:
-            workers = self.settings.workers or os.cpu_count() or 1
-            if workers > 1:
-                self.pool = ProcessPoolExecutor(workers, initializer=_worker_init, initargs=(self.bundle,))
-            else:
-                _worker_init(self.bundle)
+        workers = self.settings.workers or os.cpu_count() or 1
+        if self.strategy is None and workers > 1:
+            self.pool = ProcessPoolExecutor(workers, initializer=_worker_init,
+                                            initargs=(self.bundle, self.settings.robot))
+        else:
+            _worker_init(self.bundle, self.settings.robot, self.strategy)
         return self
 
     def __exit__(self, *exc):
@@ -206,8 +217,6 @@ class _Runner:
 
     def map(self, requests, label):
         show = dict(desc=label, unit="stroke", disable=not self.settings.progress, leave=False, total=len(requests))
-        if self.strategy is not None:
-            return [self.strategy.plan(r) for r in tqdm(requests, **show)]
         if self.pool is None:
             return [_worker_plan(r) for r in tqdm(requests, **show)]
         chunk = max(1, len(requests) // (8 * (self.settings.workers or os.cpu_count() or 1)))

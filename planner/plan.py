@@ -50,6 +50,9 @@ class Plan:
     notes : tuple of dict
         What happened to strokes that could not be planned as laid out: each ``{"stroke",
         "action" (split, relaxed, dropped), "reason"}``.
+    robot : dict or None
+        The robot cell the plan was checked against while planning (``variant`` and
+        ``workobject``: ``origin_mm``, ``yaw_deg``), or None when it was not.
     """
 
     board: dict
@@ -57,6 +60,7 @@ class Plan:
     cuts: tuple
     planner: str = "learned"
     notes: tuple = field(default=())
+    robot: dict | None = None
 
     @property
     def n_frames(self) -> int:
@@ -69,7 +73,8 @@ class Plan:
     def to_dict(self) -> dict:
         return {"version": PLAN_VERSION, "units": dict(UNITS), "simulated_predictions": True,
                 "planner": self.planner, "board": dict(self.board), "tool": dict(self.tool),
-                "cuts": [c.to_dict() for c in self.cuts], "notes": [dict(n) for n in self.notes]}
+                "cuts": [c.to_dict() for c in self.cuts], "notes": [dict(n) for n in self.notes],
+                **({"robot": dict(self.robot)} if self.robot is not None else {})}
 
     def save(self, path) -> Path:
         """Write the plan as JSON, whole or not at all."""
@@ -111,8 +116,12 @@ class Plan:
                 _check_frame(frame, f"frame {f} of cut {cut['id']!r}")
             parsed.append(Cut(cut["id"], pass_index, tuple(frames)))
         notes = data.get("notes", [])
+        robot = data.get("robot")
+        if robot is not None and not isinstance(robot, dict):
+            raise PlannerError(f"plan 'robot' is {type(robot).__name__}; it must be an object naming the variant and "
+                               "work object the plan was checked against")
         return cls(dict(board), dict(tool), tuple(parsed), str(data.get("planner", "unknown")),
-                   tuple(n for n in notes if isinstance(n, dict)) if isinstance(notes, list) else ())
+                   tuple(n for n in notes if isinstance(n, dict)) if isinstance(notes, list) else (), robot)
 
     @classmethod
     def load(cls, path) -> "Plan":
@@ -120,13 +129,17 @@ class Plan:
         try:
             if path.stat().st_size > MAX_PLAN_BYTES:
                 raise PlannerError(f"plan {path} is {path.stat().st_size} bytes; the limit is {MAX_PLAN_BYTES}")
-            data = json.loads(path.read_text(encoding="utf-8"))
+            data = json.loads(path.read_text(encoding="utf-8"), parse_constant=_refuse_constant)
         except FileNotFoundError:
             raise PlannerError(f"plan {path} does not exist") from None
         except IsADirectoryError:
             raise PlannerError(f"plan {path} is a folder, not a JSON file") from None
-        except (UnicodeDecodeError, json.JSONDecodeError) as error:
+        # ValueError: also a number of more than 4300 digits, which Python will not read as an int
+        except (UnicodeDecodeError, ValueError) as error:
             raise PlannerError(f"plan {path} is not valid JSON: {error}") from None
+        except RecursionError:
+            raise PlannerError(f"plan {path} nests its JSON deeper than Python's parser reads (about a thousand "
+                               "levels)") from None
         return cls.from_dict(data)
 
 
@@ -158,6 +171,18 @@ def _check_frame(frame, where):
 
 def _number(mapping, key, where):
     value = mapping.get(key)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise PlannerError(f"{key} in {where} is {value!r}; it must be a finite number")
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
+        shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
+        raise PlannerError(f"{key} in {where} is {shown}; it must be a finite number")
     return value
+
+
+def _finite(value) -> bool:
+    try:
+        return math.isfinite(value)
+    except OverflowError:   # an int too big for a float
+        return False
+
+
+def _refuse_constant(name: str):
+    raise PlannerError(f"the plan holds {name}, which is not JSON; every number must be finite")

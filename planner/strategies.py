@@ -64,7 +64,10 @@ class IdealGouge:
         m = depth.shape[0]
         predicted = {"depth_mm": depth, "width_mm": self.gouge.width_at_depth(depth),
                      "length_mm": np.full(m, request.target_length_mm)}
-        planned = PlannedStroke(np.full(m, self.tool_angle_deg), depth, np.full(m, self.feed_mm_s), predicted)
+        angle = np.full(m, self.tool_angle_deg)
+        if request.tool_angle_bounds_deg is not None:   # the robot's limits overrule the constant angle
+            angle = np.clip(angle, request.tool_angle_bounds_deg[:, 0], request.tool_angle_bounds_deg[:, 1])
+        planned = PlannedStroke(angle, depth, np.full(m, self.feed_mm_s), predicted)
         return [Piece(np.arange(m), request, planned)]
 
 
@@ -126,13 +129,13 @@ class LearnedPlanner:
         pieces = []
         for run in runs:
             if not deep_enough[run[0]]:
-                pieces.append(Piece(run, _part(request, run), None,
+                pieces.append(Piece(run, sub_request(request, run), None,
                                     f"trimmed: {run.size} frame(s) would need cuts shallower than the {shallowest:.2f} mm "
                                     "the nets were trained on, so they are left uncut"))
                 continue
             note = "" if run.size == request.n_frames else "trimmed: the stroke is cut around frames it cannot cut"
             pieces += [replace(p, note="; ".join(filter(None, (note, p.note))))
-                       for p in self._solve(_part(request, run), int(run[0]))]
+                       for p in self._solve(sub_request(request, run), int(run[0]))]
         return pieces
 
     def _solve(self, request: StrokeRequest, offset: int) -> list:
@@ -164,10 +167,10 @@ class LearnedPlanner:
 
 def split_request(request: StrokeRequest, at: int) -> list:
     """Two strokes from one, at frame ``at``."""
-    return [_part(request, np.arange(0, at)), _part(request, np.arange(at, request.n_frames))]
+    return [sub_request(request, np.arange(0, at)), sub_request(request, np.arange(at, request.n_frames))]
 
 
-def _part(request: StrokeRequest, frames: np.ndarray) -> StrokeRequest:
+def sub_request(request: StrokeRequest, frames: np.ndarray) -> StrokeRequest:
     """A stroke of some consecutive frames of another, measured from its own start."""
     s = np.asarray(request.s_mm)[frames]
     step = np.asarray(request.step_mm)[frames]

@@ -3,8 +3,8 @@
 from pathlib import Path
 
 from planner.plan import Plan
-from planner.rapid.writer import DEFAULT_ROBOT, ISO_REDUCED_SPEED_MM_S, RapidSettings, write_rapid
-from robot_model.irb1600 import VARIANTS
+from planner.rapid.writer import ISO_REDUCED_SPEED_MM_S, RapidSettings, write_rapid
+from planner.cli.robot_options import add_robot_options, robot_cell
 
 
 def add_parser(commands):
@@ -19,7 +19,7 @@ def add_parser(commands):
                     "cycle time printed, with every frame the joints hold below its planned feed.")
     parser.add_argument("plan", metavar="PLAN.json")
     parser.add_argument("--out", required=True, metavar="FILE.mod", help="where to write the program")
-    parser.add_argument("--robot", choices=sorted(VARIANTS), default=DEFAULT_ROBOT, help="the IRB 1600 variant")
+    add_robot_options(parser, allow_none=False)
     parser.add_argument("--max-speed-mm-s", type=float, default=ISO_REDUCED_SPEED_MM_S,
                         help="tool-speed limit for every move (default: ISO 10218-1's reduced speed, 250 mm/s)")
     parser.add_argument("--max-lines", type=int, default=RapidSettings.max_lines,
@@ -31,14 +31,15 @@ def run(args):
     plan = Plan.load(args.plan)
     air = min(RapidSettings.air_speed_mm_s, args.max_speed_mm_s)   # a lower limit slows the air moves too
     settings = RapidSettings(max_speed_mm_s=args.max_speed_mm_s, air_speed_mm_s=air, max_lines=args.max_lines)
-    program = write_rapid(plan, args.out, robot=args.robot, settings=settings)
+    cell = robot_cell(args, plan.robot)
+    program = write_rapid(plan, args.out, robot=cell.robot, workobject=cell.workobject, settings=settings)
     n_frames = sum(len(cut.trans_mm) - 2 for cut in program.cuts)
     parts = f" in {len(program.modules)} modules" if len(program.modules) > 1 else ""
     print(f"wrote {Path(args.out)}{parts}: {len(program.cuts)} cuts, {n_frames} frames on {program.robot}, "
           f"every target in reach and limits")
     from planner.motion import time_plan
 
-    timing = time_plan(plan, robot=args.robot)
+    timing = time_plan(plan, robot=cell.robot, workobject=cell.workobject)
     print(f"cycle time {timing.total_s:.1f} s: cutting {timing.cutting_s:.1f} s, air {timing.air_s:.1f} s")
     for problem in timing.problems:
         print(f"  timing: {problem}")

@@ -1,0 +1,32 @@
+"""The robot cell options that ``carve plan`` and ``carve rapid`` share: variant and board placement."""
+
+from planner.reachability import RobotCell
+from robot_model import Robot, WorkObject
+from robot_model.irb1600 import VARIANTS
+
+DEFAULT_VARIANT = "irb1600-10-1.45"
+
+
+def add_robot_options(parser, *, allow_none: bool) -> None:
+    none = " or none (no robot check while planning)" if allow_none else ""
+    parser.add_argument("--robot", choices=sorted(VARIANTS) + (["none"] if allow_none else []), default=None,
+                        help=f"the IRB 1600 variant{none} (default: the plan's, else {DEFAULT_VARIANT})")
+    parser.add_argument("--board-origin-mm", type=float, nargs=3, metavar=("X", "Y", "Z"), default=None,
+                        help="the board's corner in the robot's base frame, mm (default: the plan's, else "
+                             f"{' '.join(f'{v:g}' for v in WorkObject.origin_mm)})")
+    parser.add_argument("--board-yaw-deg", type=float, default=None,
+                        help=f"the board's x axis from the base's x axis, degrees (default: the plan's, else "
+                             f"{WorkObject.yaw_deg:g})")
+
+
+def robot_cell(args, recorded: dict | None = None) -> RobotCell | None:
+    """The cell the options name, filling what they leave out from a plan's ``robot`` record."""
+    if args.robot == "none":
+        return None
+    base = RobotCell.from_dict(recorded) if recorded else None
+    variant = args.robot or (base.robot.variant.name if base else DEFAULT_VARIANT)
+    workobject = base.workobject if base else WorkObject()
+    origin = tuple(args.board_origin_mm) if args.board_origin_mm else workobject.origin_mm
+    yaw = workobject.yaw_deg if args.board_yaw_deg is None else args.board_yaw_deg
+    robot = base.robot if base and base.robot.variant.name == variant else Robot.load(variant)
+    return RobotCell(robot, workobject=WorkObject(origin, yaw))

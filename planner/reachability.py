@@ -1,0 +1,197 @@
+"""The robot's limits fed back into the plan: tool-angle bounds per frame, and frames no angle reaches.
+
+A stroke is planned first as the nets alone would have it; its frames are then solved on the
+robot (``robot_model.check_frames``: reach, joint ranges, singularities, wrist flips). Where a
+frame fails, every candidate tool angle is tried there; the frame's bounds become the run of
+working candidates nearest the planned angle, and the stroke is planned again inside them. A
+frame that no candidate angle reaches is cut around (its neighbours are planned as separate
+pieces), and the plan's notes say which frames and why. Strokes the robot carries out as planned
+cost one extra inverse-kinematics pass and nothing more.
+"""
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from planner.strategies import Piece, sub_request
+from robot_model import BoardFrames, GougeTool, Robot, WorkObject, check_frames
+
+CANDIDATE_ANGLES_DEG = tuple(float(a) for a in np.arange(22.0, 61.0, 2.0))
+"""Tool angles tried at a failing frame: the planner's default range, every 2 degrees."""
+
+
+@dataclass(frozen=True)
+class RobotCell:
+    """The robot, its tool and where the board sits: what a plan must be reachable in.
+
+    Examples
+    --------
+    >>> cell = RobotCell(Robot.load("irb1600-10-1.45"))
+    >>> report = cell.check(StrokePath([100.0, 110.0], [100.0, 100.0], 0.0, [0.0, 0.0]),
+    ...                     tool_angle_deg=[30.0, 30.0], depth_mm=[1.0, 1.0])
+    >>> report.is_success()
+    True
+    """
+
+    robot: Robot
+    tool: GougeTool = GougeTool()
+    workobject: WorkObject = WorkObject()
+    candidate_angles_deg: tuple = CANDIDATE_ANGLES_DEG
+
+    def to_dict(self) -> dict:
+        """What a plan records of the cell (``Plan.robot``)."""
+        return {"variant": self.robot.variant.name,
+                "workobject": {"origin_mm": [float(v) for v in self.workobject.origin_mm],
+                               "yaw_deg": float(self.workobject.yaw_deg)}}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "RobotCell":
+        """The cell a plan records, refused with a PlannerError naming the field when malformed."""
+        from planner.errors import PlannerError
+
+        variant, workobject = data.get("variant"), data.get("workobject", {})
+        if not isinstance(variant, str) or not isinstance(workobject, dict):
+            raise PlannerError(f"plan robot is {data!r}; it needs a 'variant' name and a 'workobject' object")
+        try:
+            origin = tuple(float(v) for v in workobject.get("origin_mm", WorkObject.origin_mm))
+            yaw = float(workobject.get("yaw_deg", WorkObject.yaw_deg))
+            return cls(Robot.load(variant), workobject=WorkObject(origin, yaw))
+        except (TypeError, ValueError) as error:
+            raise PlannerError(f"plan robot work object {workobject!r} is malformed: {error}") from None
+
+    def check(self, path: "StrokePath", tool_angle_deg, depth_mm):
+        """``check_frames`` for the path's frames at the given commands, shape (n,) each."""
+        n = len(path.x_mm)
+        frames = BoardFrames(path.x_mm, path.y_mm, np.broadcast_to(path.heading_deg, (n,)),
+                             np.asarray(tool_angle_deg, float),
+                             np.asarray(path.surface_mm, float) + np.asarray(depth_mm, float))
+        return check_frames(frames, self.robot, self.tool, self.workobject)
+
+
+@dataclass(frozen=True)
+class StrokePath:
+    """Where a stroke's frames lie on the board (arrays of shape (n,), mm and degrees).
+
+    ``surface_mm`` is the surface the stroke meets, below the board's top; a frame's commanded
+    depth is measured from it.
+    """
+
+    x_mm: np.ndarray
+    y_mm: np.ndarray
+    heading_deg: float
+    surface_mm: np.ndarray
+
+    def part(self, frames) -> "StrokePath":
+        return StrokePath(np.asarray(self.x_mm)[frames], np.asarray(self.y_mm)[frames], self.heading_deg,
+                          np.asarray(self.surface_mm)[frames])
+
+
+@dataclass(frozen=True)
+class AngleBounds:
+    """Per-frame tool-angle bounds, shape (n, 2) in degrees, NaN rows where no candidate works; the
+    frames that failed at their planned angle; and for the frames no candidate reaches, why."""
+
+    bounds_deg: np.ndarray
+    failing: tuple = ()
+    reasons: dict = field(default_factory=dict)
+
+    @property
+    def reachable(self) -> np.ndarray:
+        return ~np.isnan(self.bounds_deg[:, 0])
+
+
+def angle_bounds(cell: RobotCell, path: StrokePath, tool_angle_deg, depth_mm) -> AngleBounds:
+    """Bounds that keep every frame of the path within the robot's limits, near the planned angles.
+
+    Frames that pass at their planned angle keep the cell's whole candidate range; a failing frame
+    gets the run of consecutive working candidates nearest its planned angle.
+    """
+    angle = np.asarray(tool_angle_deg, float)
+    planned = cell.check(path, angle, depth_mm)
+    candidates = np.asarray(cell.candidate_angles_deg, float)
+    n = len(angle)
+    bounds = np.tile([candidates[0], candidates[-1]], (n, 1)).astype(float)
+    failing = planned.failed_frames
+    if not failing:
+        return AngleBounds(bounds)
+    works = np.ones((n, candidates.size), bool)
+    for k, candidate in enumerate(candidates):
+        for frame in cell.check(path, np.full(n, candidate), depth_mm).failed_frames:
+            works[frame, k] = False
+    first_issue = {}
+    for issue in planned.issues:
+        first_issue.setdefault(issue.frame, issue.message)
+    reasons = {}
+    for frame in failing:
+        run = _nearest_run(works[frame], candidates, angle[frame])
+        if run is None:
+            bounds[frame] = np.nan
+            reasons[frame] = first_issue[frame].split(": ", 1)[-1]
+        else:
+            bounds[frame] = run
+    return AngleBounds(bounds, tuple(failing), reasons)
+
+
+def _nearest_run(works, candidates, angle_deg):
+    """(lowest, highest) of the run of working candidates nearest ``angle_deg``, or None."""
+    if not works.any():
+        return None
+    edges = np.flatnonzero(np.diff(np.r_[0, works.astype(int), 0]))
+    runs = [(candidates[a], candidates[b - 1]) for a, b in zip(edges[::2], edges[1::2])]
+    return min(runs, key=lambda run: max(run[0] - angle_deg, angle_deg - run[1], 0.0))
+
+
+class RobotAwarePlanner:
+    """A stroke strategy whose pieces the robot can carry out: plans, checks, narrows and re-plans.
+
+    Parameters
+    ----------
+    strategy : LearnedPlanner or IdealGouge
+        Plans a :class:`planner.stroke.StrokeRequest`; its ``tool_angle_bounds_deg`` are honoured.
+    cell : RobotCell
+    """
+
+    def __init__(self, strategy, cell: RobotCell):
+        self.strategy, self.cell = strategy, cell
+
+    @property
+    def name(self):
+        return self.strategy.name
+
+    def plan(self, request, path: StrokePath) -> list:
+        """Pieces of the stroke, as ``strategy.plan`` gives them, that pass ``check_frames``."""
+        pieces = []
+        for piece in self.strategy.plan(request):
+            pieces += self._fit(piece, path.part(piece.frames)) if piece.planned is not None else [piece]
+        return pieces
+
+    def _fit(self, piece: Piece, path: StrokePath) -> list:
+        planned = piece.planned
+        found = angle_bounds(self.cell, path, planned.tool_angle_deg, planned.depth_mm)
+        if not found.failing:
+            return [piece]
+        out = []
+        reachable = found.reachable
+        runs = np.split(np.arange(len(reachable)), np.flatnonzero(np.diff(reachable.astype(int))) + 1)
+        for run in runs:
+            if not reachable[run[0]]:
+                reason = found.reasons[int(run[0])]
+                out.append(Piece(piece.frames[run], sub_request(piece.request, run), None,
+                                 f"unreachable: {run.size} frame(s) no tool angle from "
+                                 f"{self.cell.candidate_angles_deg[0]:g} to {self.cell.candidate_angles_deg[-1]:g} "
+                                 f"deg reaches on the robot, so they are left uncut ({reason})"))
+                continue
+            request = replace(sub_request(piece.request, run), tool_angle_bounds_deg=found.bounds_deg[run])
+            for sub in self.strategy.plan(request):
+                frames = piece.frames[run[sub.frames]]
+                out.append(self._checked(replace(sub, frames=frames), path.part(run[sub.frames]), piece.note))
+        return out
+
+    def _checked(self, piece: Piece, path: StrokePath, earlier_note: str) -> Piece:
+        """The re-planned piece, or dropped when the robot still cannot carry it out."""
+        notes = [earlier_note, "narrowed: tool-angle bounds from the robot's limits", piece.note]
+        if piece.planned is not None:
+            report = self.cell.check(path, piece.planned.tool_angle_deg, piece.planned.depth_mm)
+            if report.issues:
+                return replace(piece, planned=None, note=f"dropped: robot: {report.issues[0].message}")
+        return replace(piece, note="; ".join(filter(None, notes)))
