@@ -5,10 +5,11 @@ parameters; its cost is a sum of named terms and its constraints named objects, 
 tuned and reported on its own.
 """
 
-from planner.stroke.constraints import ClassifierMargin, DomainDensity, NoOvercut, RateLimits
-from planner.stroke.costs import CycleTime, RemovalReward, Smoothness, Tracking
+from planner.stroke.constraints import ClassifierMargin, DesignerLabelMargin, DomainDensity, NoOvercut, RateLimits
+from planner.stroke.costs import CycleTime, DesignerLabelPenalty, RemovalReward, Smoothness, Tracking
 from planner.stroke.problem import StrokeProblem, StrokeRequest, ToolBounds
 from planner.stroke.result import StrokeSolution
 
-__all__ = ["ClassifierMargin", "DomainDensity", "NoOvercut", "RateLimits", "CycleTime", "RemovalReward",
-           "Smoothness", "Tracking", "StrokeProblem", "StrokeRequest", "ToolBounds", "StrokeSolution"]
+__all__ = ["ClassifierMargin", "DesignerLabelMargin", "DomainDensity", "NoOvercut", "RateLimits", "CycleTime",
+           "DesignerLabelPenalty", "RemovalReward", "Smoothness", "Tracking", "StrokeProblem", "StrokeRequest",
+           "ToolBounds", "StrokeSolution"]

@@ -96,4 +96,30 @@ class RateLimits:
                                             ("feed", c.feed, self.feed_mm_s))]
 
 
+@dataclass(frozen=True)
+class DesignerLabelMargin:
+    """Every ensemble member of the designer net keeps a designer label off (or on) with a margin.
+
+    For a label to avoid (``avoid=True``, e.g. ``rough_surface``) ``logit <= -margin`` at every
+    frame, for each member; for a label wanted (``avoid=False``, e.g. ``crisp_edge``) ``logit >=
+    margin``. Posed through the sigmoid, as :class:`ClassifierMargin` is and for the same reason.
+    The bundle must have learned the label (``carve train --labels``).
+    """
+
+    label: str
+    margin: float = 1.0
+    avoid: bool = True
+    enabled: bool = True
+
+    @property
+    def name(self) -> str:
+        return f"designer_margin:{self.label}"
+
+    def rows(self, c):
+        half = lambda z: 1.0 / (1.0 + ca.exp(-z)) - 0.5
+        sign = -1.0 if self.avoid else 1.0
+        return [Rows(f"{self.name}[{k}]", c.mask * half(sign * logit - self.margin), np.zeros(c.n), np.full(c.n, INF))
+                for k, logit in enumerate(c.designer_member_logits(self.label))]
+
+
 DEFAULT_CONSTRAINTS = (ClassifierMargin(), DomainDensity(), NoOvercut(), RateLimits())

@@ -76,4 +76,28 @@ class CycleTime:
         return ca.sum2(c.mask * c.step / c.feed)
 
 
+@dataclass(frozen=True)
+class DesignerLabelPenalty:
+    """A designer label's predicted probability, averaged over the frames: to avoid it (the
+    default, e.g. ``rough_surface``) or, with ``avoid=False``, one minus it, to want it.
+
+    The probability is the sigmoid of the designer net's mean logit; the bundle must have
+    learned the label (``carve train --labels``). A weight of 1 trades a stroke's whole
+    probability of the label against about 1 mm^2 of tracking error or 1 cm^3 of removal.
+    """
+
+    label: str
+    weight: float = 1.0
+    avoid: bool = True
+
+    @property
+    def name(self) -> str:
+        return f"designer:{self.label}"
+
+    def expression(self, c):
+        probability = 1.0 / (1.0 + ca.exp(-c.designer_mean_logit(self.label)))
+        share = probability if self.avoid else 1.0 - probability
+        return ca.sum2(c.mask * share) / c.n_active
+
+
 DEFAULT_COSTS = (Tracking(), RemovalReward(), Smoothness(), CycleTime())

@@ -2,7 +2,9 @@
 
 Decision variables, per frame: tool angle (deg), commanded depth below the surface (mm) and
 feed (mm/s). The exported forward net predicts depth, width, length and force; the exported
-classifier gives every ensemble member's logits. The cost is a weighted sum of named terms and
+classifier gives every ensemble member's logits, and so does the designer net where the bundle
+has learned designer labels (paper section 3.2; see ``DesignerLabelMargin`` and
+``DesignerLabelPenalty``). The cost is a weighted sum of named terms and
 the constraints are named objects (see ``costs`` and ``constraints``). Everything that changes
 from stroke to stroke — grain angle, positions, target and limit profiles, the stroke's length,
 whether it is a finishing or a roughing stroke, which frames are real — is a parameter, so the
@@ -16,7 +18,7 @@ import casadi as ca
 import numpy as np
 
 from nets.bundle import ModelBundle
-from nets.features import CLASSIFIER, COMMANDS
+from nets.features import CLASSIFIER, COMMANDS, DESIGNER
 from planner.errors import PlannerError
 from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
@@ -107,6 +109,33 @@ class Context:
         domain = bundle.domain
         Xd = ca.vertcat(*[inputs[name] for name in domain.columns])
         self.density_margin = domain_function(domain, n)(Xd)[2]
+        self.designer_labels = list(bundle.designer_labels)
+        if self.designer_labels:
+            designer = bundle[DESIGNER]
+            Xg = ca.vertcat(*[inputs[name] for name in designer.inputs])
+            self.designer_mean, self.designer_members = designer.to_casadi(n)(Xg)
+            self.n_designer_members = len(designer.members)
+
+    def designer_mean_logit(self, label: str) -> ca.MX:
+        """The designer net's ensemble-mean logit of ``label`` at every frame, (1 x n)."""
+        return self.designer_mean[self._designer_row(label), :]
+
+    def designer_member_logits(self, label: str) -> list:
+        """Each designer-net member's logit of ``label`` at every frame, a (1 x n) row per member."""
+        j, n_labels = self._designer_row(label), len(self.designer_labels)
+        return [self.designer_members[k * n_labels + j, :] for k in range(self.n_designer_members)]
+
+    def _designer_row(self, label):
+        check_designer_label(label, self.designer_labels)
+        return self.designer_labels.index(label)
+
+
+def check_designer_label(label: str, learned) -> None:
+    """Refuse a designer label the bundle has not learned, naming those it has."""
+    if label not in learned:
+        has = f"it has learned {', '.join(learned)}" if learned else "it has learned none"
+        raise PlannerError(f"the model bundle has no designer label {label!r} ({has}); train one with "
+                           f"`carve train --data FILE.csv --labels {label} --out DIR` on data holding a {label} column")
 
 
 N_PARAMETER_ROWS = 7
@@ -145,9 +174,10 @@ class StrokeProblem:
         self.ubg = np.concatenate([r.upper for r in rows]) if rows else np.zeros(0)
         options = {"ipopt": {**_IPOPT, **(ipopt_options or {})}, "print_time": False}
         self._solver = ca.nlpsol("stroke", "ipopt", {"x": x, "p": p, "f": sum(terms), "g": ca.transpose(g)}, options)
-        predictions = ca.vertcat(context.depth, context.width, context.length, context.force, context.classifier_mean)
+        logits = [context.classifier_mean] + ([context.designer_mean] if context.designer_labels else [])
+        predictions = ca.vertcat(context.depth, context.width, context.length, context.force, *logits)
         self._evaluate = ca.Function("evaluate", [x, p], [predictions, ca.vertcat(*terms), ca.transpose(g)])
-        self._labels = context.labels
+        self._labels = context.labels + context.designer_labels
         self.lbx, self.ubx = _variable_bounds(bundle, bounds, n)
 
     def solve(self, request: StrokeRequest, warm_start=None) -> StrokeSolution:
@@ -213,13 +243,20 @@ class StrokeProblem:
     def _result(self, x, p, m, stats, elapsed):
         n = self.n
         predictions, terms, g = (np.asarray(v) for v in self._evaluate(x, p))
-        violated = []
+        violated, active = [], []
         offset = 0
         for r in self._rows:
             size = r.lower.shape[0]
             values = g.ravel()[offset:offset + size]
             if np.any(values < r.lower - _VIOLATION_TOLERANCE) or np.any(values > r.upper + _VIOLATION_TOLERANCE):
                 violated.append(r.name)
+            else:
+                # Padded frames are masked to 0, which would sit on a bound of 0: only real frames count.
+                real = slice(0, m if size == n else m - (n - size))
+                on_bound = np.abs(values[real] - r.lower[real]) <= _VIOLATION_TOLERANCE
+                on_bound |= np.abs(values[real] - r.upper[real]) <= _VIOLATION_TOLERANCE
+                if on_bound.any():
+                    active.append(r.name)
             offset += size
         logits = predictions[4:4 + len(self._labels), :m]
         probability = 1.0 / (1.0 + np.exp(-logits))
@@ -231,7 +268,7 @@ class StrokeProblem:
         solved = bool(stats.get("success", False)) and not violated
         return StrokeSolution(status, solved, x[:m], x[n:n + m], x[2 * n:2 * n + m], predicted,
                               {cost.name: float(t) for cost, t in zip(self.costs, terms.ravel())},
-                              int(stats.get("iter_count", 0)), elapsed, tuple(violated))
+                              int(stats.get("iter_count", 0)), elapsed, tuple(violated), tuple(active))
 
 
 def _variable_bounds(bundle, bounds, n):

@@ -20,13 +20,17 @@ class StrokeSolution:
     predicted : dict of str to ndarray
         The nets' predictions at the solution: ``depth_mm``, ``width_mm``, ``length_mm``,
         ``force_n``, and probabilities ``p_success``, ``p_tool_damaging``,
-        ``p_material_removal`` (from the ensemble's mean logits).
+        ``p_material_removal`` (from the ensemble's mean logits), and ``p_<label>`` for every
+        designer label the bundle has learned (e.g. ``p_rough_surface``).
     objective_terms : dict of str to float
         Each cost term's weighted value at the solution.
     iterations : int
     solve_time_s : float
     violated : tuple of str
         Names of the constraints that do not hold (within 1e-4) at the returned point.
+    active : tuple of str
+        Names of the constraints that hold but sit on a bound (within 1e-4) at some frame:
+        those that shaped the solution.
     """
 
     status: str
@@ -39,6 +43,7 @@ class StrokeSolution:
     iterations: int = 0
     solve_time_s: float = 0.0
     violated: tuple = ()
+    active: tuple = ()
 
     @property
     def objective(self) -> float:
