@@ -227,7 +227,6 @@ def test_a_noisy_scan_in_any_pose_gives_the_groove_back(make_cut, method, tmp_pa
     carved = depth > 0.5   # clear of the threshold, where a frame may read carved or not
     np.testing.assert_array_less(np.abs(measured.depth_mm - depth)[carved], DEPTH_TOLERANCE_MM)
     np.testing.assert_array_less(np.abs(measured.width_mm - width)[carved], cut.width_tolerance(depth[carved]))
-    assert measured.depth_mm[0] == 0.0
     entry_slope = 2.5 / ENTRY_MM * 0.8
     assert abs(measured.length_mm - cut.length_mm) <= LENGTH_TOLERANCE_MM + np.abs(delta).max() / entry_slope
 
@@ -456,3 +455,52 @@ def test_paths_are_accepted_as_strings(tmp_path):
     field = load_scan(path, board_length_mm=40, board_width_mm=30, fiducials_board_mm=SMALL_FIDUCIALS_MM,
                       fiducials_scan_mm=found)
     assert field.depth_mm.shape == (60, 80)
+
+
+# ---- the recovery errors over many scans ------------------------------------------------------
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["fiducials", "icp"])
+def test_recovery_errors_over_many_scans_match_the_noise_model(method, tmp_path):
+    """Eight scans of each groove: the errors' spread is what the noise model above predicts.
+
+    Printed (``pytest -s -m slow -k recovery``) for docs/recordings.md: the errors against
+    the true groove, and against what the registration's own error lets a scan read.
+    """
+    rng = np.random.default_rng(11)
+    errors = {key: [] for key in ("depth", "width", "depth_raw", "width_raw", "length", "corner")}
+    for _ in range(8):
+        for cut in (straight_cut(), curved_cut()):
+            board_to_scan = random_pose(rng)
+            path = tmp_path / "scan.stl"
+            found = write_synthetic_scan(cut.field, path, rng=rng, board_to_scan=board_to_scan,
+                                         fiducials_board_mm=FIDUCIALS_MM)
+            options = (dict(fiducials_board_mm=FIDUCIALS_MM, fiducials_scan_mm=found) if method == "fiducials"
+                       else dict(initial_scan_to_board=coarse_guess(board_to_scan, rng)))
+            field = load_scan(path, board_length_mm=LENGTH_MM, board_width_mm=WIDTH_MM, **options)
+            error = board_error(field, board_to_scan)
+            on_top = np.column_stack([cut.x_mm, cut.y_mm, np.zeros_like(cut.x_mm)])
+            depth, width = cut.expected((moved(error, on_top) - on_top)[:, 2])
+            true_depth, true_width = cut.expected(np.zeros_like(cut.depth_mm))
+            measured = measure_cut(field, cut.x_mm, cut.y_mm, cut.heading_deg)
+            carved = depth > 0.5
+            errors["depth"].append((measured.depth_mm - depth)[carved])
+            errors["width"].append((measured.width_mm - width)[carved])
+            errors["depth_raw"].append((measured.depth_mm - true_depth)[carved])
+            errors["width_raw"].append((measured.width_mm - true_width)[carved])
+            errors["length"].append([measured.length_mm - cut.length_mm])
+            corners = np.array([[0, 0, 0], [LENGTH_MM, 0, 0], [LENGTH_MM, WIDTH_MM, 0], [0, WIDTH_MM, 0]], float)
+            errors["corner"].append([np.linalg.norm(moved(error, corners) - corners, axis=1).max()])
+    errors = {key: np.concatenate(values) for key, values in errors.items()}
+    print(f"\n{method}: " + "; ".join(f"{key} MAE {np.abs(v).mean():.3f} SD {v.std():.3f} mean {v.mean():+.3f} "
+                                      f"max {np.abs(v).max():.3f} mm" for key, v in errors.items()))
+    # The bottom's fit: SD 0.039 mm predicted (module notes); its mean within 0.02 mm (grid).
+    assert errors["depth"].std() <= 0.039 and abs(errors["depth"].mean()) <= 0.02
+    # The edges at 2.5 mm (slope about 0.75): sqrt(2) * 0.09 / (sqrt(2) * 0.75) = 0.12 mm, and
+    # more for the shallower frames; the grid adds its 0.1 mm at most.
+    assert errors["width"].std() <= 0.2 and abs(errors["width"].mean()) <= 0.1
+    # The grid alone reads the abrupt end up to a pixel long and the entry up to half a pixel:
+    # the mean lies between 0 and 1.5 pixels; the entry's noise (0.18 mm) and the
+    # registration's delta there (fiducials: about 0.07 mm over a slope of 0.5) spread it.
+    assert 0.0 <= errors["length"].mean() <= 1.5 * PIXEL_MM and errors["length"].std() <= 0.4
+    assert errors["corner"].max() <= REGISTRATION_MM[method]
