@@ -13,3 +13,7 @@ class DatasetError(NetsError):
 
 class ScanError(NetsError):
     """A scan of a carved board that cannot be read, registered to the board or measured."""
+
+
+class RecordingError(NetsError):
+    """A motion-capture recording, force log or pivot recording that cannot be read or used."""

@@ -1,0 +1,123 @@
+"""The text of a recording's CSV file, and its cells as numbers, refused with line and column.
+
+Motion-capture exports, force logs and pivot recordings are all CSV. Each reader takes the
+rows from :func:`read_csv_rows` and turns columns of cells into numbers with
+:func:`numeric_cells`, so that every refusal reads the same way:
+``x_mm in line 12, column 3 of take.csv is 'abc'; it must be a number``.
+"""
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from nets.errors import RecordingError
+
+
+def read_csv_rows(path, what: str, first_only: bool = False) -> tuple[list[list[str]], list[int]]:
+    """Every row of a CSV file as text, and the file line each row ends on.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    what : str
+        What the file is, for refusals: ``"motion-capture recording"``.
+    first_only : bool
+        Stop after the first row that is not blank (to tell a file's layout cheaply).
+
+    Returns
+    -------
+    rows : list of list of str
+        Cells with the surrounding spaces removed; blank rows are kept (as ``[]``), because
+        a Motive export's layout counts them.
+    lines : list of int
+        1-based file line of each row.
+
+    Raises
+    ------
+    RecordingError
+        When the file is missing, not a file, not UTF-8 text or not CSV.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "log.csv"
+    >>> _ = path.write_text("time_s, fx_n\\n0.0, 1.5\\n")
+    >>> read_csv_rows(path, "force log")
+    ([['time_s', 'fx_n'], ['0.0', '1.5']], [1, 2])
+    """
+    source = str(path)
+    try:
+        # utf-8-sig also reads the byte-order mark that spreadsheet programs put first
+        with Path(path).open(newline="", encoding="utf-8-sig") as file:
+            reader = csv.reader(file)
+            rows, lines = [], []
+            for row in reader:
+                rows.append([cell.strip() for cell in row])
+                lines.append(reader.line_num)
+                if first_only and any(rows[-1]):
+                    break
+    except FileNotFoundError:
+        raise RecordingError(f"{what} {source} does not exist") from None
+    except IsADirectoryError:
+        raise RecordingError(f"{what} {source} is a directory, not a CSV file") from None
+    except UnicodeDecodeError as error:
+        raise RecordingError(f"{what} {source} is not UTF-8 text ({error.reason})") from None
+    except csv.Error as error:
+        raise RecordingError(f"{what} {source} is not readable CSV: {error}") from None
+    except OSError as error:
+        raise RecordingError(f"cannot read {what} {source}: {error.strerror}") from None
+    return rows, lines
+
+
+def is_blank(row: list[str]) -> bool:
+    """Whether a row holds no text at all (Motive writes its blank row as ``","``)."""
+    return not any(row)
+
+
+def numeric_cells(cells: list[str], name: str, column: int, lines: list[int], source: str,
+                  allow_empty: bool) -> np.ndarray:
+    """One column's cells as float64 of shape (n,), NaN for an empty cell where allowed.
+
+    Parameters
+    ----------
+    cells : list of str
+        The column's cell in each row.
+    name : str
+        What the column holds, for refusals: ``"Position X of rigid body 'Tool'"``.
+    column : int
+        0-based column index; refusals count from 1, as a spreadsheet does.
+    lines : list of int
+        The file line of each cell.
+    source : str
+        The file.
+    allow_empty : bool
+        An empty cell is a dropped sample (NaN) if True, and refused if False.
+
+    Raises
+    ------
+    RecordingError
+        At the first cell that is not a finite number (or is empty where that is refused).
+    """
+    text = np.array(cells, dtype=object)
+    empty = text == ""
+    values = np.full(text.shape[0], np.nan)
+    try:
+        values[~empty] = np.asarray(text[~empty], dtype=float)
+    except ValueError:
+        # Only a column that is refused pays for reading its cells one by one.
+        values[~empty] = [_number_or_nan(cell) for cell in text[~empty]]
+    bad = (~empty & ~np.isfinite(values)) | (empty & (not allow_empty))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        shown = "empty" if empty[i] else repr(cells[i])
+        raise RecordingError(f"{name} in line {lines[i]}, column {column + 1} of {source} is {shown}; "
+                             "it must be a finite number")
+    return values
+
+
+def _number_or_nan(cell: str) -> float:
+    try:
+        return float(cell)
+    except ValueError:
+        return np.nan

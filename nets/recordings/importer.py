@@ -1,0 +1,329 @@
+"""A recording session in, cut-dataset rows (contract 1) out: motion capture, force log and scan.
+
+The steps, each in its own module:
+
+1. read the motion capture (:mod:`~nets.recordings.mocap`), and the tool's tip from a pivot
+   recording (:mod:`~nets.recordings.pivot`) or as given;
+2. the board's pose, averaged over the take (:mod:`~nets.recordings.board_frame`), and the
+   tip and shaft in the board frame, bridged and smoothed (:mod:`~nets.recordings.tip_track`);
+3. the force log (:mod:`~nets.recordings.force_log`) put on the motion-capture clock
+   (:mod:`~nets.recordings.clock`);
+4. the cuts (:mod:`~nets.recordings.cut_detection`), each resampled into frames
+   (:mod:`~nets.recordings.cut_frames`) with the force averaged about each frame and the stall
+   label (:mod:`~nets.recordings.stall`);
+5. the outcomes: measured on the scan (:mod:`~nets.recordings.scan`) where one is given.
+
+Without a scan the outcomes come from the track itself, and say so in the ``outcome_source``
+column (``track``; ``scan`` otherwise): ``depth_mm`` is the tip's tracked depth, ``width_mm``
+the gouge's section at that depth, ``length_mm`` the tracked length. Such rows describe the
+edge's path, not the groove it left (tear-out, a groove running on past the exit), so a
+dataset that is to teach outcomes needs the scan. ``material_removal`` is 1 where the
+outcome depth passes the depth a scan resolves (``TOLERANCES.removal_depth_mm``).
+"""
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from nets.dataset import CutDataset
+from nets.errors import RecordingError
+from nets.recordings.board_frame import BoardFrame, ClampedBoard
+from nets.recordings.clock import DEFAULT_MAX_OFFSET_S, ClockAlignment, estimate_clock_offset
+from nets.recordings.cut_detection import CutDetection, find_cuts
+from nets.recordings.cut_frames import cut_frames
+from nets.recordings.fiducials import read_fiducials
+from nets.recordings.force_log import ForceLog, read_force_log
+from nets.recordings.mocap import read_mocap
+from nets.recordings.pivot import PivotCalibration, calibrate_pivot
+from nets.recordings.stall import StallRule
+from nets.recordings.tip_track import Smoothing, TipTrack, track_tip
+from nets.recordings.tool_geometry import ToolGeometry
+from robot_model.gouge import DEFAULT_GOUGE, Gouge
+from robot_model.tolerances import TOLERANCES
+
+
+@dataclass(frozen=True)
+class RecordingSetup:
+    """How the recording was made: the rigid bodies, the board and the tool.
+
+    Parameters
+    ----------
+    tool_body, board_body : str
+        Names of the tool's and the board's rigid bodies in the recording.
+    board_frame : BoardFrame
+        Where the board frame sits on the board's rigid body.
+    board_length_mm, board_width_mm : float
+        The board's size along x and y (mm), for the scan.
+    grain_direction_deg : float
+        The heading that cuts with the grain, from the board's x axis (deg).
+    shaft_axis : str, optional
+        The tool body's axis along the shaft (see :class:`ToolGeometry`); None: from the tip
+        to the body's origin.
+    gouge : Gouge
+        The tool, written to the ``tool`` column; without a scan its section gives the width.
+    """
+
+    tool_body: str = "Tool"
+    board_body: str = "Board"
+    board_frame: BoardFrame = BoardFrame()
+    board_length_mm: float = 300.0
+    board_width_mm: float = 200.0
+    grain_direction_deg: float = 0.0
+    shaft_axis: str | None = None
+    gouge: Gouge = DEFAULT_GOUGE
+
+
+@dataclass(frozen=True)
+class ImportSettings:
+    """How a recording is turned into rows.
+
+    Parameters
+    ----------
+    session : str
+        The ``session`` column.
+    frame_spacing_mm : float
+        Arc length between a cut's frames (mm).
+    clock_offset_s : float, optional
+        ``t_mocap - t_force`` (s); None estimates it by cross-correlation.
+    max_clock_offset_s : float
+        The largest offset the estimate searches (s).
+    force_window_s : float
+        Each frame's force is the mean over this window about the frame's time (s).
+    detection : CutDetection
+    stall : StallRule
+    smoothing : Smoothing
+    scan_pixel_mm : float
+        Pixel of the scan's removal field (mm).
+    scan_units : str
+        Length unit of the scan file and of the fiducials' scan places.
+    cut_id_prefix : str, optional
+        Cut ids are ``PREFIX-001``, ...; default the motion-capture file's name.
+    """
+
+    session: str = "recorded"
+    frame_spacing_mm: float = 2.0
+    clock_offset_s: float | None = None
+    max_clock_offset_s: float = DEFAULT_MAX_OFFSET_S
+    force_window_s: float = 0.025
+    detection: CutDetection = CutDetection()
+    stall: StallRule = StallRule()
+    smoothing: Smoothing = Smoothing()
+    scan_pixel_mm: float = 0.5
+    scan_units: str = "mm"
+    cut_id_prefix: str | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class RecordingImport:
+    """What :func:`import_recording` made, and how.
+
+    Attributes
+    ----------
+    dataset : CutDataset
+        The rows (contract 1), with extras ``time_s`` (the frame's time on the
+        motion-capture clock), ``x_mm, y_mm, heading_deg``, ``tool`` and ``outcome_source``.
+    clock : ClockAlignment
+        The force log's offset, given or estimated.
+    pivot : PivotCalibration or None
+        The tip calibration, where a pivot recording was given.
+    skipped : tuple of str
+        Each run of the edge in the wood, or frame, that gave no row, and why.
+    scan_registration : object or None
+        How the scan was registered (``nets.recordings.scan.ScanRegistration``), if one was given.
+    """
+
+    dataset: CutDataset
+    clock: ClockAlignment
+    pivot: PivotCalibration | None
+    skipped: tuple = ()
+    scan_registration: object = field(default=None)
+
+    def report(self) -> list[str]:
+        """A few lines saying what was imported and how."""
+        data = self.dataset
+        clock = (f"clock offset {self.clock.offset_s:+.4f} s, estimated (correlation {self.clock.correlation:.3f})"
+                 if self.clock.estimated else f"clock offset {self.clock.offset_s:+.4f} s, as given")
+        lines = [f"{data.n_cuts} cuts, {len(data)} frames; outcomes from the {data['outcome_source'][0]}", clock]
+        if self.pivot is not None:
+            tip = ", ".join(f"{v:.2f}" for v in self.pivot.tip_mm)
+            lines.append(f"tip ({tip}) mm in the tool body from {self.pivot.n_samples} pivot samples, RMS residual "
+                         f"{self.pivot.residual_rms_mm:.3f} mm")
+        if self.scan_registration is not None:
+            lines.append(f"scan registered by {self.scan_registration.method}, RMS {self.scan_registration.rms_mm:.3f} mm")
+        lines += [f"skipped: {reason}" for reason in self.skipped]
+        return lines
+
+
+def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None, tip_mm=None, fiducials_path=None,
+                     setup: RecordingSetup = RecordingSetup(), settings: ImportSettings = ImportSettings()) -> RecordingImport:
+    """Build cut-dataset rows from a recorded carving session.
+
+    Parameters
+    ----------
+    mocap_path : str or os.PathLike
+        The take: Motive's CSV export or the plain layout (docs/recordings.md).
+    force_path : str or os.PathLike
+        The force log.
+    scan_path : str or os.PathLike, optional
+        A mesh of the carved board (STL, PLY, OBJ); without it the outcomes come from the
+        track (see the module's notes).
+    pivot_path : str or os.PathLike, optional
+        A pivot recording of the tool, to calibrate its tip; else give ``tip_mm``.
+    tip_mm : sequence of 3 float, optional
+        The tip in the tool body's frame (mm), when it is known already.
+    fiducials_path : str or os.PathLike, optional
+        The scan's fiducials (:mod:`~nets.recordings.fiducials`); without them the scan is
+        registered by ICP against the uncarved board.
+    setup : RecordingSetup
+    settings : ImportSettings
+
+    Returns
+    -------
+    RecordingImport
+
+    Raises
+    ------
+    RecordingError, ScanError, DatasetError
+        When a file cannot be read or used, naming the file, the place and the value.
+
+    Examples
+    --------
+    A synthetic recording (simulated), imported without its scan:
+
+    >>> import tempfile
+    >>> from nets.recordings.synthetic import SyntheticSession, write_synthetic_recording
+    >>> recording = write_synthetic_recording(tempfile.mkdtemp(), SyntheticSession(n_strokes=2), seed=1, scan=False)
+    >>> imported = import_recording(recording.paths["mocap"], recording.paths["force"],
+    ...                             pivot_path=recording.paths["pivot"], setup=recording.setup)
+    >>> imported.dataset.n_cuts, imported.dataset["outcome_source"][0]
+    (2, 'track')
+    """
+    recording = read_mocap(mocap_path)
+    pivot, tip = _tip(pivot_path, tip_mm, setup.tool_body)
+    tool = ToolGeometry(tuple(tip), setup.shaft_axis)
+    board = ClampedBoard.from_track(recording.body(setup.board_body), setup.board_frame, source=recording.source)
+    track = track_tip(recording.time_s, recording.frame_rate_hz, recording.body(setup.tool_body), tool, board,
+                      settings.smoothing)
+    force_log = read_force_log(force_path)
+    clock = (ClockAlignment(float(settings.clock_offset_s)) if settings.clock_offset_s is not None
+             else estimate_clock_offset(force_log, track, settings.max_clock_offset_s))
+    force = force_log.shifted(clock.offset_s)
+    force_at_samples = (force.mean_around(track.time_s, settings.force_window_s)
+                        if settings.detection.force_threshold_n is not None else None)
+    spans, skipped = find_cuts(track, settings.detection, force_at_samples)
+    prefix = settings.cut_id_prefix or Path(mocap_path).stem
+    cuts = []
+    for span in spans:
+        frames = cut_frames(track, span, settings.frame_spacing_mm, setup.grain_direction_deg)
+        if frames["s_mm"].size == 0:
+            skipped.append(f"the cut at {span.start_s:.3f} s is shorter than one frame spacing "
+                           f"({settings.frame_spacing_mm:g} mm)")
+            continue
+        cut_id = f"{prefix}-{len(cuts) + 1:03d}"
+        frames["force_n"] = _frame_force(force, frames["time_s"], settings.force_window_s, cut_id)
+        frames["tool_damaging"] = _stalled(settings.stall, track, force, span, frames)
+        frames["cut_id"] = np.full(frames["s_mm"].size, cut_id, dtype=object)
+        cuts.append(frames)
+    if not cuts:
+        raise RecordingError(f"no cut found in {recording.source}: the tool tip never went more than "
+                             f"{settings.detection.depth_threshold_mm:g} mm below the board's surface for "
+                             f"{settings.detection.min_length_mm:g} mm; check the board frame (its axes and origin), "
+                             "the tip and the body names" + (f" ({'; '.join(skipped)})" if skipped else ""))
+    registration = None
+    if scan_path is not None:
+        cuts, registration = _scan_outcomes(cuts, scan_path, fiducials_path, setup, settings, skipped)
+    else:
+        _track_outcomes(cuts, setup.gouge)
+    dataset = _dataset(cuts, settings.session, setup.gouge, f"the recording {recording.source}")
+    return RecordingImport(dataset, clock, pivot, tuple(skipped), registration)
+
+
+def _tip(pivot_path, tip_mm, tool_body) -> tuple[PivotCalibration | None, np.ndarray]:
+    if (pivot_path is None) == (tip_mm is None):
+        raise RecordingError("the tool tip is " + ("given twice: give a pivot recording or the tip's offset, not both"
+                                                   if pivot_path is not None else
+                                                   "unknown: give a pivot recording of the tool, or the tip's offset "
+                                                   "in the tool body's frame (mm)"))
+    if tip_mm is not None:
+        return None, np.asarray(tip_mm, dtype=float)
+    pivot_recording = read_mocap(pivot_path)
+    calibration = calibrate_pivot(pivot_recording.body(tool_body), source=pivot_recording.source)
+    return calibration, calibration.tip_mm
+
+
+def _frame_force(force: ForceLog, time_s: np.ndarray, window_s: float, cut_id: str) -> np.ndarray:
+    outside = (time_s < force.time_s[0]) | (time_s > force.time_s[-1])
+    if outside.any():
+        i = int(np.flatnonzero(outside)[0])
+        raise RecordingError(f"frame {i} of cut {cut_id} is at {time_s[i]:.3f} s on the motion-capture clock, outside "
+                             f"the force log {force.source} ({force.time_s[0]:.3f} s to {force.time_s[-1]:.3f} s after "
+                             "the clock offset); the force log must cover every cut")
+    return np.maximum(force.mean_around(time_s, window_s), 0.0)
+
+
+def _stalled(rule: StallRule, track: TipTrack, force: ForceLog, span, frames) -> np.ndarray:
+    """1 from the frame whose stretch holds the stall onwards, else 0.
+
+    A stalled cut ends where it stalled, often in the last part of its path, shorter than a
+    frame spacing, that has no frame of its own: that stall is the last frame's.
+    """
+    stall_s = rule.first_stall_s(track, force, span.start_s, span.end_s)
+    damaged = np.zeros(frames["s_mm"].size, dtype=np.int8)
+    if stall_s is not None:
+        damaged[min(int(np.searchsorted(frames["stretch_end_s"], stall_s)), damaged.size - 1):] = 1
+    return damaged
+
+
+def _track_outcomes(cuts: list[dict], gouge: Gouge):
+    for frames in cuts:
+        frames["depth_mm"] = frames["target_depth_mm"].copy()
+        frames["width_mm"] = gouge.width_at_depth(frames["depth_mm"])
+        frames["length_mm"] = frames["target_length_mm"].copy()
+        frames["outcome_source"] = np.full(frames["s_mm"].size, "track", dtype=object)
+
+
+def _scan_outcomes(cuts: list[dict], scan_path, fiducials_path, setup, settings, skipped: list) -> tuple[list, object]:
+    """The cuts with their outcomes measured on the scan (frames it did not see dropped), and its registration."""
+    from nets.recordings.scan import load_scan, measure_cut  # trimesh loads only when a scan is given
+
+    board_mm = scan_mm = None
+    if fiducials_path is not None:
+        board_mm, scan_mm = read_fiducials(fiducials_path)
+    removal = load_scan(scan_path, board_length_mm=setup.board_length_mm, board_width_mm=setup.board_width_mm,
+                        pixel_mm=settings.scan_pixel_mm, fiducials_board_mm=board_mm, fiducials_scan_mm=scan_mm,
+                        units=settings.scan_units)
+    measured_cuts = []
+    for frames in cuts:
+        cut_id = frames["cut_id"][0]
+        measured = measure_cut(removal, frames["x_mm"], frames["y_mm"], frames["heading_deg"], cut=f"cut {cut_id}")
+        frames["depth_mm"], frames["width_mm"] = measured.depth_mm, measured.width_mm
+        frames["length_mm"] = np.full(frames["s_mm"].size, measured.length_mm)
+        frames["outcome_source"] = np.full(frames["s_mm"].size, "scan", dtype=object)
+        unseen = ~(np.isfinite(measured.depth_mm) & np.isfinite(measured.width_mm))
+        if unseen.any():
+            skipped.append(f"{int(unseen.sum())} frame(s) of cut {cut_id} (from frame {int(np.argmax(unseen))}) that "
+                           "the scan did not see")
+            frames = {name: values[~unseen] for name, values in frames.items()}
+        if not np.isfinite(measured.length_mm):
+            skipped.append(f"cut {cut_id}, whose carved length the scan does not show")
+        elif frames["s_mm"].size:
+            measured_cuts.append(frames)
+    if not measured_cuts:
+        raise RecordingError(f"the scan {scan_path} shows none of the {len(cuts)} recorded cuts; check its registration "
+                             "(fiducials) and the board's size")
+    return measured_cuts, removal.registration
+
+
+def _dataset(cuts: list[dict], session: str, gouge: Gouge, source: str) -> CutDataset:
+    joined = {name: np.concatenate([frames[name] for frames in cuts]) for name in cuts[0] if name != "stretch_end_s"}
+    n = joined["s_mm"].size
+    joined["material_removal"] = (joined["depth_mm"] > TOLERANCES.removal_depth_mm).astype(np.int8)
+    columns = {name: joined.pop(name) for name in ("cut_id", "frame")}
+    columns["session"] = np.full(n, session, dtype=object)
+    for name in ("s_mm", "tool_angle_deg", "grain_angle_deg", "force_n", "feed_mm_s", "target_depth_mm",
+                 "target_length_mm", "depth_mm", "width_mm", "length_mm", "tool_damaging", "material_removal"):
+        columns[name] = joined.pop(name)
+    columns["tool"] = np.full(n, gouge.name, dtype=object)
+    columns.update(joined)
+    return CutDataset(columns, source=source)

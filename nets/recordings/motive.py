@@ -1,0 +1,261 @@
+"""OptiTrack Motive's CSV export: read the rigid bodies of a take, and write one.
+
+The layout Motive writes (Export Frame Rate, Rotation Type and Length Units are read from
+its first row)::
+
+    Format Version,1.23,Take Name,carving,...,Export Frame Rate,120,...,Rotation Type,Quaternion,Length Units,Millimeters,...
+    <blank>
+    ,Type,Rigid Body,Rigid Body,...,Rigid Body Marker,...,Marker,...
+    ,Name,Tool,Tool,...,Tool:Marker1,...,Unlabeled 1000,...
+    ,ID,1,1,...
+    ,,Rotation,Rotation,Rotation,Rotation,Position,Position,Position,Mean Marker Error,...
+    Frame,Time (Seconds),X,Y,Z,W,X,Y,Z,,...
+    0,0.000000,0.01,-0.02,0.00,0.99,812.3,95.1,-40.2,0.0002,...
+
+Only rigid bodies are read (their Rotation X, Y, Z, W and Position X, Y, Z columns): the
+markers of a rigid body, labelled markers and unlabelled ones (``Unlabeled 1000``, stray
+reflections) are skipped, as are columns such as Mean Marker Error. A frame where Motive
+lost a body keeps its row with the body's cells empty; it is read as a dropped sample.
+"""
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from nets.errors import RecordingError
+from nets.recordings.csv_cells import is_blank, numeric_cells, read_csv_rows
+from nets.recordings.tracks import MocapRecording, PoseTrack, check_unit_quaternions, uniform_time_grid
+from robot_model.files import atomic_output
+
+FORMAT_MARK = "Format Version"
+LENGTH_UNITS_MM = {"Millimeters": 1.0, "Centimeters": 10.0, "Meters": 1000.0}
+_ROTATION_AXES = ("X", "Y", "Z", "W")
+_POSITION_AXES = ("X", "Y", "Z")
+_HEADER_ROWS_AT_MOST = 20
+
+
+def read_motive_csv(path) -> MocapRecording:
+    """The rigid bodies of a Motive CSV export.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A take exported by Motive with Rotation Type Quaternion, in millimetres,
+        centimetres or metres.
+
+    Returns
+    -------
+    MocapRecording
+        Positions in mm, quaternions (x, y, z, w), the take's time column and frame rate.
+
+    Raises
+    ------
+    RecordingError
+        When the file is not a Motive export, names no rigid body, has no time column, holds
+        a cell that is not a number, states units or a rotation type it cannot be read in,
+        has fewer than two frames or a time that does not increase.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "take.csv"
+    >>> _ = write_motive_csv(path, np.array([0.0, 0.5]), 2.0,
+    ...                      {"Tool": (np.array([[1.0, 2.0, 3.0], [np.nan] * 3]),
+    ...                                np.array([[0.0, 0.0, 0.0, 1.0], [np.nan] * 4]))},
+    ...                      length_units="Meters")
+    >>> take = read_motive_csv(path)
+    >>> take.frame_rate_hz, take.body("Tool").position_mm[0].tolist(), take.body("Tool").tracked.tolist()
+    (2.0, [1.0, 2.0, 3.0], [True, False])
+    """
+    source = str(path)
+    rows, lines = read_csv_rows(path, "Motive recording")
+    if not rows or not rows[0] or rows[0][0] != FORMAT_MARK:
+        first = ",".join(rows[0])[:60] if rows else ""
+        raise RecordingError(f"{source} is not a Motive CSV export: its first line must begin "
+                             f"{FORMAT_MARK!r}, not {first!r}")
+    settings = _settings(rows[0])
+    scale_mm = _length_scale(settings, source)
+    rotation_type = settings.get("Rotation Type", "Quaternion")
+    if rotation_type != "Quaternion":
+        raise RecordingError(f"Rotation Type in line 1 of {source} is {rotation_type!r}; only 'Quaternion' "
+                             "is read: export the take again from Motive with Rotation Type Quaternion")
+    header, first_data = _header(rows, lines, source)
+    time_column = _time_column(header["axis"], lines[first_data - 1], source)
+    data = [row for row in rows[first_data:] if not is_blank(row)]
+    data_lines = [line for row, line in zip(rows[first_data:], lines[first_data:]) if not is_blank(row)]
+    width = len(header["axis"])
+    for row, line in zip(data, data_lines):
+        if len(row) > width and any(row[width:]):
+            raise RecordingError(f"line {line} of {source} has {len(row)} cells but the header has {width}; "
+                                 "every frame needs one cell per column")
+    columns = [list(cells) for cells in zip(*(row[:width] + [""] * (width - len(row)) for row in data))]
+    if len(data) < 2:
+        raise RecordingError(f"{source} has {len(data)} frame(s); a recording needs at least 2")
+    time_s = numeric_cells(columns[time_column], "Time (Seconds)", time_column, data_lines, source,
+                           allow_empty=False)
+    rate = _frame_rate(settings, source)
+    rate = uniform_time_grid(time_s, data_lines, source, rate)
+    bodies = {}
+    for name, layout in _rigid_bodies(header, source).items():
+        described = lambda component, axis: f"{component} {axis} of rigid body {name!r}"
+        position = np.column_stack([
+            numeric_cells(columns[layout["Position", axis]], described("Position", axis),
+                          layout["Position", axis], data_lines, source, allow_empty=True)
+            for axis in _POSITION_AXES]) * scale_mm
+        quaternion = np.column_stack([
+            numeric_cells(columns[layout["Rotation", axis]], described("Rotation", axis),
+                          layout["Rotation", axis], data_lines, source, allow_empty=True)
+            for axis in _ROTATION_AXES])
+        check_unit_quaternions(quaternion, name, data_lines, source)
+        bodies[name] = PoseTrack(name, position, quaternion)
+    return MocapRecording(time_s, rate, bodies, source)
+
+
+def write_motive_csv(path, time_s: np.ndarray, frame_rate_hz: float, rigid_bodies: Mapping,
+                     markers: Mapping = None, *, length_units: str = "Millimeters",
+                     take_name: str = "carving"):
+    """Write a take in Motive's CSV layout; returns the path.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    time_s : ndarray, shape (n,)
+    frame_rate_hz : float
+    rigid_bodies : Mapping of str to (position_mm, quaternion_xyzw)
+        Each body's origin, shape (n, 3), mm, and orientation, shape (n, 4), scalar last;
+        NaN rows are written as Motive writes a lost frame, with empty cells.
+    markers : Mapping of str to (type, position_mm), optional
+        Further marker columns: type ``"Rigid Body Marker"`` (named like ``Tool:Marker1``) or
+        ``"Marker"`` (``Unlabeled 1000``), positions of shape (n, 3) in mm, NaN where unseen.
+    length_units : {"Millimeters", "Centimeters", "Meters"}
+    take_name : str
+
+    Examples
+    --------
+    See :func:`read_motive_csv`.
+    """
+    if length_units not in LENGTH_UNITS_MM:
+        raise RecordingError(f"length units {length_units!r} are not Motive's; choose one of "
+                             f"{', '.join(LENGTH_UNITS_MM)}")
+    scale = 1.0 / LENGTH_UNITS_MM[length_units]
+    n = time_s.shape[0]
+    settings = ["Format Version", "1.23", "Take Name", take_name, "Capture Frame Rate", f"{frame_rate_hz:.6f}",
+                "Export Frame Rate", f"{frame_rate_hz:.6f}", "Total Frames in Take", str(n),
+                "Total Exported Frames", str(n), "Rotation Type", "Quaternion", "Length Units", length_units,
+                "Coordinate Space", "Global"]
+    kinds, names, ids, components, axes, blocks = [], [], [], [], [], []
+    position_digits = 4 + int(round(np.log10(LENGTH_UNITS_MM[length_units])))
+    for k, (name, (position, quaternion)) in enumerate(rigid_bodies.items()):
+        kinds += ["Rigid Body"] * 7
+        names += [name] * 7
+        ids += [str(k + 1)] * 7
+        components += ["Rotation"] * 4 + ["Position"] * 3
+        axes += list(_ROTATION_AXES) + list(_POSITION_AXES)
+        blocks += [_cells(quaternion, 6), _cells(np.asarray(position) * scale, position_digits)]
+    for k, (name, (kind, position)) in enumerate((markers or {}).items()):
+        kinds += [kind] * 3
+        names += [name] * 3
+        ids += [f"{len(rigid_bodies) + k + 1}"] * 3
+        components += ["Position"] * 3
+        axes += list(_POSITION_AXES)
+        blocks.append(_cells(np.asarray(position) * scale, position_digits))
+    frames = np.column_stack([np.arange(n).astype(str), _cells(time_s[:, None], 6)] + blocks)
+    with atomic_output(path, encoding="utf-8", newline="") as file:
+        lines = [",".join(settings), ",", ",".join(["", "Type"] + kinds), ",".join(["", "Name"] + names),
+                 ",".join(["", "ID"] + ids), ",".join(["", ""] + components),
+                 ",".join(["Frame", "Time (Seconds)"] + axes)]
+        file.write("\r\n".join(lines) + "\r\n")
+        file.writelines(",".join(row) + "\r\n" for row in frames)
+    return path
+
+
+def _cells(values: np.ndarray, digits: int) -> np.ndarray:
+    """Numbers as text with a fixed number of decimals; NaN as an empty cell."""
+    text = np.char.mod(f"%.{digits}f", np.nan_to_num(values))
+    return np.where(np.isnan(values), "", text)
+
+
+def _settings(row: list[str]) -> dict[str, str]:
+    """The key, value pairs of the first row."""
+    return {row[k]: row[k + 1] for k in range(0, len(row) - 1, 2) if row[k]}
+
+
+def _length_scale(settings: dict, source: str) -> float:
+    units = settings.get("Length Units")
+    if units is None:
+        raise RecordingError(f"line 1 of {source} states no Length Units; export the take again from Motive "
+                             f"with Length Units set ({', '.join(LENGTH_UNITS_MM)})")
+    if units not in LENGTH_UNITS_MM:
+        raise RecordingError(f"Length Units in line 1 of {source} is {units!r}; it must be one of "
+                             f"{', '.join(LENGTH_UNITS_MM)}")
+    return LENGTH_UNITS_MM[units]
+
+
+def _frame_rate(settings: dict, source: str) -> float | None:
+    stated = settings.get("Export Frame Rate")
+    if stated is None:
+        return None
+    try:
+        rate = float(stated)
+    except ValueError:
+        rate = np.nan
+    if not np.isfinite(rate) or rate <= 0:
+        raise RecordingError(f"Export Frame Rate in line 1 of {source} is {stated!r}; it must be a number "
+                             "> 0 Hz")
+    return rate
+
+
+def _header(rows, lines, source) -> tuple[dict, int]:
+    """The Type, Name, component and axis rows of the header, and the index of the first frame."""
+    header = {}
+    for k in range(1, min(len(rows), _HEADER_ROWS_AT_MOST)):
+        row = rows[k]
+        if is_blank(row):
+            continue
+        if row[0] == "Frame":
+            header["axis"] = row
+            break
+        label = row[1] if len(row) > 1 else ""
+        header[{"Type": "type", "Name": "name", "ID": "id", "": "component"}.get(label, label)] = row
+    else:
+        raise RecordingError(f"{source} has no header line beginning 'Frame,Time (Seconds)' within its first "
+                             f"{_HEADER_ROWS_AT_MOST} lines; it is not a complete Motive export")
+    for needed in ("type", "name", "component"):
+        if needed not in header:
+            label = {"type": "Type", "name": "Name", "component": "Rotation/Position"}[needed]
+            raise RecordingError(f"the header of {source} has no {label} line above line {lines[k]}; it is "
+                                 "not a complete Motive export")
+    width = len(header["axis"])
+    for key in ("type", "name", "component"):
+        header[key] = header[key] + [""] * (width - len(header[key]))
+    return header, k + 1
+
+
+def _time_column(axis_row: list[str], line: int, source: str) -> int:
+    if len(axis_row) < 2 or not axis_row[1].startswith("Time"):
+        found = axis_row[1] if len(axis_row) > 1 else "nothing"
+        raise RecordingError(f"{source} has no Time column: column 2 of line {line} is {found!r}, it must be "
+                             "'Time (Seconds)' (export the take with its time column)")
+    return 1
+
+
+def _rigid_bodies(header: dict, source: str) -> dict[str, dict]:
+    """For each rigid body, the column of each (component, axis) it needs."""
+    layout: dict[str, dict] = {}
+    for j in range(2, len(header["axis"])):
+        if header["type"][j] != "Rigid Body":
+            continue
+        component, axis = header["component"][j], header["axis"][j]
+        if (component, axis) in [("Rotation", a) for a in _ROTATION_AXES] + [("Position", a) for a in _POSITION_AXES]:
+            layout.setdefault(header["name"][j], {})[component, axis] = j
+    if not layout:
+        raise RecordingError(f"{source} holds no rigid body: no column of its Type line is 'Rigid Body' with "
+                             "Rotation and Position columns (define the tool and board as rigid bodies in "
+                             "Motive before exporting)")
+    for name, columns in layout.items():
+        missing = [f"{c} {a}" for c in ("Rotation", "Position")
+                   for a in (_ROTATION_AXES if c == "Rotation" else _POSITION_AXES) if (c, a) not in columns]
+        if missing:
+            raise RecordingError(f"rigid body {name!r} of {source} has no {' or '.join(missing)} column; each "
+                                 "rigid body needs Rotation X, Y, Z, W and Position X, Y, Z (a quaternion export)")
+    return layout
