@@ -367,11 +367,24 @@ def scan_file(tmp_path):
     (FIDUCIALS_MM, FIDUCIALS_MM[[1, 0, 2, 3]], "RMS residual of .* mm; it must be <= 1 mm"),
     (FIDUCIALS_MM[:, :2], FIDUCIALS_MM[:, :2], "has shape \\(4, 2\\); it must be \\(k, 3\\)"),
     ([[0, 0, 0], [10, 0, 0], [0, np.nan, 0]], FIDUCIALS_MM[:3], "fiducials_board_mm fiducial 2 is .*nan"),
+    (FIDUCIALS_MM[:3], [[0, 0, 0], [10, 0], [0, 10, 0]], "fiducials_scan_mm must be numbers, shape \\(k, 3\\)"),
 ])
 def test_bad_fiducials_are_refused(board, scan, message, scan_file):
     with pytest.raises(ScanError, match=message):
         load_scan(scan_file, board_length_mm=40, board_width_mm=30, fiducials_board_mm=board,
                   fiducials_scan_mm=scan)
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"noise_sd_mm": -0.1}, "noise_sd_mm of synthetic scan .* is -0.1; it must be >= 0 mm"),
+    ({"side_depth_mm": np.nan}, "side_depth_mm of synthetic scan .* is nan"),
+    ({"fiducials_board_mm": [[1, 2], [3, 4]]}, "fiducials_board_mm has shape \\(2, 2\\)"),
+    ({"board_to_scan": np.ones((4, 4))}, "board_to_scan is not a rigid transform"),
+])
+def test_bad_synthetic_scan_options_are_refused_and_write_nothing(options, message, tmp_path):
+    with pytest.raises(ScanError, match=message):
+        write_synthetic_scan(_small_field(), tmp_path / "scan.stl", rng=np.random.default_rng(0), **options)
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_a_fiducial_without_its_partner_is_refused(scan_file):

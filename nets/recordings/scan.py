@@ -16,7 +16,7 @@ from nets.recordings.removal_field import RemovalField
 from nets.recordings.scan_measure import CutMeasurement, measure_cut
 from nets.recordings.scan_mesh import MM_PER_UNIT, read_scan_mesh, write_synthetic_scan
 from nets.recordings.scan_icp import fit_board_icp
-from nets.recordings.scan_register import ScanLimits, ScanRegistration, fit_fiducials
+from nets.recordings.scan_register import ScanLimits, ScanRegistration, checked_points, fit_fiducials
 
 __all__ = ["CutMeasurement", "RemovalField", "ScanLimits", "ScanRegistration", "load_scan", "measure_cut",
            "sample_removal", "write_synthetic_scan"]
@@ -81,7 +81,7 @@ def load_scan(path, *, board_length_mm: float, board_width_mm: float, pixel_mm: 
         raise ScanError(f"{source}: {given} was given without its partner; fiducials need their places on the "
                         "board and in the scan")
     if fiducials_board_mm is not None:
-        scan_points = np.asarray(fiducials_scan_mm, dtype=float) * MM_PER_UNIT[units]
+        scan_points = checked_points(fiducials_scan_mm, "fiducials_scan_mm", source) * MM_PER_UNIT[units]
         registration = fit_fiducials(fiducials_board_mm, scan_points, limits, source)
     else:
         registration = fit_board_icp(vertices, board_length_mm, board_width_mm,

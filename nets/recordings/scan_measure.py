@@ -6,17 +6,20 @@ row and a simulated one mean the same:
 - **depth**: the groove's deepest removal in the cross-section across the cut's heading at
   the frame (the depth of the edge's lowest point). The deepest sample within
   ``search_mm`` of the path finds the groove; a parabola fitted to the bottom around it
-  (within ``bottom_mm``, least squares) gives its depth, which averages out the scan's noise
-  that the deepest sample alone would add.
-- **width**: the groove's width at the surface. Where the cross-section crosses the
-  threshold (``threshold_mm``, the 0.2 mm a photogrammetric scan resolves,
-  ``TOLERANCES.removal_depth_mm``) on each side of the bottom is found between samples;
-  below that level the scan's noise hides the edges. The circular arc through those two
-  crossings and the bottom (the gouge's section, and the groove of targets' carving
-  geometry) is then followed up to the surface: width = its chord at z = 0. For an exact
-  gouge section this is exact.
-- A frame whose depth does not pass the threshold carved nothing the scan can see: its
-  depth and width read 0 (as the workshop's photogrammetry reads them).
+  (within ``bottom_mm``, least squares, on cross-sections averaged over ``along_mm`` either
+  side along the heading) gives its depth, which averages out the scan's noise that the
+  deepest sample alone would add.
+- **width**: the groove's width at the surface. The edges are found where the
+  cross-section falls below ``edge_fraction`` of the depth (never below the threshold
+  ``threshold_mm``, the 0.2 mm a photogrammetric scan resolves,
+  ``TOLERANCES.removal_depth_mm``), between samples: there the scan's noise is small
+  against the slope, and the pixel that straddles the groove's sharp rim is left out. The
+  circular arc through those two points and the bottom (the gouge's section, and the
+  groove of targets' carving geometry) is then followed up to the surface: width = its
+  chord at z = 0. For an exact gouge section this is exact.
+- A frame whose depth does not pass the threshold, or whose groove is narrower than
+  ``min_width_mm`` at it, carved nothing the scan can see: its depth and width read 0 (as
+  the workshop's photogrammetry reads them).
 - **length**: the carved length along the path, from where the depth first passes the
   threshold to where it last does (each end interpolated between samples taken every
   ``step_mm``), the same as the workshop's. The path is extended straight by

@@ -15,7 +15,7 @@ import trimesh
 
 from nets.errors import ScanError
 from nets.recordings.removal_field import RemovalField
-from nets.recordings.scan_register import checked_rigid_transform
+from nets.recordings.scan_register import checked_points, checked_rigid_transform
 from robot_model.files import atomic_output
 
 MESH_TYPES = ("stl", "ply", "obj")
@@ -117,17 +117,18 @@ def write_synthetic_scan(removal: RemovalField, path, *, rng: np.random.Generato
     scale = _unit_scale(units, path)
     transform = np.eye(4) if board_to_scan is None else checked_rigid_transform(board_to_scan, "board_to_scan",
                                                                                  str(path))
-    if not np.isfinite(noise_sd_mm) or noise_sd_mm < 0:
-        raise ScanError(f"noise_sd_mm of synthetic scan {path} is {noise_sd_mm}; it must be >= 0 mm")
+    sd = noise_sd_mm if fiducial_sd_mm is None else fiducial_sd_mm
+    for name, value in (("noise_sd_mm", noise_sd_mm), ("fiducial_sd_mm", sd), ("side_depth_mm", side_depth_mm)):
+        if not np.isfinite(value) or value < 0:
+            raise ScanError(f"{name} of synthetic scan {path} is {value}; it must be >= 0 mm")
     if fiducials_board_mm is None:
         inset = FIDUCIAL_INSET_MM
         fiducials_board_mm = [[x, y, 0.0] for x, y in ((inset, inset), (removal.length_mm - inset, inset),
                                                         (removal.length_mm - inset, removal.width_mm - inset),
                                                         (inset, removal.width_mm - inset))]
-    fiducials = np.asarray(fiducials_board_mm, dtype=float).reshape(-1, 3)
+    fiducials = checked_points(fiducials_board_mm, "fiducials_board_mm", f"synthetic scan {path}")
     vertices, faces = board_surface(removal, side_depth_mm)
     vertices = vertices + rng.normal(0.0, noise_sd_mm, vertices.shape)
-    sd = noise_sd_mm if fiducial_sd_mm is None else fiducial_sd_mm
     found = fiducials + rng.normal(0.0, sd, fiducials.shape)
 
     def to_scan(points):

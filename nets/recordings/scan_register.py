@@ -106,8 +106,8 @@ def fit_fiducials(board_mm, scan_mm, limits: ScanLimits = ScanLimits(), source: 
     >>> np.allclose(fit.scan_to_board[:3, :3] @ scan[0] + fit.scan_to_board[:3, 3], board[0]), fit.rms_mm < 1e-9
     (True, True)
     """
-    board = _points(board_mm, "fiducials_board_mm", source)
-    scan = _points(scan_mm, "fiducials_scan_mm", source)
+    board = checked_points(board_mm, "fiducials_board_mm", source)
+    scan = checked_points(scan_mm, "fiducials_scan_mm", source)
     if len(board) != len(scan):
         raise ScanError(f"{source}: {len(board)} fiducials on the board but {len(scan)} in the scan; each fiducial "
                         "needs its place in both, in the same order")
@@ -149,7 +149,8 @@ def apply_transform(transform: np.ndarray, points: np.ndarray) -> np.ndarray:
     return points @ transform[:3, :3].T + transform[:3, 3]
 
 
-def _points(values, name, source) -> np.ndarray:
+def checked_points(values, name: str, source: str) -> np.ndarray:
+    """``values`` as finite points of shape (k, 3), or a ScanError naming ``name`` and ``source``."""
     try:
         points = np.asarray(values, dtype=float)
     except (TypeError, ValueError) as error:
