@@ -13,6 +13,7 @@ from sklearn.base import clone
 from tqdm import tqdm
 
 from nets.dataset import CutDataset, grouped_kfold
+from nets.errors import NetsError
 from nets.features import FeatureSet
 
 
@@ -73,7 +74,7 @@ class FoldScores:
 
 
 def cross_validate(estimator, features: FeatureSet, dataset: CutDataset, n_folds: int = 5, seed: int = 0,
-                   progress: bool = True, transfer: CutDataset | None = None) -> FoldScores:
+                   progress: bool = True, transfer: CutDataset | None = None, kept=None) -> FoldScores:
     """Grouped K-fold cross-validation of ``estimator`` on the rows ``features`` selects.
 
     Parameters
@@ -89,7 +90,12 @@ def cross_validate(estimator, features: FeatureSet, dataset: CutDataset, n_folds
         Show a progress bar over the folds (on standard error).
     transfer : CutDataset, optional
         A dataset from another domain on which every fold's model is scored as well.
+    kept : nets.checkpoints.NetCheckpoints, optional
+        Where each fold is kept once scored, and read back from instead of fitted again (not
+        with ``transfer``, which its key does not cover).
     """
+    if kept is not None and transfer is not None:
+        raise NetsError("cross-validation keeps its folds for one dataset only; give kept or transfer, not both")
     rows = features.select(dataset)
     X, Y = features.matrices(rows)
     classification = hasattr(estimator, "predict_proba")
@@ -97,14 +103,21 @@ def cross_validate(estimator, features: FeatureSet, dataset: CutDataset, n_folds
     X_other, Y_other = features.matrices(features.select(transfer)) if transfer is not None else (None, None)
     folds = grouped_kfold(rows, n_folds, seed)
     per_fold, transferred, predictions = [], [], np.zeros_like(Y)
-    for train, test in tqdm(folds, desc=f"{features.name} ({n_folds}-fold)", unit="fold", disable=not progress,
-                            leave=False):
-        fitted = clone(estimator).fit(X[train], Y[train])
-        predicted = fitted.predict(X[test]).reshape(len(test), -1)
-        predictions[test] = predicted
-        per_fold.append(score(predicted, Y[test]))
+    for k, (train, test) in enumerate(tqdm(folds, desc=f"{features.name} ({n_folds}-fold)", unit="fold",
+                                           disable=not progress, leave=False)):
+        fold = kept.load_fold(k, test) if kept is not None else None
+        if fold is None:
+            fitted = clone(estimator).fit(X[train], Y[train])
+            fold = {"predicted": fitted.predict(X[test]).reshape(len(test), -1)}
+            fold["score"] = score(fold["predicted"], Y[test])
+            if X_other is not None:
+                fold["transferred"] = score(fitted.predict(X_other).reshape(len(X_other), -1), Y_other)
+            if kept is not None:
+                kept.save_fold(k, test, **fold)
+        predictions[test] = fold["predicted"]
+        per_fold.append(fold["score"])
         if X_other is not None:
-            transferred.append(score(fitted.predict(X_other).reshape(len(X_other), -1), Y_other))
+            transferred.append(fold["transferred"])
     confusion = combined = None
     if classification and "success" in features.outputs:
         truth = Y[:, features.outputs.index("success")]

@@ -86,7 +86,7 @@ class TrainingReport:
 
 
 def train_bundle(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: int = 5, seed: int = 0,
-                 progress: bool = True, files=()) -> TrainingReport:
+                 progress: bool = True, files=(), checkpoints=None) -> TrainingReport:
     """Cross-validate and fit every net of ``recipes`` on ``dataset``.
 
     Parameters
@@ -103,16 +103,23 @@ def train_bundle(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: int = 5, 
         Progress bars over folds and nets.
     files : sequence of (name, sha256)
         The source files, recorded in the manifest.
+    checkpoints : nets.checkpoints.TrainingCheckpoints, optional
+        Where every fold and net is kept as it finishes, and read back from, so that a training
+        interrupted and run again fits only what it had not finished, into the same bundle.
     """
     for recipe in recipes:   # refuse data a net cannot learn from (a label that is not 0/1) before any training
         recipe.features.matrices(recipe.features.select(dataset))
     scores, nets = {}, {}
     for recipe in recipes:
-        scores[recipe.name] = cross_validate(recipe.estimator(seed), recipe.features, dataset, n_folds, seed, progress)
-        rows = recipe.features.select(dataset)
-        X, Y = recipe.features.matrices(rows)
-        ensemble = recipe.ensemble(seed).fit(X, Y)
-        nets[recipe.name] = TrainedNet.from_ensemble(recipe.name, recipe.features, ensemble)
+        kept = checkpoints.for_net(recipe, dataset, n_folds, seed) if checkpoints is not None else None
+        scores[recipe.name] = cross_validate(recipe.estimator(seed), recipe.features, dataset, n_folds, seed, progress,
+                                             kept=kept)
+        nets[recipe.name] = kept.load_net() if kept is not None else None
+        if nets[recipe.name] is None:
+            X, Y = recipe.features.matrices(recipe.features.select(dataset))
+            nets[recipe.name] = TrainedNet.from_ensemble(recipe.name, recipe.features, recipe.ensemble(seed).fit(X, Y))
+            if kept is not None:
+                kept.save_net(nets[recipe.name])
     forward_rows = FORWARD_PLANNING.select(dataset)
     domain = DomainOfValidity.from_inputs(FORWARD_PLANNING.matrices(forward_rows)[0], FORWARD_PLANNING.inputs,
                                           seed=seed)

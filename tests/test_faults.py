@@ -12,12 +12,20 @@ import stat
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from nets.checkpoints import TrainingCheckpoints
+from nets.bundle import ModelBundle
+from nets.dataset import CutDataset, save_dataset
+from nets.training import BUNDLE_RECIPES, train_bundle
+from nets.workshop import Workshop, record_session
+from planner.api import plan_target
 from planner.batch import BatchSettings, plan_one, run_batch
+from planner.cli import main
 from robot_model.files import atomic_output
 
 BOOLEAN = BatchSettings("boolean", pixel_mm=1.0)
@@ -154,37 +162,40 @@ def in_a_small_filesystem(mount: Path, options: str, commands) -> list:
 
 @pytest.fixture(scope="module")
 def a_plan(tmp_path_factory):
-    path = tmp_path_factory.mktemp("plan") / "flutes.json"
-    assert carve_lines(*PLAN_FLUTES, "--out", path)[0] == 0
-    return path
+    return plan_target("pattern:flutes", pixel_mm=2.0, planner="boolean", workers=1).save(
+        tmp_path_factory.mktemp("plan") / "flutes.json")
 
 
 @pytest.mark.slow
-def test_a_full_disk_fails_each_command_in_one_line_and_leaves_nothing(tmp_path, folder, a_plan):
+def test_a_full_disk_fails_each_command_in_one_line_and_leaves_nothing(tmp_path, folder, a_plan, small_data):
     full = tmp_path / "full"
     commands = [[*CARVE, *PLAN_FLUTES, "--out", full / "plan.json"],
                 [*CARVE, "rapid", a_plan, "--out", full / "carve.mod"],
                 [*CARVE, "target", "pattern:flutes", "--out", full / "flutes.npy"],
                 [*CARVE, "batch", folder, "--out", full / "batch", "--planner", "boolean", "--pixel-mm", "1",
-                 "--workers", "1"]]
+                 "--workers", "1"],
+                [*CARVE, "train", "--data", save_dataset(small_data, tmp_path / "cuts.csv"), "--folds", "2", "--out",
+                 full / "bundle"]]
     results, left = in_a_small_filesystem(full, "size=12k", commands)
-    for (status, message), name in zip(results, ("plan.json", "carve.mod", "flutes.npy", "batch")):
+    for (status, message), name in zip(results, ("plan.json", "carve.mod", "flutes.npy", "batch", ".bundle.training/")):
         assert status == 1 and message.endswith(": No space left on device"), message
-        assert f"'{full / name}" in message   # the output, never a temporary file, is named
-    assert not [name for name in left if name.endswith(".tmp") or not name.startswith("batch")], left
+        assert f"'{full / name}" in message   # the output (or a checkpoint), never a temporary file, is named
+    assert not [name for name in left if name.endswith(".tmp") or not name.startswith(("batch", ".bundle.training"))]
     # The batch keeps what it finished whole: a target's files, done.json last, or none of them.
     finished = {name.split("/")[1] for name in left if name.endswith("done.json")}
     assert all(f"batch/{target}/plan.json" in left for target in finished)
 
 
 @pytest.mark.slow
-def test_a_read_only_folder_fails_each_command_in_one_line(tmp_path, folder, a_plan):
+def test_a_read_only_folder_fails_each_command_in_one_line(tmp_path, folder, a_plan, small_data):
     read_only = tmp_path / "read-only"
     commands = [[*CARVE, *PLAN_FLUTES, "--out", read_only / "plan.json"],
                 [*CARVE, "rapid", a_plan, "--out", read_only / "carve.mod"],
-                [*CARVE, "batch", folder, "--out", read_only / "batch", "--planner", "boolean"]]
+                [*CARVE, "batch", folder, "--out", read_only / "batch", "--planner", "boolean"],
+                [*CARVE, "train", "--data", save_dataset(small_data, tmp_path / "cuts.csv"), "--out",
+                 read_only / "bundle"]]
     results, left = in_a_small_filesystem(read_only, "ro,size=64k", commands)
-    outputs = (("plan", "plan.json"), ("rapid", "carve.mod"), ("batch", "batch"))
+    outputs = (("plan", "plan.json"), ("rapid", "carve.mod"), ("batch", "batch"), ("train", ".bundle.training"))
     for (status, message), (command, name) in zip(results, outputs):
         assert (status, message) == (1, f"carve {command}: cannot use '{read_only / name}': Read-only file system")
     assert left == []
@@ -211,6 +222,7 @@ def test_a_folder_without_write_permission_fails_in_one_line(tmp_path, a_plan):
         locked.chmod(stat.S_IRWXU)
 
 
+@pytest.mark.slow
 def test_a_file_size_limit_fails_the_write_in_one_line_and_leaves_nothing(tmp_path):
     """The same write error as a full disk, without a filesystem of its own: RLIMIT_FSIZE makes
     every write past 8 KiB fail (EFBIG) in the child."""
@@ -241,6 +253,121 @@ def test_a_device_is_never_replaced_by_a_file():
             file.write("a plan")
     assert Path("/dev/null").is_char_device()
     assert not [p for p in Path("/dev").glob(".null.*.tmp")]
+
+
+# --- an interrupted training --------------------------------------------------------------------
+
+SMALL_RECIPES = tuple(replace(recipe, hidden=(8,), max_iter=40, members=2) for recipe in BUNDLE_RECIPES)
+
+
+@pytest.fixture(scope="module")
+def small_data():
+    workshop = Workshop(seed=3)
+    return CutDataset.concat([record_session("human", workshop, n_cuts=12, frames_per_cut=5, seed=3),
+                              record_session("robot-only", workshop, n_cuts=30, frames_per_cut=5, seed=3)])
+
+
+def saved_bytes(bundle, folder: Path) -> dict:
+    """Every file of the bundle as saved, by name: two bundles are the same if these are."""
+    bundle.save(folder)
+    return {path.name: path.read_bytes() for path in sorted(folder.iterdir())}
+
+
+def interrupt_after(n_saved: int):
+    """A checkpoint hook that stops the training, as Ctrl-C does, once ``n_saved`` entries are kept."""
+    count = []
+
+    def hook(name):
+        count.append(name)
+        if len(count) == n_saved:
+            raise KeyboardInterrupt
+
+    return hook
+
+
+def train_small(data, checkpoints=None):
+    return train_bundle(data, SMALL_RECIPES, n_folds=3, seed=3, progress=False, checkpoints=checkpoints)
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(small_data, tmp_path_factory):
+    return saved_bytes(train_small(small_data).bundle, tmp_path_factory.mktemp("uninterrupted") / "bundle")
+
+
+@pytest.mark.parametrize("stop_after", [2, 5])   # inside the first net's folds; inside the second net's
+def test_an_interrupted_training_resumes_and_writes_the_uninterrupted_bundle(small_data, uninterrupted, tmp_path,
+                                                                              stop_after):
+    train = lambda checkpoints: train_small(small_data, checkpoints)
+    folder = tmp_path / ".bundle.training"
+    first = TrainingCheckpoints(folder, after_save=interrupt_after(stop_after)).open()
+    with pytest.raises(KeyboardInterrupt):
+        train(first)
+    assert len(first.saved) == stop_after and first.reused == []
+
+    rerun = TrainingCheckpoints(folder).open()
+    resumed = train(rerun)
+    assert rerun.reused == first.saved   # nothing kept is fitted again ...
+    entries = len(SMALL_RECIPES) * (3 + 1)   # three folds and one ensemble per net
+    assert len(rerun.saved) == entries - stop_after and not set(rerun.saved) & set(first.saved)   # ... nor twice
+    assert saved_bytes(resumed.bundle, tmp_path / "resumed") == uninterrupted
+
+    third = TrainingCheckpoints(folder).open()
+    train(third)
+    assert (len(third.reused), third.saved) == (entries, [])
+
+
+def test_checkpoints_are_not_reused_for_other_data_or_settings(small_data, tmp_path):
+    folder = tmp_path / ".bundle.training"
+    train_bundle(small_data, SMALL_RECIPES[:1], n_folds=2, seed=3, progress=False,
+                 checkpoints=TrainingCheckpoints(folder).open())
+    fewer = small_data.select(small_data["cut_id"] != small_data["cut_id"][0])
+    for data, seed, recipes in ((fewer, 3, SMALL_RECIPES[:1]), (small_data, 4, SMALL_RECIPES[:1]),
+                                (small_data, 3, (replace(SMALL_RECIPES[0], alpha=0.5),))):
+        other = TrainingCheckpoints(folder).open()
+        train_bundle(data, recipes, n_folds=2, seed=seed, progress=False, checkpoints=other)
+        assert other.reused == [] and len(other.saved) == 3
+
+
+def test_a_damaged_checkpoint_is_fitted_again(small_data, tmp_path):
+    folder = tmp_path / ".bundle.training"
+    first = TrainingCheckpoints(folder).open()
+    train_bundle(small_data, SMALL_RECIPES[:1], n_folds=2, seed=3, progress=False, checkpoints=first)
+    (folder / f"{first.saved[0]}.npz").write_bytes(b"PK\x03\x04 cut short")
+    (folder / f"{first.saved[-1]}.npz").write_bytes(b"")
+    again = TrainingCheckpoints(folder).open()
+    train_bundle(small_data, SMALL_RECIPES[:1], n_folds=2, seed=3, progress=False, checkpoints=again)
+    assert again.saved == [first.saved[0], first.saved[-1]] and again.reused == first.saved[1:-1]
+
+
+@pytest.mark.slow
+def test_carve_train_stopped_by_ctrl_c_says_what_it_kept_and_resumes(small_data, tmp_path):
+    data = save_dataset(small_data, tmp_path / "cuts.csv")
+    out, staging = tmp_path / "bundle", tmp_path / ".bundle.training"
+    command = [*CARVE, "train", "--data", str(data), "--folds", "2", "--out", str(out)]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 300
+    while not list(staging.glob("*.npz")):
+        assert process.poll() is None and time.monotonic() < deadline, process.communicate()
+        time.sleep(0.05)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=300)
+    kept = sorted(path.name for path in staging.iterdir())
+    assert process.returncode == 130, stderr
+    assert stderr.strip().splitlines()[-1] == (f"carve train: interrupted; {len(kept)} folds and nets are kept in "
+                                               f"{staging}: run the same command again to resume")
+    assert kept and all(name.endswith(".npz") for name in kept) and not out.exists()
+
+    rerun = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert rerun.returncode == 0, rerun.stderr
+    assert f"resumed: {len(kept)} folds and nets read back from {staging}" in rerun.stdout
+    assert ModelBundle.load(out).cv["folds"] == 2 and not staging.exists()
+
+
+def test_carve_train_into_a_missing_folder_fails_before_training(small_data, tmp_path, capsys):
+    data = save_dataset(small_data, tmp_path / "cuts.csv")
+    assert main(["train", "--data", str(data), "--out", str(tmp_path / "nowhere" / "bundle")]) == 1
+    assert capsys.readouterr().err.strip() == (f"carve train: cannot write bundle {tmp_path / 'nowhere' / 'bundle'}: "
+                                               f"folder {tmp_path / 'nowhere'} does not exist")
 
 
 @pytest.fixture(scope="module")

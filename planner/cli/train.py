@@ -1,7 +1,14 @@
 """``carve train``: cross-validate and train the nets, and write a model bundle."""
 
+import sys
+from pathlib import Path
+
 from nets.dataset import CutDataset, load_dataset
+from nets.errors import NetsError
 from robot_model.files import file_sha256
+
+#: The exit status of a run stopped by Ctrl-C, as a shell reports it.
+EXIT_INTERRUPTED = 130
 
 
 def add_parser(commands):
@@ -12,7 +19,10 @@ def add_parser(commands):
                     "paper's table: MAE or accuracy and SD across folds), fit each as an ensemble on "
                     "all the data, and write the model bundle (contract 4) to --out. With --labels, "
                     "extra 0/1 columns of the data (designer labels, such as rough_surface) are "
-                    "learned too, by a designer net cross-validated like the classifiers.")
+                    "learned too, by a designer net cross-validated like the classifiers. Every fold and net "
+                    "is kept as it finishes in .DIR.training beside --out, so that a run interrupted (Ctrl-C, a "
+                    "kill) and started again with the same data and options fits only what it had not finished; "
+                    "that folder goes once the bundle is written.")
     parser.add_argument("--data", nargs="+", required=True, metavar="FILE.csv", help="cut datasets to train on")
     parser.add_argument("--out", required=True, metavar="DIR", help="the bundle folder to write")
     parser.add_argument("--folds", type=int, default=5, help="cross-validation folds (default 5, as the paper)")
@@ -25,6 +35,7 @@ def add_parser(commands):
 
 def run(args):
     # torch loads only for the subcommands that train
+    from nets.checkpoints import TrainingCheckpoints, staging_folder
     from nets.training import BUNDLE_RECIPES, designer_recipe, format_scores, train_bundle
 
     recipes = BUNDLE_RECIPES + ((designer_recipe(args.labels),) if args.labels else ())
@@ -34,9 +45,20 @@ def run(args):
             dataset.label(label)
     data = CutDataset.concat(datasets)
     files = [(str(path), file_sha256(path)) for path in args.data]
-    report = train_bundle(data, recipes, n_folds=args.folds, seed=args.seed, files=files)
+    if not Path(args.out).parent.is_dir():
+        raise NetsError(f"cannot write bundle {args.out}: folder {Path(args.out).parent} does not exist")
+    checkpoints = TrainingCheckpoints(staging_folder(args.out)).open()   # an unwritable place fails before training
+    try:
+        report = train_bundle(data, recipes, n_folds=args.folds, seed=args.seed, files=files, checkpoints=checkpoints)
+    except KeyboardInterrupt:
+        print(f"carve train: interrupted; {len(checkpoints.reused) + len(checkpoints.saved)} folds and nets are kept "
+              f"in {checkpoints.folder}: run the same command again to resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if checkpoints.reused:
+        print(f"resumed: {len(checkpoints.reused)} folds and nets read back from {checkpoints.folder}")
     print(f"cross-validation, {args.folds} folds grouped by cut, on {len(data)} frames of {data.n_cuts} cuts")
     print(format_scores(report.scores))
     path = report.bundle.save(args.out)
+    checkpoints.remove()
     print(f"wrote model bundle {path}")
 
