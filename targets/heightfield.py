@@ -7,6 +7,11 @@ import numpy as np
 from targets.board import Board
 from targets.errors import TargetError
 
+MAX_CELLS = 25_000_000
+"""Largest grid made from a board and a pixel size (rows x columns), a 2.5 x 2.5 m board at 0.5 mm:
+a mesh or a pattern at a tiny pixel size would otherwise ask for more memory than a machine has
+before anything could refuse it."""
+
 
 @dataclass(frozen=True)
 class Heightfield:
@@ -38,8 +43,7 @@ class Heightfield:
 
     def __post_init__(self):
         pixel = self.pixel_mm
-        if not isinstance(pixel, (int, float, np.floating)) or not np.isfinite(pixel) or pixel <= 0:
-            raise TargetError(f"pixel size is {pixel!r}; it must be a finite number > 0 mm")
+        _check_pixel(pixel)
         depth = np.asarray(self.depth_mm, dtype=float)
         if depth.ndim != 2 or depth.size == 0:
             raise TargetError(f"a heightfield needs a non-empty 2-D array of depths; got shape {depth.shape}")
@@ -68,9 +72,14 @@ class Heightfield:
 
     @classmethod
     def flat(cls, board: Board, pixel_mm: float) -> "Heightfield":
-        """An uncarved board: zero depth everywhere. The board's size must be whole pixels."""
-        shape = (int(round(board.width_mm / pixel_mm)), int(round(board.length_mm / pixel_mm)))
-        return cls(np.zeros(shape), pixel_mm, board)
+        """An uncarved board: zero depth everywhere. The board's size must be whole pixels, at most
+        `MAX_CELLS` of them."""
+        _check_pixel(pixel_mm)
+        rows, columns = board.width_mm / pixel_mm, board.length_mm / pixel_mm
+        if rows * columns > MAX_CELLS:
+            raise TargetError(f"a {board.length_mm:g} x {board.width_mm:g} mm board at {pixel_mm:g} mm pixels is a grid "
+                              f"of {rows * columns:.3g} cells; the limit is {MAX_CELLS}: use a larger pixel size")
+        return cls(np.zeros((int(round(rows)), int(round(columns)))), pixel_mm, board)
 
     @property
     def shape(self) -> tuple:
@@ -107,3 +116,9 @@ class Heightfield:
         out = np.zeros(np.broadcast(i, j).shape)
         out[inside] = self.depth_mm[i[inside], j[inside]]
         return out
+
+
+def _check_pixel(pixel) -> None:
+    if isinstance(pixel, bool) or not isinstance(pixel, (int, float, np.floating)) or not np.isfinite(pixel) \
+            or pixel <= 0:
+        raise TargetError(f"pixel size is {pixel!r}; it must be a finite number > 0 mm")

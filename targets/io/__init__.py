@@ -63,8 +63,12 @@ def load_target(source, pixel_mm: float | None = None, depth_mm: float | None = 
     >>> target.shape, target.board.length_mm, target.board.width_mm, target.max_depth_mm
     ((2, 3), 1.5, 1.0, 2.5)
     """
-    if pixel_mm is not None and not (isinstance(pixel_mm, numbers.Real) and math.isfinite(pixel_mm) and pixel_mm > 0):
+    if pixel_mm is not None and (isinstance(pixel_mm, bool) or not isinstance(pixel_mm, numbers.Real)
+                                 or not math.isfinite(pixel_mm) or pixel_mm <= 0):
         raise TargetError(f"pixel size (--pixel-mm) is {pixel_mm!r} mm; it must be a finite number > 0 mm")
+    # Its range is checked by the PNG reader and the patterns, each in its own words.
+    if depth_mm is not None and (isinstance(depth_mm, bool) or not isinstance(depth_mm, numbers.Real)):
+        raise TargetError(f"depth (--depth-mm) is {depth_mm!r}; it must be a number of mm")
     if isinstance(source, str) and source.startswith(PATTERN_PREFIX):
         if invert:
             raise TargetError("invert applies to PNG targets only, not to a pattern")

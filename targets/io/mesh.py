@@ -50,8 +50,12 @@ def sample(vertices: np.ndarray, faces: np.ndarray, pixel_mm: float, board: Boar
     if len(faces) == 0:
         raise TargetError(f"{source} holds no triangles; a mesh target must be the carved surface or a closed "
                           "solid of the carved board")
+    _check_triangles(vertices, faces, source)
     # Merging vertices (process=True) lets trimesh tell a closed solid, whose bottom is the board's.
     mesh = trimesh.Trimesh(vertices, faces, process=True)
+    if len(mesh.faces) == 0:
+        raise TargetError(f"{source} holds only degenerate triangles (no area); a mesh target must be the carved "
+                          "surface or a closed solid of the carved board")
     grid = Heightfield.flat(board if board is not None else _reached_board(mesh, pixel_mm, source), pixel_mm)
     x, y = np.meshgrid(grid.x_mm, grid.y_mm)
     above = max(mesh.bounds[1, 2], 0.0) + 1.0
@@ -120,8 +124,9 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
         scene = trimesh.load_scene(path, file_type=file_type)
     # trimesh's parsers raise many kinds of error on a damaged file; each means the same here.
     except Exception as error:
+        first = _first_error(error)
         raise TargetError(f"cannot read {path} as a {file_type.upper()} mesh "
-                          f"({type(error).__name__}: {error})") from error
+                          f"({type(first).__name__}: {' '.join(str(first).split())})") from error
     mesh = scene.to_mesh()
     vertices = _board_from_gltf(mesh.vertices) if file_type == "glb" else mesh.vertices
     return sample(vertices, mesh.faces, pixel_mm, board, source=str(path))
@@ -136,6 +141,29 @@ def write(heightfield: Heightfield, path) -> None:
     mesh = trimesh.Trimesh(vertices, faces, process=False)
     with atomic_output(path, "wb") as file:
         mesh.export(file_obj=file, file_type=file_type)
+
+
+def _first_error(error: BaseException) -> BaseException:
+    """The error a chain began with: trimesh tries one parser after another (a binary STL, then the
+    same bytes as text, then a text-encoding guesser it may lack), and the first says what is wrong."""
+    while error.__context__ is not None:
+        error = error.__context__
+    return error
+
+
+def _check_triangles(vertices: np.ndarray, faces: np.ndarray, source: str) -> None:
+    """Refuse a triangle that names a vertex the mesh lacks, or a corner that is not a finite point."""
+    outside = (faces < 0) | (faces >= len(vertices))
+    if outside.any():
+        k, corner = np.argwhere(outside)[0]
+        raise TargetError(f"triangle {k} of {source} names vertex {faces[k, corner]}, but the mesh has "
+                          f"{len(vertices)} vertices (0 to {len(vertices) - 1})")
+    corners = vertices[faces]
+    broken = ~np.isfinite(corners).all(axis=2)
+    if broken.any():
+        k, corner = np.argwhere(broken)[0]
+        raise TargetError(f"triangle {k} of {source} has a corner at {corners[k, corner].tolist()}; every corner "
+                          "must be a finite point (mm)")
 
 
 def _reached_board(mesh: trimesh.Trimesh, pixel_mm: float, source: str) -> Board:

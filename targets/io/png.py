@@ -16,7 +16,7 @@ from PIL import Image, PngImagePlugin, UnidentifiedImageError
 from robot_model.files import atomic_output
 from targets.board import Board
 from targets.errors import TargetError
-from targets.heightfield import Heightfield
+from targets.heightfield import MAX_CELLS, Heightfield
 
 KEY = "adaptive-carving:"
 #: Full-scale value per Pillow mode: 8-bit channels, and 16-bit grey ("I" is how older Pillow
@@ -91,12 +91,17 @@ def write(heightfield: Heightfield, path, colour: bool = False) -> None:
 
 
 def _open(path) -> Image.Image:
+    size = _declared_size(path)
+    # Checked before Pillow decodes anything: a few bytes of PNG can declare billions of pixels.
+    if size is not None and size[0] * size[1] > MAX_CELLS:
+        raise TargetError(f"{path} declares {size[0]} x {size[1]} pixels; a target may have at most {MAX_CELLS} "
+                          "pixels (rows x columns)")
     try:
         # Decoded whole before the file is closed: the pixels and text fields stay in memory.
         with Image.open(path) as image:
             image.load()
-    except (UnidentifiedImageError, OSError, ValueError) as error:
-        if _declares_no_pixels(path):
+    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as error:
+        if size is not None and 0 in size:
             raise TargetError(f"{path} is an empty image (0 x 0 pixels); a target needs at least one pixel") from error
         raise TargetError(f"cannot read {path} as a PNG image ({error})") from error
     if image.format != "PNG":
@@ -104,16 +109,16 @@ def _open(path) -> Image.Image:
     return image
 
 
-def _declares_no_pixels(path) -> bool:
-    """Whether a PNG's header gives it no width or height: Pillow will not open such a file."""
+def _declared_size(path) -> tuple | None:
+    """(width, height) from a PNG's header, or None where the file does not start as a PNG."""
     try:
         with open(path, "rb") as file:
             head = file.read(24)
     except OSError:
-        return False
+        return None
     if len(head) < 24 or not head.startswith(b"\x89PNG\r\n\x1a\n") or head[12:16] != b"IHDR":
-        return False
-    return 0 in struct.unpack(">II", head[16:24])
+        return None
+    return struct.unpack(">II", head[16:24])
 
 
 def _grey_levels(image: Image.Image, path) -> np.ndarray:

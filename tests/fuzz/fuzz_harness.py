@@ -46,14 +46,21 @@ def run_fuzz(check, examples: int, **strategies):
 def read_or_refuse(reader: str, call, time_limit_s: float = TIME_LIMIT_S):
     """``(result, None)`` when ``call()`` works, ``(None, error)`` for a CarvingError with a one-line
     message; any other exception, or a call past ``time_limit_s``, fails the test."""
-    TRIED[reader] += 1
-    with _time_limit(time_limit_s, reader):
+    with time_limit(time_limit_s, reader):
         try:
-            return call(), None
+            result = call()
         except CarvingError as error:
-            REFUSED[reader] += 1
+            record(reader, refused=True)
             assert_one_line(reader, str(error))
             return None, error
+    record(reader, refused=False)
+    return result, None
+
+
+def record(reader: str, refused: bool):
+    """Count one input given to ``reader``, and whether it was refused."""
+    TRIED[reader] += 1
+    REFUSED[reader] += refused
 
 
 def assert_one_line(reader: str, message: str):
@@ -67,7 +74,8 @@ class Hang(AssertionError):
 
 
 @contextlib.contextmanager
-def _time_limit(seconds: float, reader: str):
+def time_limit(seconds: float, reader: str):
+    """Fail with `Hang` if the block runs past ``seconds`` (SIGALRM, so the main thread only)."""
     def expire(signum, frame):
         raise Hang(f"{reader} ran past {seconds:g} s on this input")
 

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from hypothesis import strategies as st
 
+from fuzz_inputs import damaged
 from fuzz_harness import read_or_refuse, run_fuzz
 from nets.dataset import CONTRACT_COLUMNS, load_dataset, save_dataset
 
@@ -73,19 +74,8 @@ def csv_bytes(draw):
     writer = csv.writer(text, lineterminator=draw(st.sampled_from(["\r\n", "\n"])))
     writer.writerow(header)
     writer.writerows(rows)
-    data = bytearray(("\ufeff" if draw(st.booleans()) else "").encode() + text.getvalue().encode("utf-8"))
-    for _ in range(draw(st.integers(0, 3))):
-        kind = draw(st.sampled_from(["replace", "insert", "delete", "truncate"]))
-        at = draw(st.integers(0, max(len(data) - 1, 0)))
-        if kind == "replace" and data:
-            data[at] = draw(st.integers(0, 255))
-        elif kind == "insert":
-            data[at:at] = draw(st.binary(min_size=1, max_size=8))
-        elif kind == "delete":
-            del data[at:at + draw(st.integers(1, 16))]
-        else:
-            del data[at:]
-    return bytes(data)
+    bom = "\ufeff" if draw(st.booleans()) else ""
+    return draw(damaged((bom + text.getvalue()).encode("utf-8")))
 
 
 def load_mutated_csv(data):
