@@ -24,6 +24,10 @@ import numpy as np
 
 from robot_model.errors import RobotModelError
 
+MAX_WIDTH_MM = 100.0
+"""Widest gouge accepted (mm): carving gouges are at most about 60 mm wide, so a plan's tool beyond
+this is a mistake of units or of the file, not a tool (and its force limit would overflow)."""
+
 
 @dataclass(frozen=True)
 class Gouge:
@@ -62,6 +66,9 @@ class Gouge:
     def __post_init__(self):
         if not np.isfinite(self.width_mm) or self.width_mm <= 0:
             raise RobotModelError(f"gouge width_mm is {self.width_mm}; it must be > 0 mm")
+        if self.width_mm > MAX_WIDTH_MM:
+            raise RobotModelError(f"gouge width_mm is {self.width_mm}; it must be <= {MAX_WIDTH_MM:g} mm, wider "
+                                  "than any carving gouge")
         if not np.isfinite(self.radius_mm) or self.radius_mm < self.width_mm / 2:
             raise RobotModelError(
                 f"gouge radius_mm is {self.radius_mm}; it must be >= width_mm / 2 = "
@@ -80,11 +87,14 @@ class Gouge:
         similar proportions does (section modulus ~ width x thickness^2, the thickness
         growing with the width).
         """
+        # In numpy an absurd width squares to inf, not to an OverflowError, and __post_init__ refuses the width.
+        with np.errstate(over="ignore"):
+            scale = np.square(np.float64(width_mm) / DEFAULT_GOUGE.width_mm)
         fields = dict(
             name=name or f"gouge-{width_mm:g}-r{radius_mm:g}",
             width_mm=float(width_mm),
             radius_mm=float(radius_mm),
-            force_limit_n=DEFAULT_GOUGE.force_limit_n * (float(width_mm) / DEFAULT_GOUGE.width_mm) ** 2,
+            force_limit_n=float(DEFAULT_GOUGE.force_limit_n * scale),
         )
         fields.update(overrides)
         return cls(**fields)

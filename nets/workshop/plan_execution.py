@@ -21,6 +21,7 @@ PLAN_VERSION = 1
 _FRAME_FIELDS = ("x_mm", "y_mm", "heading_deg", "s_mm", "grain_angle_deg", "tool_angle_deg",
                  "depth_mm", "feed_mm_s", "target_length_mm")
 _GRAIN_CONSISTENCY_DEG = 1.0
+_LARGEST_FLOAT = float(np.finfo(np.float64).max)
 KNOWN_GOUGES = {DEFAULT_GOUGE.name: DEFAULT_GOUGE}
 
 
@@ -161,6 +162,9 @@ def _number(mapping, key, where) -> float:
     if key not in mapping:
         raise NetsError(f"{where} has no {key!r}")
     value = mapping[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-        raise NetsError(f"{key} in {where} is {value!r}; it must be a finite number")
+    # an int too big for a float is not finite either: float() of it overflows
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or abs(value) > _LARGEST_FLOAT \
+            or not np.isfinite(value):
+        shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
+        raise NetsError(f"{key} in {where} is {shown}; it must be a finite number")
     return float(value)
