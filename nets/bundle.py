@@ -10,8 +10,11 @@ others (one logit per label); bundles without it load as before.
 """
 
 import json
+import math
 import os
+import re
 import shutil
+import sys
 import tempfile
 import zipfile
 from dataclasses import dataclass
@@ -177,6 +180,9 @@ class ModelBundle:
             raise NetsError(f"net {DESIGNER!r} of bundle {directory} has kind {nets[DESIGNER].kind!r}; the designer "
                             "net gives one logit per designer label, so it must be a classification net")
         domain = DomainOfValidity.from_dict(_field(manifest, "domain", dict))
+        if domain.columns != nets["forward"].inputs:
+            raise NetsError(f"bundle {directory}: the domain's columns {list(domain.columns)} are not the forward "
+                            f"net's inputs {list(nets['forward'].inputs)}")
         return cls(nets, domain, _field(manifest, "cv", dict), manifest.get("cv_details", {}),
                    _field(manifest, "training_data", dict), manifest.get("libraries", {}))
 
@@ -189,8 +195,11 @@ def _read_manifest(directory: Path) -> dict:
         manifest = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise NetsError(f"model bundle {directory} has no {MANIFEST}") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+    # ValueError: also a number of more than 4300 digits, which Python will not read as an int
+    except (UnicodeDecodeError, ValueError) as error:
         raise NetsError(f"{path} is not valid JSON: {error}") from None
+    except RecursionError:
+        raise NetsError(f"{path} nests its JSON deeper than Python's parser reads (about a thousand levels)") from None
     if not isinstance(manifest, dict) or manifest.get("format") != BUNDLE_FORMAT:
         raise NetsError(f"{path} is not a model bundle manifest (format must be {BUNDLE_FORMAT!r})")
     if manifest.get("version") != BUNDLE_VERSION:
@@ -204,12 +213,14 @@ def _load_net(directory: Path, name: str, entry) -> TrainedNet:
     if not isinstance(entry, dict):
         raise NetsError(f"{where} is not described by an object in the manifest")
     file_name = _field(entry, "file", str, where)
-    if Path(file_name).name != file_name:
+    if Path(file_name).name != file_name or not file_name.isprintable():
         raise NetsError(f"{where} names file {file_name!r}; it must be a plain file name inside the bundle")
     path = directory / file_name
     if not path.is_file():
         raise NetsError(f"{where}: weight file {file_name} is missing")
     expected = _field(entry, "sha256", str, where)
+    if not re.fullmatch(r"[0-9a-f]{64}", expected):
+        raise NetsError(f"{where} gives sha256 {_shown(expected)}; it must be 64 lower-case hex digits")
     found = file_sha256(path)
     if found != expected:
         raise NetsError(f"{where}: {file_name} has SHA-256 {found[:16]}..., the manifest says {expected[:16]}...; "
@@ -220,11 +231,16 @@ def _load_net(directory: Path, name: str, entry) -> TrainedNet:
     kind = _field(entry, "kind", str, where)
     if kind not in ("regression", "classification"):
         raise NetsError(f"{where} has kind {kind!r}; it must be regression or classification")
-    sizes = tuple(int(n) for n in _field(entry, "layer_sizes", list, where))
-    inputs, outputs = _field(entry, "inputs", list, where), _field(entry, "outputs", list, where)
+    sizes = tuple(_field(entry, "layer_sizes", list, where))
+    if not all(isinstance(n, int) and not isinstance(n, bool) and n >= 1 for n in sizes):
+        raise NetsError(f"{where} has layer sizes {_shown(list(sizes))}; each must be a whole number >= 1")
+    inputs, outputs = (_columns(_field(entry, key, list, where), key, where) for key in ("inputs", "outputs"))
     if len(sizes) < 2 or sizes[0] != len(inputs) or sizes[-1] != len(outputs):
-        raise NetsError(f"{where}: layer sizes {list(sizes)} do not fit {len(inputs)} inputs and {len(outputs)} outputs")
-    n_members = int(_field(entry, "members", int, where))
+        raise NetsError(f"{where}: layer sizes {_shown(list(sizes))} do not fit {len(inputs)} inputs and "
+                        f"{len(outputs)} outputs")
+    n_members = _field(entry, "members", int, where)
+    if n_members < 1:
+        raise NetsError(f"{where} has {n_members} members; a net needs at least 1")
     try:
         with np.load(path, allow_pickle=False) as stored:
             arrays = {key: stored[key] for key in stored.files}
@@ -239,6 +255,28 @@ def _load_net(directory: Path, name: str, entry) -> TrainedNet:
     return TrainedNet(name, kind, tuple(c["name"] for c in inputs), tuple(c["unit"] for c in inputs),
                       tuple(c["name"] for c in outputs), tuple(c["unit"] for c in outputs), activation, sizes,
                       entry.get("rows", "all"), members)
+
+
+def _columns(columns: list, key: str, where: str) -> list:
+    """A net's inputs or outputs: each ``{"name": text, "unit": text, "mean": number, "scale": number}``."""
+    for k, column in enumerate(columns):
+        fits = isinstance(column, dict) and all(isinstance(column.get(name), str) for name in ("name", "unit")) \
+            and all(_finite(column.get(name)) for name in ("mean", "scale"))
+        if not fits:
+            raise NetsError(f"{where}: {key} {k} is {_shown(column)}; it must be an object with a text name and "
+                            "unit and a finite number mean and scale")
+    return columns
+
+
+def _finite(value) -> bool:
+    # an int too big for a float overflows in math.isfinite
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and abs(value) <= sys.float_info.max \
+        and math.isfinite(value)
+
+
+def _shown(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _member(arrays: dict, k: int, sizes: tuple, where: str) -> dict:

@@ -198,13 +198,24 @@ class DomainOfValidity:
             columns = tuple(data["columns"])
             arrays = {key: np.asarray(data[key], dtype=float) for key in ("low", "high", "mean", "scale", "centres")}
             bandwidth, threshold = float(data["bandwidth"]), float(data["log_density_threshold"])
-        except (KeyError, TypeError, ValueError) as error:
+        # OverflowError: an integer too big for a float
+        except (KeyError, TypeError, ValueError, OverflowError) as error:
             raise NetsError(f"the domain description is incomplete or malformed: {error}") from None
+        if not all(isinstance(column, str) for column in columns):
+            raise NetsError(f"domain columns are {columns!r}; each must be the name of an input")
         n = len(columns)
         for key in ("low", "high", "mean", "scale"):
             if arrays[key].shape != (n,):
                 raise NetsError(f"domain {key} has shape {arrays[key].shape}; expected ({n},)")
         if arrays["centres"].ndim != 2 or arrays["centres"].shape[1] != n:
             raise NetsError(f"domain centres have shape {arrays['centres'].shape}; expected (m, {n})")
+        for key, values in arrays.items():
+            if not np.isfinite(values).all():
+                raise NetsError(f"domain {key} holds a NaN or infinite value; every number must be finite")
+        if not (arrays["scale"] > 0).all() or not (np.isfinite(bandwidth) and bandwidth > 0):
+            raise NetsError(f"domain scale and bandwidth must be > 0; they are {arrays['scale'].tolist()} and "
+                            f"{bandwidth!r}")
+        if not np.isfinite(threshold):
+            raise NetsError(f"domain log_density_threshold is {threshold!r}; it must be finite")
         return cls(columns, arrays["low"], arrays["high"], arrays["mean"], arrays["scale"], arrays["centres"],
                    bandwidth, threshold)
