@@ -4,6 +4,7 @@ Every error answers ``{"detail": "one line"}`` with one of the documented status
 413, 422, 503, 504); ``docs/http.md`` describes the API, and ``/openapi.json`` is its schema.
 """
 
+import asyncio
 from contextlib import asynccontextmanager
 from dataclasses import replace
 from importlib import metadata
@@ -61,6 +62,7 @@ def create_app(settings: ServiceSettings | None = None) -> FastAPI:
     @asynccontextmanager
     async def lifespan(app: FastAPI):
         app.state.uploads = UploadArea(settings.max_upload_bytes)
+        app.state.computing = asyncio.Semaphore(settings.workers)   # results computed at once (results.py)
         app.state.runner.start()
         try:
             yield

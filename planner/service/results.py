@@ -1,7 +1,10 @@
 """``GET /jobs/{id}`` and the results of a finished job: plan, evaluation, RAPID.
 
-An evaluation or a RAPID program is computed on the first request for it and kept with the job
-(at most :data:`RESULTS_PER_JOB` of them, the oldest dropped first), so asking again is free.
+A result (the plan's JSON, an evaluation, a RAPID program) is computed on the first request for
+it and kept with the job (at most :data:`RESULTS_PER_JOB` of them, the oldest dropped first), so
+asking again is free. They are computed in the server's threads, at most ``workers`` at once
+across all jobs: the requests beyond wait in the event loop, holding no thread, so that many
+clients asking at once cost no more memory than ``workers`` computations.
 """
 
 import logging
@@ -10,7 +13,8 @@ from datetime import datetime, timezone
 from typing import Literal
 
 from fastapi import APIRouter, HTTPException, Query, Request
-from fastapi.responses import JSONResponse, PlainTextResponse
+from fastapi.responses import JSONResponse, PlainTextResponse, Response
+from starlette.concurrency import run_in_threadpool
 
 from planner.evaluate import evaluate_plan
 from planner.rapid.syntax import part_path
@@ -65,18 +69,20 @@ def job_status(request: Request, job_id: str):
 
 @router.get("/plans/{job_id}", responses=error_responses(404, 409, 422, 504),
             summary="The plan (contract 2) as JSON")
-def plan(request: Request, job_id: str):
-    return JSONResponse(finished_job(request, job_id).carving.plan.to_dict())
+async def plan(request: Request, job_id: str):
+    job = finished_job(request, job_id)
+    body = await _kept(request, job, ("plan",), "encode", lambda: JSONResponse(job.carving.plan.to_dict()).body)
+    return Response(body, media_type="application/json")
 
 
 @router.get("/plans/{job_id}/evaluation", responses=error_responses(404, 409, 422, 504),
             summary="The plan carved on the virtual workshop (simulated), against its target")
-def evaluation(request: Request, job_id: str,
-               seed: int = Query(0, ge=0, le=2 ** 32 - 1, description="fixes the workshop's wood")):
+async def evaluation(request: Request, job_id: str,
+                     seed: int = Query(0, ge=0, le=2 ** 32 - 1, description="fixes the workshop's wood")):
     job = finished_job(request, job_id)
     carving = job.carving
-    return _kept(job, ("evaluation", seed), "evaluate",
-                 lambda: evaluate_plan(carving.plan, carving.target, seed=seed)[0].to_dict())
+    return await _kept(request, job, ("evaluation", seed), "evaluate",
+                       lambda: evaluate_plan(carving.plan, carving.target, seed=seed)[0].to_dict())
 
 
 @router.get("/plans/{job_id}/rapid", responses={**error_responses(404, 409, 422, 504), 200: {
@@ -84,11 +90,11 @@ def evaluation(request: Request, job_id: str,
                 "description": "one module as text, or every module as JSON {\"robot\", \"modules\": [{\"file\", "
                                "\"text\"}]} when the program is split or format=json"}},
             summary="The plan as an offline RAPID program, checked on the robot first")
-def rapid(request: Request, job_id: str, robot: Literal[tuple(sorted(VARIANTS))] = DEFAULT_ROBOT,
-          layout: Literal["text", "json"] = Query("text", alias="format")):
+async def rapid(request: Request, job_id: str, robot: Literal[tuple(sorted(VARIANTS))] = DEFAULT_ROBOT,
+                layout: Literal["text", "json"] = Query("text", alias="format")):
     job = finished_job(request, job_id)
-    modules = _kept(job, ("rapid", robot), f"write as RAPID for the {robot}",
-                    lambda: rapid_program(job.carving.plan, MODULE_NAME, robot).modules)
+    modules = await _kept(request, job, ("rapid", robot), f"write as RAPID for the {robot}",
+                          lambda: rapid_program(job.carving.plan, MODULE_NAME, robot).modules)
     if len(modules) == 1 and layout == "text":
         disposition = f'attachment; filename="{MODULE_NAME}.mod"'
         return PlainTextResponse(modules[0], headers={"Content-Disposition": disposition})
@@ -96,8 +102,20 @@ def rapid(request: Request, job_id: str, robot: Literal[tuple(sorted(VARIANTS))]
                                         for k, text in enumerate(modules)]}
 
 
-def _kept(job, key, what: str, compute):
+async def _kept(request: Request, job, key, what: str, compute):
     """``compute()``, or its value (or refusal) kept from an earlier request; 422 for a refusal."""
+    kept = job.results.get(key)   # read without the job's lock, which a computation may hold for seconds
+    if kept is None:
+        async with request.app.state.computing:
+            kept = await run_in_threadpool(_compute_once, job, key, what, compute)
+    ok, value = kept
+    if not ok:
+        raise HTTPException(422, f"cannot {what} plan {job.id}: {value}")
+    return value
+
+
+def _compute_once(job, key, what: str, compute) -> tuple:
+    """(True, value) or (False, refusal), computed unless another request did it first."""
     with job.lock:   # one computation per result, however many clients ask at once
         if key not in job.results:
             try:
@@ -109,7 +127,4 @@ def _kept(job, key, what: str, compute):
                 raise HTTPException(422, f"cannot {what} plan {job.id}: internal error: {one_line(error)}") from None
             while len(job.results) > RESULTS_PER_JOB:
                 del job.results[next(iter(job.results))]
-        ok, value = job.results[key]
-    if not ok:
-        raise HTTPException(422, f"cannot {what} plan {job.id}: {value}")
-    return value
+        return job.results[key]
