@@ -17,6 +17,9 @@ from nets.bundle import ModelBundle
 from planner.panel import PanelSettings, plan_panel
 from planner.plan import Plan
 from planner.reachability import RobotCell
+from planner.stroke.constraints import DEFAULT_CONSTRAINTS
+from planner.stroke.costs import DEFAULT_COSTS
+from planner.stroke.designer import designer_label_terms
 from targets.board import Board
 from targets.heightfield import Heightfield
 from targets.io import load_target
@@ -65,7 +68,8 @@ class PlannedCarving:
 
 def plan_target(target, models=None, planner: str = "learned", pixel_mm: float | None = None,
                 depth_mm: float | None = None, board: Board | None = None, workers: int | None = None,
-                progress: bool = False, robot: RobotCell | str | None = "irb1600-10-1.45") -> PlannedCarving:
+                progress: bool = False, robot: RobotCell | str | None = "irb1600-10-1.45", avoid_labels=(),
+                want_labels=(), label_margin: float | None = 1.0, label_weight: float = 0.0) -> PlannedCarving:
     """Plan a target from any source of contract 3.
 
     Parameters
@@ -84,12 +88,26 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
     robot : RobotCell, str or None
         The cell every stroke is checked and re-planned in (``planner.reachability``); a variant's
         name puts the board at the default work object; None plans without the robot.
+    avoid_labels, want_labels : sequence of str
+        Designer labels the bundle has learned (``carve train --labels``) that the learned
+        planner keeps off, e.g. ``("rough_surface",)``, or on.
+    label_margin : float or None
+        Each such label's margin constraint, in logits (None for none).
+    label_weight : float
+        The weight of a cost on each such label's probability (0 for none).
     """
+    designer_constraints, designer_costs = designer_label_terms(avoid_labels, want_labels, label_margin, label_weight)
+    if (designer_constraints or designer_costs) and planner != "learned":
+        from planner.errors import PlannerError
+
+        raise PlannerError(f"designer labels steer the learned planner; the {planner} planner does not use them")
     heightfield = target if isinstance(target, Heightfield) else load_target(target, pixel_mm, depth_mm, board)
     bundle = None if planner == "boolean" else load_bundle(models)
     if isinstance(robot, str):
         from robot_model import Robot
 
         robot = RobotCell(Robot.load(robot))
-    result = plan_panel(heightfield, planner, bundle, PanelSettings(workers=workers, progress=progress, robot=robot))
+    settings = PanelSettings(workers=workers, progress=progress, robot=robot, stroke_costs=DEFAULT_COSTS + designer_costs,
+                             stroke_constraints=DEFAULT_CONSTRAINTS + designer_constraints)
+    result = plan_panel(heightfield, planner, bundle, settings)
     return PlannedCarving(result.plan, heightfield, result.predicted)

@@ -7,11 +7,12 @@ workshop carves it (simulated: the ground truth), and the realised grooves are s
 heightfield the next pass meets.
 """
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from nets.workshop import execute_plan
+from nets.workshop.designer_labels import SIMULATED_DESIGNER_LABELS
 from planner.errors import PlannerError
 from planner.plan import Plan
 from robot_model.gouge import Gouge
@@ -34,6 +35,9 @@ class Evaluation:
         Path length over feed, summed over every frame.
     removal_per_minute_mm3 : float
         Removed volume per minute of cutting.
+    designer_label_frames : dict of str to int
+        Frames, over every pass, that the workshop marks with each simulated designer label
+        (``rough_surface``: torn deeper than 0.3 mm; :mod:`nets.workshop.designer_labels`).
     """
 
     surface: dict
@@ -42,6 +46,7 @@ class Evaluation:
     frames: int
     cutting_time_s: float
     removal_per_minute_mm3: float
+    designer_label_frames: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         return {"simulated": True, **asdict(self)}
@@ -53,6 +58,7 @@ def evaluate_plan(plan: Plan, target: Heightfield, seed: int = 0) -> tuple:
     gouge = Gouge.of_size(float(plan.tool["width_mm"]), float(plan.tool["radius_mm"]), name=str(plan.tool.get("name")))
     carved = target.with_depth(np.zeros(target.shape))
     damaging = no_removal = frames = 0
+    labelled = dict.fromkeys(SIMULATED_DESIGNER_LABELS, 0)
     time_s = 0.0
     for index in plan.passes():
         cuts = [c for c in plan.cuts if c.pass_index == index]
@@ -73,11 +79,13 @@ def evaluate_plan(plan: Plan, target: Heightfield, seed: int = 0) -> tuple:
         carved = carve(carved, strokes)
         damaging += run.tool_damaging_frames
         no_removal += run.no_removal_frames
+        for name, label in SIMULATED_DESIGNER_LABELS.items():
+            labelled[name] += int(label.label(out).sum())
         frames += len(out.depth_mm)
         time_s += run.cutting_time_s
     error = surface_error(carved, target)
     per_minute = error.removed_volume_mm3 / (time_s / 60.0) if time_s > 0 else 0.0
-    return Evaluation(error.to_dict(), damaging, no_removal, frames, time_s, per_minute), carved
+    return Evaluation(error.to_dict(), damaging, no_removal, frames, time_s, per_minute, labelled), carved
 
 
 def _sub_plan(plan, commanded):

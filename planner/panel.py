@@ -19,6 +19,9 @@ from planner.plan import Cut, Plan
 from planner.reachability import RobotAwarePlanner, RobotCell, StrokePath
 from planner.strategies import BOOLEAN_ANGLE_DEG, BOOLEAN_FEED_MM_S, IdealGouge, LearnedPlanner, human_medians
 from planner.stroke import StrokeRequest
+from planner.stroke.constraints import DEFAULT_CONSTRAINTS
+from planner.stroke.costs import DEFAULT_COSTS
+from planner.stroke.designer import check_designer_terms
 from robot_model.gouge import DEFAULT_GOUGE
 from targets.carving import Stroke, carve, stroke_below_surface
 from targets.heightfield import Heightfield
@@ -45,6 +48,9 @@ class PanelSettings:
     robot : RobotCell or None
         When given, every stroke is checked on the robot as it is planned, and re-planned inside
         the tool angles the robot reaches (``planner.reachability``).
+    stroke_costs, stroke_constraints : tuples of cost and constraint objects
+        What the learned planner's stroke NLP is composed of; the defaults, plus any designer
+        label terms (``planner.stroke.designer.designer_label_terms``).
     """
 
     layout: LayoutSettings = LayoutSettings()
@@ -53,6 +59,8 @@ class PanelSettings:
     workers: int | None = None
     progress: bool = True
     robot: RobotCell | None = None
+    stroke_costs: tuple = DEFAULT_COSTS
+    stroke_constraints: tuple = DEFAULT_CONSTRAINTS
 
 
 @dataclass(frozen=True)
@@ -68,6 +76,8 @@ def plan_panel(target: Heightfield, planner: str = "learned", bundle=None, setti
                gouge=DEFAULT_GOUGE) -> PanelResult:
     """Plan every pass of ``target`` with ``planner`` (one of :data:`PLANNERS`)."""
     strategy = _strategy(planner, bundle, gouge)
+    if strategy is None:   # refused here, before the worker processes start
+        check_designer_terms(bundle, settings.stroke_costs + settings.stroke_constraints)
     max_stroke = settings.max_stroke_mm or _trained_length(bundle) or 200.0
     current = target.with_depth(np.zeros(target.shape))
     cuts, notes, times = [], [], []
@@ -183,8 +193,8 @@ def _predicted_stroke(stroke, frames, planned, gouge, name) -> Stroke:
 _WORKER = {}
 
 
-def _worker_init(bundle, cell, strategy=None):
-    strategy = strategy or LearnedPlanner(bundle)
+def _worker_init(bundle, cell, strategy=None, costs=DEFAULT_COSTS, constraints=DEFAULT_CONSTRAINTS):
+    strategy = strategy or LearnedPlanner(bundle, costs, constraints)
     _WORKER["planner"] = strategy if cell is None else RobotAwarePlanner(strategy, cell)
     _WORKER["robot"] = cell is not None
 
@@ -206,10 +216,14 @@ class _Runner:
         workers = self.settings.workers or os.cpu_count() or 1
         if self.strategy is None and workers > 1:
             self.pool = ProcessPoolExecutor(workers, initializer=_worker_init,
-                                            initargs=(self.bundle, self.settings.robot))
+                                            initargs=(self.bundle, self.settings.robot, None, *self._terms))
         else:
-            _worker_init(self.bundle, self.settings.robot, self.strategy)
+            _worker_init(self.bundle, self.settings.robot, self.strategy, *self._terms)
         return self
+
+    @property
+    def _terms(self):
+        return self.settings.stroke_costs, self.settings.stroke_constraints
 
     def __exit__(self, *exc):
         if self.pool is not None:

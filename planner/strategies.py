@@ -1,9 +1,10 @@
 """How a stroke's commands are chosen: the learned NLP, and the two baselines it is judged against.
 
 - ``learned``: the stroke NLP (IPOPT with the exported nets), warm-started from the inverse
-  net; a stroke it cannot solve is relaxed (a zero classifier margin: still a predicted success
-  of at least 50 %), split in halves, or dropped, and says so. It never leaves the nets' domain
-  of validity: a cut shallower than any the nets were trained on is dropped, not guessed.
+  net; a stroke it cannot solve is relaxed (designer-label margins to zero, then not enforced;
+  then a zero classifier margin: still a predicted success of at least 50 %), split in halves,
+  or dropped, and says so. It never leaves the nets' domain of validity: a cut shallower than
+  any the nets were trained on is dropped, not guessed.
 - ``boolean``: what the paper calls insufficient, a Boolean subtraction: the ideal gouge,
   commanded depth = target depth, a constant tool angle and feed, no learned model.
 - ``constant``: the same, with the tool angle and feed at the human session's medians.
@@ -17,9 +18,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from planner.errors import PlannerError
-from planner.stroke import ClassifierMargin, NoOvercut, StrokeProblem, StrokeRequest, ToolBounds
+from planner.stroke import ClassifierMargin, DesignerLabelMargin, NoOvercut, StrokeProblem, StrokeRequest, ToolBounds
 from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
+from planner.stroke.designer import check_designer_terms
 from robot_model.gouge import DEFAULT_GOUGE
 
 FRAME_BUCKETS = (8, 16, 24, 32, 48, 64)
@@ -78,13 +80,24 @@ class LearnedPlanner:
     ----------
     bundle : ModelBundle
     costs, constraints : sequences of cost and constraint objects
+        Terms on designer labels (:mod:`planner.stroke.designer`) need the bundle to have
+        learned those labels; others are refused here, before any problem is built.
     bounds : ToolBounds
+
+    Examples
+    --------
+    >>> from nets.default_bundle import load_default_bundle
+    >>> LearnedPlanner(load_default_bundle(), constraints=DEFAULT_CONSTRAINTS + (DesignerLabelMargin("rough_surface"),))
+    Traceback (most recent call last):
+    ...
+    planner.errors.PlannerError: the model bundle has no designer label 'rough_surface' (it has learned none); train one with `carve train --data FILE.csv --labels rough_surface --out DIR` on data holding a rough_surface column
     """
 
     name = "learned"
 
     def __init__(self, bundle, costs=DEFAULT_COSTS, constraints=DEFAULT_CONSTRAINTS, bounds=ToolBounds()):
         self.bundle, self.costs, self.constraints, self.bounds = bundle, tuple(costs), tuple(constraints), bounds
+        check_designer_terms(bundle, self.costs + self.constraints)
         self._problems = {}
 
     def problem(self, n_frames: int, constraints=None) -> StrokeProblem:
@@ -139,11 +152,8 @@ class LearnedPlanner:
         return pieces
 
     def _solve(self, request: StrokeRequest, offset: int) -> list:
-        """The attempts on one run of frames: as asked, with a zero margin, then in halves."""
-        attempts = (
-            (self.constraints, None),
-            (_with_margin(self.constraints, 0.0), "relaxed: classifier margin to 0 (a predicted success of at least 50 %)"),
-        )
+        """The attempts on one run of frames: as asked, relaxed step by step, then in halves."""
+        attempts = _attempts(self.constraints)
         last = None
         for constraints, note in attempts:
             problem = self.problem(request.n_frames, constraints)
@@ -184,8 +194,25 @@ def sub_request(request: StrokeRequest, frames: np.ndarray) -> StrokeRequest:
                          else np.asarray(request.tool_angle_bounds_deg)[frames])
 
 
-def _with_margin(constraints, margin):
-    return tuple(replace(c, margin=margin) if isinstance(c, ClassifierMargin) else c for c in constraints)
+def _with_margin(constraints, margin, kind=ClassifierMargin):
+    return tuple(replace(c, margin=margin) if isinstance(c, kind) else c for c in constraints)
+
+
+def _attempts(constraints) -> list:
+    """(constraints, note) to try in turn. A designer's preference gives way before safety does:
+    designer-label margins go to 0 (the label's predicted probability on the right side of 50 %),
+    then are not enforced, and only then does the classifier margin go to 0."""
+    classifier_relaxed = "relaxed: classifier margin to 0 (a predicted success of at least 50 %)"
+    designer = [c for c in constraints if isinstance(c, DesignerLabelMargin) and c.enabled]
+    if not designer:
+        return [(constraints, None), (_with_margin(constraints, 0.0), classifier_relaxed)]
+    sides = ", ".join(f"{c.label} {'at most' if c.avoid else 'at least'} 50 %" for c in designer)
+    labels = ", ".join(c.label for c in designer)
+    without = tuple(c for c in constraints if c not in designer)
+    return [(constraints, None),
+            (_with_margin(constraints, 0.0, DesignerLabelMargin), f"relaxed: designer-label margin to 0 (predicted {sides})"),
+            (without, f"relaxed: designer label {labels} not enforced (no plan for this stroke kept to it)"),
+            (_with_margin(without, 0.0), f"{classifier_relaxed}; designer label {labels} not enforced")]
 
 
 def human_medians(bundle) -> tuple:

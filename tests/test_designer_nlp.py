@@ -8,10 +8,16 @@ import pytest
 from nets.bundle import TrainedNet
 from nets.default_bundle import load_default_bundle
 from nets.features import COMMANDS, designer_features
+from planner.api import plan_target
 from planner.errors import PlannerError
+from planner.panel import PanelSettings, plan_panel
+from planner.strategies import LearnedPlanner
 from planner.stroke import DesignerLabelMargin, DesignerLabelPenalty, StrokeProblem, StrokeRequest
 from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
+from planner.stroke.designer import designer_label_terms
+from targets.board import Board
+from targets.patterns import pattern
 
 SQUASH = 0.1          # the hidden tanh unit's input scale: small enough to be nearly linear, still smooth
 OFFSETS_DEG = (35.0, 36.0)
@@ -32,16 +38,20 @@ def lowest_smooth_angle_deg(grain_deg, offset_deg, margin=1.0):
     return offset_deg + 5 * ((grain_deg - 120) / 20 + np.arctanh(SQUASH * margin) / SQUASH)
 
 
-@pytest.fixture(scope="module")
-def bundle():
+def with_known_boundary(offsets_deg):
     """The shipped nets and a designer net with a known boundary, so the NLP's answer has an exact oracle.
     (Designer nets trained on the workshop are tested in test_designer_labels.py and BENCHMARKS.md.)"""
     features = designer_features(("rough_surface",))
     net = TrainedNet("designer", "classification", COMMANDS, tuple(features.units(COMMANDS)), features.outputs,
                      ("0/1",), "tanh", (len(COMMANDS), 1, 1), "all",
-                     tuple(known_boundary_member(offset) for offset in OFFSETS_DEG))
+                     tuple(known_boundary_member(offset) for offset in offsets_deg))
     shipped = load_default_bundle()
     return replace(shipped, nets={**shipped.nets, "designer": net})
+
+
+@pytest.fixture(scope="module")
+def bundle():
+    return with_known_boundary(OFFSETS_DEG)
 
 
 def request(n, grain, depth=2.0):
@@ -162,3 +172,53 @@ def test_a_label_the_bundle_has_not_learned_is_refused():
 def test_a_label_is_refused_by_name_when_the_bundle_learned_others(bundle):
     with pytest.raises(PlannerError, match="no designer label 'crisp_edge' \\(it has learned rough_surface\\)"):
         StrokeProblem(bundle, 8, costs=DEFAULT_COSTS + (DesignerLabelPenalty("crisp_edge"),))
+
+
+def margin(avoid=True, value=1.0):
+    return DEFAULT_CONSTRAINTS + (DesignerLabelMargin("rough_surface", value, avoid=avoid),)
+
+
+@pytest.mark.parametrize("offset_deg, note", [
+    # margin 1 needs 60.02 deg, above the 60 deg bound; margin 0 needs 55 deg
+    (40.0, "relaxed: designer-label margin to 0 (predicted rough_surface at most 50 %)"),
+    # even margin 0 needs 75 deg: the label is given up, the classifier margin kept
+    (60.0, "relaxed: designer label rough_surface not enforced (no plan for this stroke kept to it)")])
+def test_a_stroke_that_cannot_keep_to_the_label_is_relaxed_and_says_so(offset_deg, note):
+    planner = LearnedPlanner(with_known_boundary((offset_deg,)), constraints=margin())
+    pieces = planner.plan(request(8, grain=180.0))
+    assert len(pieces) == 1 and pieces[0].planned is not None and pieces[0].note == note
+    if offset_deg == 40.0:
+        assert np.all(pieces[0].planned.tool_angle_deg >= lowest_smooth_angle_deg(180.0, 40.0, margin=0.0) - 1e-3)
+    assert np.all(pieces[0].planned.predicted["p_success"] > 0.6)   # the classifier's margin of 1 still holds
+
+
+def test_the_learned_planner_builds_one_problem_per_size_for_the_designer_terms(bundle):
+    planner = LearnedPlanner(bundle, constraints=margin())
+    first, second = planner.plan(request(16, grain=150.0)), planner.plan(request(10, grain=150.0))
+    assert all(p.note == "" for p in first + second)
+    assert list(planner._problems) == [(16, planner.constraints)]
+
+
+def test_unknown_labels_are_refused_before_planning_starts():
+    shipped = load_default_bundle()
+    message = "the model bundle has no designer label 'rough_surface' \\(it has learned none\\)"
+    with pytest.raises(PlannerError, match=message):
+        LearnedPlanner(shipped, costs=DEFAULT_COSTS + (DesignerLabelPenalty("rough_surface"),))
+    target = pattern("flutes", pixel_mm=2.0, board=Board(120, 60, 40))
+    with pytest.raises(PlannerError, match=message):
+        plan_panel(target, "learned", shipped, PanelSettings(workers=2, progress=False, stroke_constraints=margin()))
+    with pytest.raises(PlannerError, match=message):
+        plan_target(target, avoid_labels=["rough_surface"], robot=None, workers=1)
+    with pytest.raises(PlannerError, match="the boolean planner does not use them"):
+        plan_target(target, planner="boolean", avoid_labels=["rough_surface"], robot=None)
+
+
+def test_designer_label_terms_are_built_from_names():
+    constraints, costs = designer_label_terms(avoid=["rough_surface"], want=["crisp_edge"], margin=0.5, weight=2.0)
+    assert constraints == (DesignerLabelMargin("rough_surface", 0.5), DesignerLabelMargin("crisp_edge", 0.5, avoid=False))
+    assert costs == (DesignerLabelPenalty("rough_surface", 2.0), DesignerLabelPenalty("crisp_edge", 2.0, avoid=False))
+    assert designer_label_terms(avoid=["rough_surface"], margin=None, weight=1.0)[0] == ()
+    for bad, message in ((dict(avoid=["a"], want=["a"]), "named 2 times"), (dict(avoid=["a"], margin=-1.0), ">= 0 logits"),
+                         (dict(avoid=["a"], margin=None), "a margin or a weight > 0")):
+        with pytest.raises(PlannerError, match=message):
+            designer_label_terms(**bad)

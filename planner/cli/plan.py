@@ -1,5 +1,6 @@
 """``carve plan``: plan a target into a plan (contract 2)."""
 
+import argparse
 from pathlib import Path
 
 from planner.cli.robot_options import add_robot_options, robot_cell
@@ -14,7 +15,8 @@ def add_parser(commands):
                     "given), lay it out in passes of strokes, choose every frame's tool angle, depth and feed (the "
                     "learned NLP, or a baseline with --planner), check every stroke on the robot (--robot, --board-origin-mm, "
                     "--board-yaw-deg) and re-plan it inside the tool angles the robot reaches, and write the plan "
-                    "(contract 2) as JSON to --out.")
+                    "(contract 2) as JSON to --out. --avoid-label and --want-label steer the learned planner by "
+                    "designer labels the bundle has learned (carve train --labels).")
     parser.add_argument("--target", required=True, metavar="TARGET", help="a target file or pattern:NAME")
     parser.add_argument("--models", metavar="DIR", help="a model bundle (default: the one shipped with the package)")
     parser.add_argument("--out", required=True, metavar="PLAN.json", help="where to write the plan")
@@ -25,6 +27,14 @@ def add_parser(commands):
                              "constant (the human session's median angle and feed)")
     parser.add_argument("--workers", type=int, default=None, help="processes for the learned planner (default: all cores)")
     add_robot_options(parser, allow_none=True)
+    parser.add_argument("--avoid-label", nargs="+", default=(), metavar="LABEL",
+                        help="designer labels to keep off, e.g. rough_surface: every ensemble member's logit <= -margin")
+    parser.add_argument("--want-label", nargs="+", default=(), metavar="LABEL",
+                        help="designer labels to keep on, e.g. crisp_edge: every ensemble member's logit >= margin")
+    parser.add_argument("--label-margin", type=_margin, default=1.0, metavar="M",
+                        help="the designer labels' margin in logits (default 1; 'off' for no margin constraint)")
+    parser.add_argument("--label-weight", type=float, default=0.0, metavar="W",
+                        help="weight of a cost on each designer label's probability (default 0: none)")
     parser.set_defaults(run=run)
 
 
@@ -37,8 +47,19 @@ def run(args):
 
         raise PlannerError(f"cannot write plan {args.out}: folder {Path(args.out).parent} does not exist")
     target = load_target(args.target, pixel_mm=args.pixel_mm, depth_mm=args.depth_mm)
+    from planner.stroke.constraints import DEFAULT_CONSTRAINTS
+    from planner.stroke.costs import DEFAULT_COSTS
+    from planner.stroke.designer import designer_label_terms
+
+    constraints, costs = designer_label_terms(args.avoid_label, args.want_label, args.label_margin, args.label_weight)
+    if (constraints or costs) and args.planner != "learned":
+        from planner.errors import PlannerError
+
+        raise PlannerError(f"--avoid-label and --want-label steer the learned planner; --planner {args.planner} does "
+                           "not use them")
     bundle = ModelBundle.load(args.models or DEFAULT_BUNDLE_DIR) if args.planner != "boolean" else None
-    settings = PanelSettings(workers=args.workers, robot=robot_cell(args))
+    settings = PanelSettings(workers=args.workers, robot=robot_cell(args), stroke_costs=DEFAULT_COSTS + costs,
+                             stroke_constraints=DEFAULT_CONSTRAINTS + constraints)
     result = plan_panel(target, args.planner, bundle, settings)
     path = result.plan.save(args.out)
     plan = result.plan
@@ -46,5 +67,17 @@ def run(args):
     for note in plan.notes:
         actions[note["action"]] = actions.get(note["action"], 0) + 1
     summary = ", ".join(f"{n} {a}" for a, n in sorted(actions.items())) or "none"
+    steered = "".join(f"; designer labels {verb}: {', '.join(labels)}"
+                      for verb, labels in (("avoided", args.avoid_label), ("wanted", args.want_label)) if labels)
     print(f"wrote {path}: {args.planner} plan, {len(plan.cuts)} cuts in {len(plan.passes())} passes, {plan.n_frames} "
-          f"frames; strokes not planned as laid out: {summary}")
+          f"frames; strokes not planned as laid out: {summary}{steered}")
+
+
+def _margin(text):
+    """A margin in logits, or ``off``."""
+    if text == "off":
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of logits or 'off'") from None

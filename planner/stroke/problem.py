@@ -22,6 +22,7 @@ from nets.features import CLASSIFIER, COMMANDS, DESIGNER
 from planner.errors import PlannerError
 from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
+from planner.stroke.designer import check_designer_label
 from planner.stroke.result import StrokeSolution
 
 _VIOLATION_TOLERANCE = 1e-4
@@ -128,14 +129,6 @@ class Context:
     def _designer_row(self, label):
         check_designer_label(label, self.designer_labels)
         return self.designer_labels.index(label)
-
-
-def check_designer_label(label: str, learned) -> None:
-    """Refuse a designer label the bundle has not learned, naming those it has."""
-    if label not in learned:
-        has = f"it has learned {', '.join(learned)}" if learned else "it has learned none"
-        raise PlannerError(f"the model bundle has no designer label {label!r} ({has}); train one with "
-                           f"`carve train --data FILE.csv --labels {label} --out DIR` on data holding a {label} column")
 
 
 N_PARAMETER_ROWS = 7
