@@ -230,8 +230,12 @@ def matched(commanded, found):
 
 
 def test_workshop_grooves_are_measured_as_the_workshop_carved_them(workshop_board):
-    """Depth, width and carved length, frame by frame, against the workshop's own outcomes."""
+    """Depth, width and carved length, frame by frame, against the workshop's own outcomes, and
+    each cut found running the way it was cut."""
     carved, found = workshop_board
+    errors, _, _ = compare(carved.commanded, found.plan)
+    assert not any(e.reversed for e in errors)
+    assert all(c.groove.direction == "entry ramp" for c in found.cuts)
     by_id = matched(carved.commanded, found)
     for cut, truth in zip(carved.commanded.cuts, carved.outcomes):
         recovered = by_id[cut.id]

@@ -8,9 +8,12 @@ the carved length, measured as the workshop measures a cut's (from where the gro
 to where it ends).
 
 Which end the tool entered is read from the wood: a gouge enters over a ramp (the edge
-reaches its depth over ``depth / tan(tool angle)``), and leaves at full depth where the chip
-breaks off, so the entry is the end whose first millimetres are shallower. A groove whose ends
-look alike (a designed target, say) is taken to run with the grain, as a carver would cut it.
+reaches its depth over ``depth / tan(tool angle)``), and leaves where the chip breaks off,
+at whatever depth the edge has then (a cut whose edge lifted on its way fades out, but ends
+as abruptly), so the entry is the end where the depth rises most steeply from the end: where
+the depth half a millimetre in is the smaller part of the depth two millimetres in. A groove
+whose ends look alike (a designed target, say) is taken to run with the grain, as a carver
+would cut it.
 """
 
 from dataclasses import dataclass, field
@@ -42,11 +45,12 @@ class GrooveSettings:
     end_tangent_mm : float
         Length of line at each end whose least-squares direction the groove runs on in: long
         enough that the line's pixel steps (a quarter pixel either way) tilt it by little.
-    end_zone_mm : float
-        Length at each end over which the entry ramp is looked for.
+    ramp_near_mm : float
+        How far in from an end the depth is compared with the depth four times as far in (at
+        least a pixel): a steep rise there is the entry ramp.
     direction_margin : float
-        How much shallower (as a fraction of the groove's median depth) one end must be to be
-        taken for the entry.
+        By how much one end's ratio of those depths must be the smaller to be taken for the
+        entry.
     """
 
     valleys: ValleySettings = ValleySettings()
@@ -56,7 +60,7 @@ class GrooveSettings:
     smoothing_mm: float = 2.0
     end_search_mm: float = 20.0
     end_tangent_mm: float = 10.0
-    end_zone_mm: float = 5.0
+    ramp_near_mm: float = 0.5
     direction_margin: float = 0.1
 
 
@@ -227,11 +231,11 @@ def _crossing(s, depth, threshold, k, direction):
 
 def _in_cutting_order(points, heightfield, settings, at_edge):
     s = np.r_[0.0, np.cumsum(np.hypot(*np.diff(points, axis=0).T))]
-    depth = depth_along(heightfield, points[:, 0], points[:, 1])
-    zone = min(settings.end_zone_mm, 0.25 * s[-1])
-    first, last = depth[s <= zone].mean(), depth[s >= s[-1] - zone].mean()
-    margin = settings.direction_margin * float(np.median(depth))
-    if abs(first - last) > margin:
+    depth = lambda at: np.interp(at, s, depth_along(heightfield, points[:, 0], points[:, 1]))
+    near = min(max(settings.ramp_near_mm, heightfield.pixel_mm), 0.125 * s[-1])
+    rise = lambda inner, outer: depth(inner) / max(depth(outer), 1e-9)
+    first, last = rise(near, 4.0 * near), rise(s[-1] - near, s[-1] - 4.0 * near)
+    if abs(first - last) > settings.direction_margin:
         forward, how = first < last, "entry ramp"
     else:
         heading = np.rad2deg(np.arctan2(*(points[-1] - points[0])[::-1]))

@@ -78,6 +78,8 @@ class CutError:
         Recovered minus commanded.
     reversed : bool
         The cutting direction came out the wrong way round.
+    commanded_tool_angle_deg : float
+        The commanded cut's mean tool angle.
     """
 
     cut_id: str
@@ -86,6 +88,7 @@ class CutError:
     target_depth_mm: float
     feed_mm_s: float
     reversed: bool
+    commanded_tool_angle_deg: float
 
 
 class DomainDraw:
@@ -271,7 +274,8 @@ def _error(commanded, recovered):
     return CutError(commanded.id, float(np.mean(np.abs(value(recovered, "tool_angle_deg") - angle_there))),
                     first(recovered, "target_length_mm") - first(commanded, "target_length_mm"),
                     first(recovered, "depth_mm") - first(commanded, "depth_mm"),
-                    first(recovered, "feed_mm_s") - first(commanded, "feed_mm_s"), bool(turn > 90.0))
+                    first(recovered, "feed_mm_s") - first(commanded, "feed_mm_s"), bool(turn > 90.0),
+                    float(np.mean(value(commanded, "tool_angle_deg"))))
 
 
 def _segment_distance(a0, a1, b0, b1) -> float:
