@@ -150,9 +150,11 @@ def _rapidchecker(text: str, path: Path) -> list:
             errors = check_format(text) + check_whitespace(text)
         except ParseBaseException as error:   # it lets a file that does not start as a module through
             errors = [error]
+        except RecursionError:   # its grammar recurses once per nested bracket
+            return [f"{path.name}: rapidchecker: the module nests brackets too deep for it to parse"]
         finally:
             gc.unfreeze()
-    return [f"{path.name} line {error.lineno}: rapidchecker: {error}" for error in errors]
+    return [f"{path.name} line {error.lineno}: rapidchecker: {' '.join(str(error).split())}" for error in errors]
 
 
 def _tables(modules, issues) -> tuple:

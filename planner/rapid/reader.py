@@ -22,6 +22,8 @@ from planner.errors import PlannerError
 from planner.rapid.syntax import RESERVED_WORDS, part_path
 
 MAX_MODULE_BYTES = 64 * 1024 * 1024
+#: Deepest list a value may nest: a tooldata nests 3, and each level is a recursive call.
+MAX_NESTING = 16
 _TOKEN = re.compile(r"""(?P<space>[ \t\r\f]+) | (?P<newline>\n) | (?P<comment>![^\n]*)
     | (?P<number>(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?) | (?P<name>[A-Za-z_][A-Za-z0-9_]*)
     | (?P<string>"(?:[^"\\\n]|""|\\\\)*") | (?P<symbol>:=|[\[\](),;\\+-])""", re.X)
@@ -243,11 +245,13 @@ class _Parser:
                 self.fail(f"expected ',' or ';' in {name}, found {self.peek()[1]!r}")
         return Statement(name, tuple(arguments), tuple(options), line)
 
-    def value(self):
+    def value(self, depth: int = 0):
         if self.accept("["):
-            items = [self.value()]
+            if depth >= MAX_NESTING:
+                self.fail(f"lists nested more than {MAX_NESTING} deep; RAPID's motion data nest at most 3")
+            items = [self.value(depth + 1)]
             while self.accept(","):
-                items.append(self.value())
+                items.append(self.value(depth + 1))
             self.expect("]", "to close the list")
             return tuple(items)
         sign = -1.0 if self.accept("-") else (1.0 if self.accept("+") else None)
