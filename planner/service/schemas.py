@@ -112,9 +112,16 @@ def validation_message(errors) -> str:
     """
     parts = []
     for item in errors:
-        where = ".".join(str(key) for key in item["loc"]) or "body"
+        where = ".".join(_key(key) for key in item["loc"]) or "body"
         value = item.get("input")
         shown = repr(value) if len(repr(value)) <= 60 else repr(value)[:57] + "..."
         given = "" if item["type"] == "missing" or isinstance(value, dict) else f" (got {shown})"
         parts.append(f"{where}: {item['msg']}{given}")
     return "; ".join(parts)
+
+
+def _key(key) -> str:
+    """A field's name as a message shows it: a client's made-up key is quoted, so that a line break or
+    control character in it cannot break the one-line message."""
+    text = str(key)
+    return text if isinstance(key, int) or text.isidentifier() else repr(text[:40])
