@@ -56,7 +56,8 @@ class RobotCell:
             origin = tuple(float(v) for v in workobject.get("origin_mm", WorkObject.origin_mm))
             yaw = float(workobject.get("yaw_deg", WorkObject.yaw_deg))
             return cls(Robot.load(variant), workobject=WorkObject(origin, yaw))
-        except (TypeError, ValueError) as error:
+        # OverflowError: an integer too big for a float
+        except (TypeError, ValueError, OverflowError) as error:
             raise PlannerError(f"plan robot work object {workobject!r} is malformed: {error}") from None
 
     def check(self, path: "StrokePath", tool_angle_deg, depth_mm):

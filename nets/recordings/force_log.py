@@ -121,8 +121,8 @@ def read_force_log(path) -> ForceLog:
     step = np.diff(time_s)
     if (step <= 0).any():
         i = int(np.flatnonzero(step <= 0)[0])
-        raise RecordingError(f"time_s in line {data_lines[i + 1]} of force log {source} is {time_s[i + 1]!r} s, "
-                             f"not after {time_s[i]!r} s in line {data_lines[i]}; time must strictly increase")
+        raise RecordingError(f"time_s in line {data_lines[i + 1]} of force log {source} is {float(time_s[i + 1])!r} s, "
+                             f"not after {float(time_s[i])!r} s in line {data_lines[i]}; time must strictly increase")
     force = np.sqrt(values["fx_n"] ** 2 + values["fy_n"] ** 2 + values["fz_n"] ** 2)
     return ForceLog(time_s, force, source)
 

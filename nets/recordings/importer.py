@@ -21,6 +21,7 @@ dataset that is to teach outcomes needs the scan. ``material_removal`` is 1 wher
 outcome depth passes the depth a scan resolves (``TOLERANCES.removal_depth_mm``).
 """
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -205,13 +206,20 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
     board = ClampedBoard.from_track(recording.body(setup.board_body), setup.board_frame, source=recording.source)
     track = track_tip(recording.time_s, recording.frame_rate_hz, recording.body(setup.tool_body), tool, board,
                       settings.smoothing)
+    # Cuts found by depth alone first: a board frame or tip gone wrong shows as no cut at all,
+    # which says more than a clock offset that cannot be estimated.
+    spans, skipped = find_cuts(track, dataclasses.replace(settings.detection, force_threshold_n=None))
+    if not spans:
+        raise RecordingError(f"no cut found in {recording.source}: the tool tip never went more than "
+                             f"{settings.detection.depth_threshold_mm:g} mm below the board's surface for "
+                             f"{settings.detection.min_length_mm:g} mm; check the board frame (its axes and origin), "
+                             "the tip and the body names" + (f" ({'; '.join(skipped)})" if skipped else ""))
     force_log = read_force_log(force_path)
     clock = (ClockAlignment(float(settings.clock_offset_s)) if settings.clock_offset_s is not None
              else estimate_clock_offset(force_log, track, settings.max_clock_offset_s))
     force = force_log.shifted(clock.offset_s)
-    force_at_samples = (force.mean_around(track.time_s, settings.force_window_s)
-                        if settings.detection.force_threshold_n is not None else None)
-    spans, skipped = find_cuts(track, settings.detection, force_at_samples)
+    if settings.detection.force_threshold_n is not None:
+        spans, skipped = find_cuts(track, settings.detection, force.mean_around(track.time_s, settings.force_window_s))
     prefix = settings.cut_id_prefix or Path(mocap_path).stem
     cuts = []
     for span in spans:
@@ -226,10 +234,8 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
         frames["cut_id"] = np.full(frames["s_mm"].size, cut_id, dtype=object)
         cuts.append(frames)
     if not cuts:
-        raise RecordingError(f"no cut found in {recording.source}: the tool tip never went more than "
-                             f"{settings.detection.depth_threshold_mm:g} mm below the board's surface for "
-                             f"{settings.detection.min_length_mm:g} mm; check the board frame (its axes and origin), "
-                             "the tip and the body names" + (f" ({'; '.join(skipped)})" if skipped else ""))
+        raise RecordingError(f"no cut of {recording.source} is as long as one frame spacing "
+                             f"({settings.frame_spacing_mm:g} mm): {'; '.join(skipped)}")
     registration = None
     if scan_path is not None:
         cuts, registration = _scan_outcomes(cuts, scan_path, fiducials_path, setup, settings, skipped)

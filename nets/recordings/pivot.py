@@ -100,7 +100,7 @@ def calibrate_pivot(track: PoseTrack, min_rotation_deg: float = DEFAULT_MIN_ROTA
     spread_deg = float(np.rad2deg(singular[-1] / np.sqrt(rows.size)))
     if spread_deg < min_rotation_deg:
         weakest = ", ".join(f"{v:.2f}" for v in directions[-1])
-        raise RecordingError(f"{source} turns the tool by only {spread_deg:.3g} deg (RMS) in the way that fixes the "
+        raise RecordingError(f"{source} turns the tool by only {spread_deg:.2f} deg (RMS) in the way that fixes the "
                              f"tip along the body's direction ({weakest}); a pivot calibration needs >= "
                              f"{min_rotation_deg:g} deg: swing the handle about the held tip in two directions, "
                              "not one")

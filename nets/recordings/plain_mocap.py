@@ -125,7 +125,7 @@ def _even_grid(time_s, body, lines, source) -> tuple[np.ndarray, float]:
         if (step <= 0).any():
             i = int(np.flatnonzero(step <= 0)[0])
             raise RecordingError(f"time_s of body {name!r} in line {lines[own[i + 1]]} of {source} is "
-                                 f"{time_s[own[i + 1]]!r} s, not after {time_s[own[i]]!r} s in line "
+                                 f"{float(time_s[own[i + 1]])!r} s, not after {float(time_s[own[i]])!r} s in line "
                                  f"{lines[own[i]]}; each body's time must strictly increase")
     times = np.unique(time_s)
     if times.shape[0] < 2:
@@ -135,7 +135,7 @@ def _even_grid(time_s, body, lines, source) -> tuple[np.ndarray, float]:
     off_grid = np.abs(offset - np.rint(offset)) > _GRID_TOLERANCE
     if off_grid.any():
         i = int(np.flatnonzero(off_grid)[0])
-        raise RecordingError(f"time_s in line {lines[i]} of {source} is {time_s[i]!r} s, off the even grid of "
+        raise RecordingError(f"time_s in line {lines[i]} of {source} is {float(time_s[i])!r} s, off the even grid of "
                              f"{1.0 / rate:.6g} s the samples lie on; a recording must be evenly sampled")
     n = int(np.rint(offset).max()) + 1
     return times[0] + np.arange(n) / rate, rate

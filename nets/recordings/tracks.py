@@ -148,8 +148,8 @@ def uniform_time_grid(time_s: np.ndarray, lines, source: str, frame_rate_hz: flo
     step = np.diff(time_s)
     if (step <= 0).any():
         i = int(np.flatnonzero(step <= 0)[0])
-        raise RecordingError(f"time in line {lines[i + 1]} of {source} is {time_s[i + 1]!r} s, not after "
-                             f"{time_s[i]!r} s in line {lines[i]}; time must strictly increase")
+        raise RecordingError(f"time in line {lines[i + 1]} of {source} is {float(time_s[i + 1])!r} s, not after "
+                             f"{float(time_s[i])!r} s in line {lines[i]}; time must strictly increase")
     median = float(np.median(step))
     if frame_rate_hz is not None and abs(median * frame_rate_hz - 1.0) > 0.01:
         raise RecordingError(f"the samples of {source} are {median:.6g} s apart but its header states "
@@ -158,7 +158,7 @@ def uniform_time_grid(time_s: np.ndarray, lines, source: str, frame_rate_hz: flo
     irregular = np.abs(step - median) > 0.25 * median
     if irregular.any():
         i = int(np.flatnonzero(irregular)[0])
-        raise RecordingError(f"time in line {lines[i + 1]} of {source} is {time_s[i + 1]!r} s, "
+        raise RecordingError(f"time in line {lines[i + 1]} of {source} is {float(time_s[i + 1])!r} s, "
                              f"{step[i]:.6g} s after the sample before it, but the samples are "
                              f"{median:.6g} s apart; a recording must be evenly sampled (a dropped "
                              "frame keeps its row, with empty cells)")

@@ -8,10 +8,10 @@ reported by their message, never by a traceback.
 import argparse
 import sys
 
-from planner.cli import batch, check_rapid, dataset, demo, evaluate, paper, plan, rapid, reconstruct, serve, target, train, workshop
+from planner.cli import batch, check_rapid, dataset, demo, evaluate, import_recording, paper, plan, rapid, reconstruct, serve, target, train, workshop
 from robot_model.errors import CarvingError
 
-SUBCOMMANDS = (demo, workshop, dataset, train, paper, target, plan, evaluate, rapid, check_rapid, reconstruct, serve, batch)
+SUBCOMMANDS = (demo, workshop, dataset, import_recording, train, paper, target, plan, evaluate, rapid, check_rapid, reconstruct, serve, batch)
 EXIT_BAD_INPUT = 1
 
 
