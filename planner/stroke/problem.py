@@ -97,24 +97,24 @@ class Context:
                   "s_mm": self.s}
         forward = bundle["forward"]
         X = ca.vertcat(*[inputs[name] for name in forward.inputs])
-        mean, _ = forward.to_casadi(n)(X)
+        mean, _ = _inline(forward.to_casadi(n), X)
         outputs = {name: mean[k, :] for k, name in enumerate(forward.outputs)}
         self.depth, self.width, self.length, self.force = (outputs[k] for k in ("depth_mm", "width_mm", "length_mm", "force_n"))
         classifier = bundle["classifier"]
         Xc = ca.vertcat(*[inputs[name] for name in classifier.inputs])
-        self.classifier_mean, self.classifier_members = classifier.to_casadi(n)(Xc)
+        self.classifier_mean, self.classifier_members = _inline(classifier.to_casadi(n), Xc)
         self.labels = list(classifier.outputs)
         self.n_members = len(classifier.members)
         from nets.casadi_export import domain_function
 
         domain = bundle.domain
         Xd = ca.vertcat(*[inputs[name] for name in domain.columns])
-        self.density_margin = domain_function(domain, n)(Xd)[2]
+        self.density_margin = _inline(domain_function(domain, n), Xd)[2]
         self.designer_labels = list(bundle.designer_labels)
         if self.designer_labels:
             designer = bundle[DESIGNER]
             Xg = ca.vertcat(*[inputs[name] for name in designer.inputs])
-            self.designer_mean, self.designer_members = designer.to_casadi(n)(Xg)
+            self.designer_mean, self.designer_members = _inline(designer.to_casadi(n), Xg)
             self.n_designer_members = len(designer.members)
 
     def designer_mean_logit(self, label: str) -> ca.MX:
@@ -129,6 +129,16 @@ class Context:
     def _designer_row(self, label):
         check_designer_label(label, self.designer_labels)
         return self.designer_labels.index(label)
+
+
+def _inline(function: ca.Function, X):
+    """``function(X)`` with its graph inlined into the caller's.
+
+    Called as a node, a Function's second derivatives come from derivative functions of the
+    whole node over every frame at once; inlined, CasADi differentiates the flat graph and sees
+    that frames do not interact, which halved the exact-Hessian time of a 40-frame stroke.
+    """
+    return function.call([X], True, False)
 
 
 N_PARAMETER_ROWS = 7
