@@ -17,7 +17,8 @@ from tqdm import tqdm
 
 from planner.plan import Cut, Plan
 from planner.reachability import RobotAwarePlanner, RobotCell, StrokePath
-from planner.strategies import BOOLEAN_ANGLE_DEG, BOOLEAN_FEED_MM_S, IdealGouge, LearnedPlanner, human_medians
+from planner.strategies import (BOOLEAN_ANGLE_DEG, BOOLEAN_FEED_MM_S, STROKE_TIME_LIMIT_S, IdealGouge, LearnedPlanner,
+                                human_medians)
 from planner.stroke import StrokeRequest
 from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
@@ -51,6 +52,9 @@ class PanelSettings:
     stroke_costs, stroke_constraints : tuples of cost and constraint objects
         What the learned planner's stroke NLP is composed of; the defaults, plus any designer
         label terms (``planner.stroke.designer.designer_label_terms``).
+    stroke_time_limit_s : float
+        The solver time the learned planner may spend on one stroke (s); a stroke that runs
+        out is dropped, and the plan's notes say so.
     """
 
     layout: LayoutSettings = LayoutSettings()
@@ -61,6 +65,7 @@ class PanelSettings:
     robot: RobotCell | None = None
     stroke_costs: tuple = DEFAULT_COSTS
     stroke_constraints: tuple = DEFAULT_CONSTRAINTS
+    stroke_time_limit_s: float = STROKE_TIME_LIMIT_S
 
 
 @dataclass(frozen=True)
@@ -193,8 +198,9 @@ def _predicted_stroke(stroke, frames, planned, gouge, name) -> Stroke:
 _WORKER = {}
 
 
-def _worker_init(bundle, cell, strategy=None, costs=DEFAULT_COSTS, constraints=DEFAULT_CONSTRAINTS):
-    strategy = strategy or LearnedPlanner(bundle, costs, constraints)
+def _worker_init(bundle, cell, strategy=None, costs=DEFAULT_COSTS, constraints=DEFAULT_CONSTRAINTS,
+                 time_limit_s=STROKE_TIME_LIMIT_S):
+    strategy = strategy or LearnedPlanner(bundle, costs, constraints, time_limit_s=time_limit_s)
     _WORKER["planner"] = strategy if cell is None else RobotAwarePlanner(strategy, cell)
     _WORKER["robot"] = cell is not None
 
@@ -223,7 +229,7 @@ class _Runner:
 
     @property
     def _terms(self):
-        return self.settings.stroke_costs, self.settings.stroke_constraints
+        return self.settings.stroke_costs, self.settings.stroke_constraints, self.settings.stroke_time_limit_s
 
     def __exit__(self, *exc):
         if self.pool is not None:

@@ -5,6 +5,10 @@
   then a zero classifier margin: still a predicted success of at least 50 %), split in halves,
   or dropped, and says so. It never leaves the nets' domain of validity: a cut shallower than
   any the nets were trained on is dropped, not guessed.
+  Each stroke has a time limit (:data:`STROKE_TIME_LIMIT_S` by default): every IPOPT solve
+  stops at it (``max_wall_time``), and after the first no attempt starts once the stroke has
+  spent it, so a stroke the solver cannot finish is dropped with that reason and the panel
+  goes on.
 - ``boolean``: what the paper calls insufficient, a Boolean subtraction: the ideal gouge,
   commanded depth = target depth, a constant tool angle and feed, no learned model.
 - ``constant``: the same, with the tool angle and feed at the human session's medians.
@@ -13,6 +17,8 @@ Each returns :class:`Piece` objects: which frames of the stroke they hold, their
 predictions, and notes.
 """
 
+import math
+import time
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -26,6 +32,11 @@ from robot_model.gouge import DEFAULT_GOUGE
 
 FRAME_BUCKETS = (8, 16, 24, 32, 48, 64)
 """Problem sizes: a stroke is solved by the smallest problem that holds it (padding is masked)."""
+
+STROKE_TIME_LIMIT_S = 30.0
+"""Seconds one stroke may spend in the solver, all its attempts together (a 40-frame stroke solves
+in about 0.15 s; see BENCHMARKS.md). The last attempt may start just before the limit and run up to
+it again, so a stroke ends within about twice the limit."""
 
 BOOLEAN_ANGLE_DEG = 30.0
 BOOLEAN_FEED_MM_S = 20.0
@@ -83,6 +94,8 @@ class LearnedPlanner:
         Terms on designer labels (:mod:`planner.stroke.designer`) need the bundle to have
         learned those labels; others are refused here, before any problem is built.
     bounds : ToolBounds
+    time_limit_s : float
+        The solver time one stroke may spend (s), all its attempts together.
 
     Examples
     --------
@@ -95,9 +108,14 @@ class LearnedPlanner:
 
     name = "learned"
 
-    def __init__(self, bundle, costs=DEFAULT_COSTS, constraints=DEFAULT_CONSTRAINTS, bounds=ToolBounds()):
+    def __init__(self, bundle, costs=DEFAULT_COSTS, constraints=DEFAULT_CONSTRAINTS, bounds=ToolBounds(),
+                 time_limit_s: float = STROKE_TIME_LIMIT_S):
         self.bundle, self.costs, self.constraints, self.bounds = bundle, tuple(costs), tuple(constraints), bounds
         check_designer_terms(bundle, self.costs + self.constraints)
+        if isinstance(time_limit_s, bool) or not (isinstance(time_limit_s, (int, float)) and
+                                                  math.isfinite(time_limit_s) and time_limit_s > 0):
+            raise PlannerError(f"the stroke time limit is {time_limit_s!r}; it must be a finite number > 0 s")
+        self.time_limit_s = float(time_limit_s)
         self._problems = {}
 
     def problem(self, n_frames: int, constraints=None) -> StrokeProblem:
@@ -108,7 +126,8 @@ class LearnedPlanner:
         constraints = self.constraints if constraints is None else constraints
         key = (size, tuple(constraints))
         if key not in self._problems:
-            self._problems[key] = StrokeProblem(self.bundle, size, self.costs, constraints, self.bounds)
+            self._problems[key] = StrokeProblem(self.bundle, size, self.costs, constraints, self.bounds,
+                                                ipopt_options={"max_wall_time": self.time_limit_s})
         return self._problems[key]
 
     def _shallowest_trained_cut(self) -> float:
@@ -132,9 +151,11 @@ class LearnedPlanner:
         """Solve a stroke, trimming, relaxing, splitting or dropping it where it cannot be solved as asked.
 
         Frames whose no-overcut limit is shallower than any cut the nets were trained on cannot
-        be cut without going below the target: the stroke is cut around them. Returns a list of
+        be cut without going below the target: the stroke is cut around them. What is left
+        unsolved when the stroke's time limit is spent is dropped. Returns a list of
         :class:`Piece`.
         """
+        clock = _StrokeClock(time.monotonic() + self.time_limit_s)
         shallowest = self._shallowest_trained_cut()
         tolerance = next((c.tolerance_mm for c in self.constraints if isinstance(c, NoOvercut)), 0.0)
         deep_enough = np.asarray(request.limit_depth_mm) + tolerance >= shallowest
@@ -148,17 +169,23 @@ class LearnedPlanner:
                 continue
             note = "" if run.size == request.n_frames else "trimmed: the stroke is cut around frames it cannot cut"
             pieces += [replace(p, note="; ".join(filter(None, (note, p.note))))
-                       for p in self._solve(sub_request(request, run), int(run[0]))]
+                       for p in self._solve(sub_request(request, run), int(run[0]), clock)]
         return pieces
 
-    def _solve(self, request: StrokeRequest, offset: int) -> list:
-        """The attempts on one run of frames: as asked, relaxed step by step, then in halves."""
+    def _solve(self, request: StrokeRequest, offset: int, clock: "_StrokeClock") -> list:
+        """The attempts on one run of frames: as asked, relaxed step by step, then in halves,
+        while the stroke's ``clock`` allows."""
         attempts = _attempts(self.constraints)
         last = None
         for constraints, note in attempts:
             problem = self.problem(request.n_frames, constraints)
             for warm in (self.warm_start(request), None):
+                if clock.spent():
+                    status = f" (the last attempt: {clock.last_status})"
+                    return [Piece(offset + np.arange(request.n_frames), request, None,
+                                  f"dropped: the stroke's solver time limit of {self.time_limit_s:g} s ran out{status}")]
                 solution = problem.solve(request, warm_start=warm)
+                clock.last_status = solution.status
                 if solution.success:
                     planned = PlannedStroke(solution.tool_angle_deg, solution.depth_mm, solution.feed_mm_s,
                                             solution.predicted, solution.status, solution.solve_time_s,
@@ -169,10 +196,22 @@ class LearnedPlanner:
         if request.n_frames >= 4:
             half = request.n_frames // 2
             first, second = split_request(request, half)
-            pieces = self._solve(first, offset) + self._solve(second, offset + half)
+            pieces = self._solve(first, offset, clock) + self._solve(second, offset + half, clock)
             return [replace(p, note=f"split: the whole stroke failed ({reason})" + (f"; {p.note}" if p.note else ""))
                     for p in pieces]
         return [Piece(offset + np.arange(request.n_frames), request, None, f"dropped: {reason}")]
+
+
+@dataclass
+class _StrokeClock:
+    """One stroke's solver time: spent once its first solve has run and the deadline has passed
+    (the first always runs, stopped by IPOPT at the limit, so a stroke is tried at least once)."""
+
+    deadline: float
+    last_status: str | None = None
+
+    def spent(self) -> bool:
+        return self.last_status is not None and time.monotonic() >= self.deadline
 
 
 def split_request(request: StrokeRequest, at: int) -> list:

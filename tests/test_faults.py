@@ -23,10 +23,16 @@ from nets.bundle import ModelBundle
 from nets.dataset import CutDataset, save_dataset
 from nets.training import BUNDLE_RECIPES, train_bundle
 from nets.workshop import Workshop, record_session
-from planner.api import plan_target
+import planner.panel
+from planner.api import load_bundle, plan_target
 from planner.batch import BatchSettings, plan_one, run_batch
 from planner.cli import main
+from planner.errors import PlannerError
+from planner.panel import PanelSettings, plan_panel
+from planner.strategies import LearnedPlanner
 from robot_model.files import atomic_output
+from targets.board import Board
+from targets.heightfield import Heightfield
 
 BOOLEAN = BatchSettings("boolean", pixel_mm=1.0)
 NAMES = ("a.npy", "b.npy", "c.npy", "d.npy")
@@ -118,6 +124,72 @@ def test_a_rerun_removes_the_temporary_files_a_killed_run_left(folder, tmp_path)
     run_batch(folder, out, BOOLEAN, workers=1)
     assert not any(path.exists() for path in stale)
     assert not list(out.rglob("*.tmp"))
+
+
+# --- a stroke the solver cannot finish ----------------------------------------------------------
+
+IMPOSSIBLE_S = 1e-6   # IPOPT stops before its first iteration: a deterministic time-out
+
+
+@pytest.fixture(scope="module")
+def bundle():
+    return load_bundle()
+
+
+@pytest.fixture(scope="module")
+def pocket():
+    """A 60 x 30 mm board at 1 mm with a 2 mm deep pocket: three strokes in two passes."""
+    depth = np.zeros((30, 60))
+    depth[8:22, 5:55] = 2.0
+    return Heightfield(depth, 1.0, Board(60.0, 30.0))
+
+
+def test_a_stroke_that_runs_out_of_time_is_dropped_with_the_reason(bundle, pocket):
+    whole = plan_panel(pocket, "learned", bundle, PanelSettings(workers=1, progress=False)).plan
+    started = time.monotonic()
+    timed_out = plan_panel(pocket, "learned", bundle, PanelSettings(workers=1, progress=False,
+                                                                    stroke_time_limit_s=IMPOSSIBLE_S)).plan
+    assert time.monotonic() - started < 10 and whole.cuts and not timed_out.cuts
+    dropped = [note for note in timed_out.notes if "time limit" in note["reason"]]
+    assert dropped and all("dropped: the stroke's solver time limit of 1e-06 s ran out (the last attempt: "
+                           "Maximum_WallTime_Exceeded)" in note["reason"] for note in dropped)
+
+
+def test_one_stroke_that_fails_is_reported_and_the_panel_plans_the_rest(bundle, pocket, monkeypatch):
+    settings = PanelSettings(workers=1, progress=False)
+    whole = plan_panel(pocket, "learned", bundle, settings).plan
+    real, seen = planner.panel._worker_plan, []
+    impatient = LearnedPlanner(bundle, time_limit_s=IMPOSSIBLE_S)
+
+    def second_stroke_times_out(job):
+        seen.append(job)
+        return impatient.plan(job[0]) if len(seen) == 2 else real(job)
+
+    monkeypatch.setattr(planner.panel, "_worker_plan", second_stroke_times_out)
+    plan = plan_panel(pocket, "learned", bundle, settings).plan
+    failed = [note for note in plan.notes if "time limit" in note["reason"]]
+    assert [note["stroke"] for note in failed] == [whole.cuts[1].id] and failed[0]["action"].endswith("dropped")
+    ids = [cut.id for cut in plan.cuts]
+    assert whole.cuts[1].id not in ids and plan.cuts[0] == whole.cuts[0]   # the stroke before it is as planned
+    assert len(plan.cuts) >= len(whole.cuts) - 1   # every other stroke is still cut
+
+
+@pytest.mark.parametrize("limit", [0, -1.0, float("nan"), float("inf"), True])
+def test_a_stroke_time_limit_must_be_a_positive_number_of_seconds(bundle, limit):
+    with pytest.raises(PlannerError, match=r"the stroke time limit is .*; it must be a finite number > 0 s"):
+        LearnedPlanner(bundle, time_limit_s=limit)
+
+
+@pytest.mark.slow
+def test_carve_plan_with_a_stroke_time_limit_reports_the_dropped_strokes(tmp_path):
+    out = tmp_path / "plan.json"
+    done = subprocess.run([*CARVE, "plan", "--target", "pattern:rosette", "--pixel-mm", "2", "--workers", "1",
+                           "--stroke-time-limit-s", str(IMPOSSIBLE_S), "--out", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    notes = json.loads(out.read_text())["notes"]
+    dropped = sum("time limit" in note["reason"] for note in notes)
+    assert dropped > 0 and "dropped" in done.stdout.splitlines()[-1]
 
 
 # --- an output that cannot be written: a full disk, a read-only folder, a device ---------------

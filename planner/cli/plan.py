@@ -5,6 +5,7 @@ from pathlib import Path
 
 from planner.cli.robot_options import add_robot_options, robot_cell
 from planner.panel import PLANNERS, PanelSettings, plan_panel
+from planner.strategies import STROKE_TIME_LIMIT_S
 from targets.io import load_target
 
 
@@ -26,6 +27,9 @@ def add_parser(commands):
                         help="learned (the NLP with the nets), boolean (ideal gouge, constant angle and feed), or "
                              "constant (the human session's median angle and feed)")
     parser.add_argument("--workers", type=int, default=None, help="processes for the learned planner (default: all cores)")
+    parser.add_argument("--stroke-time-limit-s", type=float, default=STROKE_TIME_LIMIT_S, metavar="S",
+                        help="solver time the learned planner may spend on one stroke; a stroke that runs out is "
+                             f"dropped and noted in the plan (default {STROKE_TIME_LIMIT_S:g} s)")
     add_robot_options(parser, allow_none=True)
     parser.add_argument("--avoid-label", nargs="+", default=(), metavar="LABEL",
                         help="designer labels to keep off, e.g. rough_surface: every ensemble member's logit <= -margin")
@@ -59,7 +63,8 @@ def run(args):
                            "not use them")
     bundle = ModelBundle.load(args.models or DEFAULT_BUNDLE_DIR) if args.planner != "boolean" else None
     settings = PanelSettings(workers=args.workers, robot=robot_cell(args), stroke_costs=DEFAULT_COSTS + costs,
-                             stroke_constraints=DEFAULT_CONSTRAINTS + constraints)
+                             stroke_constraints=DEFAULT_CONSTRAINTS + constraints,
+                             stroke_time_limit_s=args.stroke_time_limit_s)
     result = plan_panel(target, args.planner, bundle, settings)
     path = result.plan.save(args.out)
     plan = result.plan
