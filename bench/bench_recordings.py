@@ -57,7 +57,8 @@ def main(seeds):
     values = np.array(lengths)
     print(f"{'target_length_mm':<18}{values.mean():>10.2f}{values.std():>10.2f}{np.abs(values).max():>10.2f}  mm")
     values = 1000.0 * np.array(clocks)
-    print(f"{'clock offset':<18}{values.mean():>10.1f}{values.std():>10.1f}{np.abs(values).max():>10.1f}  ms (estimated)")
+    print(f"{'clock offset':<18}{values.mean():>10.1f}{values.std():>10.1f}{np.abs(values).max():>10.1f}  ms "
+          "(estimated)")
 
 
 if __name__ == "__main__":

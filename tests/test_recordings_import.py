@@ -129,7 +129,8 @@ def test_every_stroke_comes_back_as_one_cut_despite_dropped_frames(recorded, imp
     data = imported.dataset
     assert data.n_cuts == SESSION.n_strokes
     strokes = matched(data, recorded.truth)["stroke"]
-    assert [int(np.unique(strokes[data.cut_index == k]).item()) for k in range(data.n_cuts)] == list(range(SESSION.n_strokes))
+    per_cut = [int(np.unique(strokes[data.cut_index == k]).item()) for k in range(data.n_cuts)]
+    assert per_cut == list(range(SESSION.n_strokes))
     assert set(data["outcome_source"]) == {"track"}
     assert (data["tool_damaging"] == 0).all() and (data["material_removal"] == 1).all()
 

@@ -58,7 +58,8 @@ def test_tracked_pivot_recovers_the_tip_within_its_noise():
 def test_rotation_about_one_axis_is_refused():
     n = 600
     about_shaft = np.column_stack([np.zeros(n), np.zeros(n), np.deg2rad(60.0) * np.sin(np.linspace(0, 6, n))])
-    with pytest.raises(RecordingError, match=r"turns the tool by only 0.00 deg \(RMS\) .* direction \(-?0.00, -?0.00, -?1.00\); .* needs >= 10 deg"):
+    message = r"turns the tool by only 0.00 deg \(RMS\) .* direction \(-?0.00, -?0.00, -?1.00\); .* needs >= 10 deg"
+    with pytest.raises(RecordingError, match=message):
         calibrate_pivot(swung(about_shaft, sd_mm=0.0))
 
 

@@ -44,6 +44,11 @@ from robot_model.gouge import DEFAULT_GOUGE, Gouge
 from robot_model.tolerances import TOLERANCES
 
 
+def _check_positive(name: str, value, unit: str):
+    if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+        raise RecordingError(f"{name} is {value!r}; it must be a number > 0 {unit}")
+
+
 @dataclass(frozen=True)
 class RecordingSetup:
     """How the recording was made: the rigid bodies, the board and the tool.
@@ -73,6 +78,13 @@ class RecordingSetup:
     grain_direction_deg: float = 0.0
     shaft_axis: str | None = None
     gouge: Gouge = DEFAULT_GOUGE
+
+    def __post_init__(self):
+        for name in ("board_length_mm", "board_width_mm"):
+            _check_positive(name, getattr(self, name), "mm")
+        if not np.isfinite(self.grain_direction_deg):
+            raise RecordingError(f"grain_direction_deg is {self.grain_direction_deg!r}; it must be a finite angle "
+                                 "(deg)")
 
 
 @dataclass(frozen=True)
@@ -114,6 +126,13 @@ class ImportSettings:
     scan_units: str = "mm"
     cut_id_prefix: str | None = None
 
+    def __post_init__(self):
+        for name, unit in (("frame_spacing_mm", "mm"), ("max_clock_offset_s", "s"), ("force_window_s", "s"),
+                           ("scan_pixel_mm", "mm")):
+            _check_positive(name, getattr(self, name), unit)
+        if self.clock_offset_s is not None and not np.isfinite(self.clock_offset_s):
+            raise RecordingError(f"clock_offset_s is {self.clock_offset_s!r}; it must be a finite number of seconds")
+
 
 @dataclass(frozen=True, eq=False)
 class RecordingImport:
@@ -151,13 +170,15 @@ class RecordingImport:
             lines.append(f"tip ({tip}) mm in the tool body from {self.pivot.n_samples} pivot samples, RMS residual "
                          f"{self.pivot.residual_rms_mm:.3f} mm")
         if self.scan_registration is not None:
-            lines.append(f"scan registered by {self.scan_registration.method}, RMS {self.scan_registration.rms_mm:.3f} mm")
+            scan = self.scan_registration
+            lines.append(f"scan registered by {scan.method}, RMS {scan.rms_mm:.3f} mm")
         lines += [f"skipped: {reason}" for reason in self.skipped]
         return lines
 
 
 def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None, tip_mm=None, fiducials_path=None,
-                     setup: RecordingSetup = RecordingSetup(), settings: ImportSettings = ImportSettings()) -> RecordingImport:
+                     setup: RecordingSetup = RecordingSetup(),
+                     settings: ImportSettings = ImportSettings()) -> RecordingImport:
     """Build cut-dataset rows from a recorded carving session.
 
     Parameters
@@ -200,6 +221,8 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
     >>> imported.dataset.n_cuts, imported.dataset["outcome_source"][0]
     (2, 'track')
     """
+    if fiducials_path is not None and scan_path is None:
+        raise RecordingError(f"fiducials {fiducials_path} were given without a scan; they register a scan to the board")
     recording = read_mocap(mocap_path)
     pivot, tip = _tip(pivot_path, tip_mm, setup.tool_body)
     tool = ToolGeometry(tuple(tip), setup.shaft_axis)
@@ -220,7 +243,22 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
     force = force_log.shifted(clock.offset_s)
     if settings.detection.force_threshold_n is not None:
         spans, skipped = find_cuts(track, settings.detection, force.mean_around(track.time_s, settings.force_window_s))
-    prefix = settings.cut_id_prefix or Path(mocap_path).stem
+    cuts = _recorded_cuts(track, spans, force, settings, setup, settings.cut_id_prefix or Path(mocap_path).stem,
+                          skipped)
+    if not cuts:
+        raise RecordingError(f"no cut of {recording.source} is as long as one frame spacing "
+                             f"({settings.frame_spacing_mm:g} mm): {'; '.join(skipped)}")
+    registration = None
+    if scan_path is not None:
+        cuts, registration = _scan_outcomes(cuts, scan_path, fiducials_path, setup, settings, skipped)
+    else:
+        _track_outcomes(cuts, setup.gouge)
+    dataset = _dataset(cuts, settings.session, setup.gouge, f"the recording {recording.source}")
+    return RecordingImport(dataset, clock, pivot, tuple(skipped), registration)
+
+
+def _recorded_cuts(track, spans, force, settings, setup, prefix, skipped) -> list[dict]:
+    """Each cut's frames with their force and stall label; a cut shorter than a frame is skipped."""
     cuts = []
     for span in spans:
         frames = cut_frames(track, span, settings.frame_spacing_mm, setup.grain_direction_deg)
@@ -233,16 +271,7 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
         frames["tool_damaging"] = _stalled(settings.stall, track, force, span, frames)
         frames["cut_id"] = np.full(frames["s_mm"].size, cut_id, dtype=object)
         cuts.append(frames)
-    if not cuts:
-        raise RecordingError(f"no cut of {recording.source} is as long as one frame spacing "
-                             f"({settings.frame_spacing_mm:g} mm): {'; '.join(skipped)}")
-    registration = None
-    if scan_path is not None:
-        cuts, registration = _scan_outcomes(cuts, scan_path, fiducials_path, setup, settings, skipped)
-    else:
-        _track_outcomes(cuts, setup.gouge)
-    dataset = _dataset(cuts, settings.session, setup.gouge, f"the recording {recording.source}")
-    return RecordingImport(dataset, clock, pivot, tuple(skipped), registration)
+    return cuts
 
 
 def _tip(pivot_path, tip_mm, tool_body) -> tuple[PivotCalibration | None, np.ndarray]:
@@ -316,8 +345,8 @@ def _scan_outcomes(cuts: list[dict], scan_path, fiducials_path, setup, settings,
         elif frames["s_mm"].size:
             measured_cuts.append(frames)
     if not measured_cuts:
-        raise RecordingError(f"the scan {scan_path} shows none of the {len(cuts)} recorded cuts; check its registration "
-                             "(fiducials) and the board's size")
+        raise RecordingError(f"the scan {scan_path} shows none of the {len(cuts)} recorded cuts; check its "
+                             "registration (fiducials) and the board's size")
     return measured_cuts, removal.registration
 
 

@@ -59,7 +59,8 @@ class PivotCalibration:
 
 
 def calibrate_pivot(track: PoseTrack, min_rotation_deg: float = DEFAULT_MIN_ROTATION_DEG,
-                    max_residual_mm: float = DEFAULT_MAX_RESIDUAL_MM, source: str = "the pivot recording") -> PivotCalibration:
+                    max_residual_mm: float = DEFAULT_MAX_RESIDUAL_MM,
+                    source: str = "the pivot recording") -> PivotCalibration:
     """The tip of a tool from a recording of it pivoting about its tip.
 
     Parameters

@@ -36,7 +36,11 @@ def write_sample_recording(folder) -> SyntheticRecording:
     --------
     >>> import json, tempfile, pathlib
     >>> folder = pathlib.Path(tempfile.mkdtemp())
-    >>> recording = write_sample_recording(folder)  # doctest: +SKIP
+    >>> recording = write_sample_recording(folder)
+    >>> sorted(path.name for path in folder.iterdir())
+    ['fiducials.csv', 'force.csv', 'pivot.csv', 'scan.ply', 'take.csv', 'truth.json']
+    >>> [cut["stalled"] for cut in json.loads((folder / "truth.json").read_text())["cuts"]]
+    [False, False, True]
     """
     recording = write_synthetic_recording(folder, SAMPLE_SESSION, seed=SAMPLE_SEED)
     truth, frame = recording.truth, SAMPLE_SESSION.board_frame

@@ -175,14 +175,16 @@ class SyntheticTruth:
         motion = self.motion.at(time_s)
         nearest = np.clip(np.rint(np.asarray(time_s) / (self.motion.time_s[1] - self.motion.time_s[0])).astype(int),
                           0, self.motion.time_s.size - 1)
-        return {"tool_angle_deg": motion["tool_angle_deg"], "feed_mm_s": np.interp(time_s, self.motion.time_s, self.feed_mm_s),
+        return {"tool_angle_deg": motion["tool_angle_deg"],
+                "feed_mm_s": np.interp(time_s, self.motion.time_s, self.feed_mm_s),
                 "force_n": np.interp(time_s, self.motion.time_s, self.force_n), "tip_depth_mm": -motion["tip_mm"][:, 2],
                 "s_mm": motion["s_mm"], "stroke": self.motion.stroke[nearest]}
 
     def groove_at(self, stroke: int, x_mm: np.ndarray, y_mm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The groove's true depth and width (mm) where points of the board project onto a stroke."""
         line = self.strokes[stroke]
-        along = (np.asarray(x_mm) - line.start_x_mm) * line.direction[0] + (np.asarray(y_mm) - line.start_y_mm) * line.direction[1]
+        along = ((np.asarray(x_mm) - line.start_x_mm) * line.direction[0]
+                 + (np.asarray(y_mm) - line.start_y_mm) * line.direction[1])
         rows = self.commands.cut == stroke
         s, depth, width = groove_profile(line, self.commands.s_mm[rows], self.outcomes.depth_mm[rows],
                                          self.outcomes.width_mm[rows])
@@ -237,14 +239,14 @@ def write_synthetic_recording(folder, session: SyntheticSession = SyntheticSessi
                for k, stroke in enumerate(strokes)]
     tremors = stroke_tremors(strokes, rng, session.carver.tremor_deg, session.carver.tremor_correlation_mm)
     commands, outcomes = carve_strokes(strokes, tremors, workshop, session.grain_direction_deg)
-    motion = stroke_motion(strokes, tremors, [_edge_profile(stroke, commands, outcomes, k) for k, stroke in enumerate(strokes)],
+    motion = stroke_motion(strokes, tremors,
+                           [_edge_profile(stroke, commands, outcomes, k) for k, stroke in enumerate(strokes)],
                            [_stall_s(commands, outcomes, k) for k in range(len(strokes))])
-    force_n = _force_along_motion(motion, strokes, commands, outcomes)
-    feed = np.hypot(*np.gradient(motion.tip_mm[:, :2], motion.time_s, axis=0).T)
+    truth = _truth(strokes, motion, commands, outcomes, session)
     paths = {"mocap": folder / "take.csv", "pivot": folder / "pivot.csv", "force": folder / "force.csv"}
     _write_take(paths["mocap"], motion, session, rng)
     _write_pivot(paths["pivot"], session, rng)
-    _write_force(paths["force"], motion, force_n, session, rng)
+    _write_force(paths["force"], motion, truth.force_n, session, rng)
     if scan:
         from nets.recordings.scan import write_synthetic_scan  # trimesh loads only when a scan is made
 
@@ -256,14 +258,19 @@ def write_synthetic_recording(folder, session: SyntheticSession = SyntheticSessi
                                      board_to_scan=_scan_pose(rng), fiducials_board_mm=fiducials,
                                      side_depth_mm=session.scan_side_depth_mm)
         write_fiducials(paths["fiducials"], fiducials, found)
+    return SyntheticRecording(paths, session.setup(workshop), truth)
+
+
+def _truth(strokes, motion: ToolMotion, commands: FrameCommands, outcomes: FrameOutcomes,
+           session: SyntheticSession) -> SyntheticTruth:
     threshold = CutDetection().depth_threshold_mm
-    truth = SyntheticTruth(
-        strokes, motion, force_n, feed, commands, outcomes,
+    feed = np.hypot(*np.gradient(motion.tip_mm[:, :2], motion.time_s, axis=0).T)
+    return SyntheticTruth(
+        strokes, motion, _force_along_motion(motion, strokes, commands, outcomes), feed, commands, outcomes,
         np.array([_tracked_length(motion, k, threshold) for k in range(len(strokes))]),
         np.array([carved_length_mm(stroke, commands.s_mm[commands.cut == k], outcomes.depth_mm[commands.cut == k])
                   for k, stroke in enumerate(strokes)]),
         session.clock_offset_s, np.array(TRUE_TIP_MM))
-    return SyntheticRecording(paths, session.setup(workshop), truth)
 
 
 def _write_take(path, motion: ToolMotion, session: SyntheticSession, rng):

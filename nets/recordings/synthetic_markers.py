@@ -62,7 +62,8 @@ def track_body(rotation: Rotation, position_mm: np.ndarray, template_mm: np.ndar
     Examples
     --------
     >>> truth = Rotation.from_rotvec([[0.0, 0.0, 0.3]] * 2)
-    >>> body = track_body(truth, np.zeros((2, 3)), TOOL_MARKERS_MM, 0.0, np.array([False, True]), np.random.default_rng(0))
+    >>> lost = np.array([False, True])
+    >>> body = track_body(truth, np.zeros((2, 3)), TOOL_MARKERS_MM, 0.0, lost, np.random.default_rng(0))
     >>> np.allclose(body.quaternion_xyzw[0], truth[0].as_quat()), bool(np.isnan(body.position_mm[1]).all())
     (True, True)
     """

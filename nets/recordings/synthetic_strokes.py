@@ -60,7 +60,8 @@ class Stroke:
 
     def feed(self, s_mm):
         """The carver's feed along the stroke (mm/s)."""
-        return self.feed_mm_s * (1.0 - self.feed_swell + self.feed_swell * np.sin(np.pi * np.asarray(s_mm) / self.length_mm))
+        swell = np.sin(np.pi * np.asarray(s_mm) / self.length_mm)
+        return self.feed_mm_s * (1.0 - self.feed_swell + self.feed_swell * swell)
 
     def angle(self, s_mm, tremor_deg=0.0):
         """The tool angle along the stroke (deg), before the tremor is added."""
@@ -72,7 +73,8 @@ class Stroke:
     def target_depth(self, s_mm):
         """The depth the carver holds the edge at, lifted out over the exit (mm)."""
         s = np.asarray(s_mm)
-        return self.depth_mm * (1.0 - _smoothstep((s / self.length_mm - (1.0 - self.exit_fraction)) / self.exit_fraction))
+        lifted = _smoothstep((s / self.length_mm - (1.0 - self.exit_fraction)) / self.exit_fraction)
+        return self.depth_mm * (1.0 - lifted)
 
 
 
@@ -118,7 +120,8 @@ def _drawn(rng, carver: SkilledCarver, gouge: Gouge, grain_direction_deg: float,
     g = np.deg2rad(grain)
     ease = 1.0 - carver.across_ease * np.sin(g) ** 2 - carver.against_ease * max(0.0, -np.cos(g))
     heading = grain_direction_deg + grain * rng.choice([-1.0, 1.0])
-    return Stroke(start_x_mm=float(rng.uniform(0.0, board_length_mm)), start_y_mm=float(rng.uniform(0.0, board_width_mm)),
+    return Stroke(start_x_mm=float(rng.uniform(0.0, board_length_mm)),
+                  start_y_mm=float(rng.uniform(0.0, board_width_mm)),
                   heading_deg=float(heading), grain_angle_deg=float(grain),
                   length_mm=float(rng.uniform(*carver.length_range_mm)),
                   depth_mm=float(rng.uniform(*carver.depth_range_mm) * ease),
@@ -256,8 +259,8 @@ def _travel(start_mm, heading_deg, angle_deg, following):
     tip[:, 2] += (_TRAVEL_HEIGHT_MM - _APPROACH_HEIGHT_MM) * np.sin(np.pi * tau) ** 2
     turn = (following.heading_deg - heading_deg + 180.0) % 360.0 - 180.0
     return dict(time=tau * _TRAVEL_S, tip=tip, heading=heading_deg + blend * turn,
-                angle=angle_deg + blend * (following.angle(0.0) - angle_deg), stroke=np.full(n, -1), s=np.full(n, np.nan),
-                cutting=np.zeros(n, bool))
+                angle=angle_deg + blend * (following.angle(0.0) - angle_deg), stroke=np.full(n, -1),
+                s=np.full(n, np.nan), cutting=np.zeros(n, bool))
 
 
 def _joined(pieces) -> ToolMotion:
