@@ -254,6 +254,23 @@ def test_workshop_grooves_are_measured_as_the_workshop_carved_them(workshop_boar
         assert np.abs(recovered.frames.width_mm[inside] - width).max() <= 2 * PIXEL_MM
 
 
+def test_a_noisy_scan_of_the_board_gives_the_same_cuts(bundle, workshop_board):
+    """A scan's noise, 0.1 mm per pixel, finds the same cuts. Their carved lengths stay within
+    three pixels of the workshop's (the noise moves where the entry ramp, rising at least
+    0.2 mm per mm, passes the removal depth, by about half a millimetre, and a pixel either
+    way), and depths typically within 0.05 mm (the 0.5 mm smoothing averages about 12 pixels)."""
+    carved, _ = workshop_board
+    rng = np.random.default_rng(7)
+    depth = carved.heightfield.depth_mm
+    scan = carved.heightfield.with_depth(np.clip(depth + rng.normal(0.0, 0.1, depth.shape), 0.0, None))
+    found = reconstruct(scan, bundle)
+    by_id = matched(carved.commanded, found)
+    clean = matched(carved.commanded, workshop_board[1])
+    for cut, truth in zip(carved.commanded.cuts, carved.outcomes):
+        assert abs(by_id[cut.id].carved_length_mm - truth["length_mm"]) <= 3 * PIXEL_MM
+        assert np.median(np.abs(by_id[cut.id].frames.depth_mm - clean[cut.id].frames.depth_mm)) <= 0.05
+
+
 def test_the_inverse_net_answers_from_the_heightfield_as_from_the_workshop_truth(bundle, workshop_board):
     """Measuring the groove costs the net at most half its own cross-validated error."""
     carved, found = workshop_board

@@ -60,7 +60,7 @@ def valley_chains(lines: np.ndarray, carved: np.ndarray, pixel_mm: float,
 def _branches(lines, pixel_mm):
     junctions = lines & (crossing_number(lines) >= 3)
     rest = lines & ~ndimage.binary_dilation(junctions, _EIGHT)
-    labels, count = ndimage.label(rest, structure=_EIGHT)
+    labels, _ = ndimage.label(rest, structure=_EIGHT)
     branches = []
     for pixels in ndimage.value_indices(labels, ignore_value=0).values():
         ordered = _walk(set(zip(*(p.tolist() for p in pixels))))
@@ -119,29 +119,12 @@ def _end(points, at_start, tangent_mm):
 
 
 def _join(branches, carved, pixel_mm, settings):
-    """Greedy joins of facing branch ends, best aligned first, never closing a loop."""
-    ends = [(b, at_start, *_end(points, at_start, settings.tangent_mm))
-            for b, points in enumerate(branches) for at_start in (True, False)]
-    limit = np.cos(np.deg2rad(settings.join_angle_deg))
-    candidates = []
-    for i, (a, a_start, pa, ta) in enumerate(ends):
-        for b, b_start, pb, tb in ends[i + 1:]:
-            if a == b:
-                continue
-            gap = pb - pa
-            distance = float(np.hypot(*gap))
-            if distance > settings.join_gap_mm:
-                continue
-            facing = -float(ta @ tb)
-            if distance > settings.tangent_mm:
-                way = gap / distance
-                facing = min(facing, float(ta @ way), -float(tb @ way))
-            if facing >= limit and _carved_between(pa, pb, carved, pixel_mm):
-                candidates.append((-facing, distance, (a, a_start), (b, b_start)))
+    """Greedy joins of facing branch ends, best aligned first, never closing a loop; the joined
+    branches as chains."""
     owner = list(range(len(branches)))
     find = lambda k: k if owner[k] == k else find(owner[k])
-    links = {}
-    for _, _, end_a, end_b in sorted(candidates):
+    links = {}   # (branch, its start end?) -> the (branch, start end?) it is joined to
+    for end_a, end_b in _facing_ends(branches, carved, pixel_mm, settings):
         if end_a in links or end_b in links or find(end_a[0]) == find(end_b[0]):
             continue
         links[end_a], links[end_b] = end_b, end_a
@@ -166,6 +149,29 @@ def _join(branches, carved, pixel_mm, settings):
             current, enter_at_start = links[out]
         chains.append(np.concatenate(pieces))
     return chains
+
+
+def _facing_ends(branches, carved, pixel_mm, settings):
+    """Pairs of branch ends ``((a, a_at_start), (b, b_at_start))`` that may be joined, best first."""
+    ends = [(b, at_start, *_end(points, at_start, settings.tangent_mm))
+            for b, points in enumerate(branches) for at_start in (True, False)]
+    limit = np.cos(np.deg2rad(settings.join_angle_deg))
+    candidates = []
+    for i, (a, a_start, pa, ta) in enumerate(ends):
+        for b, b_start, pb, tb in ends[i + 1:]:
+            if a == b:
+                continue
+            gap = pb - pa
+            distance = float(np.hypot(*gap))
+            if distance > settings.join_gap_mm:
+                continue
+            facing = -float(ta @ tb)
+            if distance > settings.tangent_mm:
+                way = gap / distance
+                facing = min(facing, float(ta @ way), -float(tb @ way))
+            if facing >= limit and _carved_between(pa, pb, carved, pixel_mm):
+                candidates.append((-facing, distance, (a, a_start), (b, b_start)))
+    return [(end_a, end_b) for _, _, end_a, end_b in sorted(candidates)]
 
 
 def _carved_between(pa, pb, carved, pixel_mm):

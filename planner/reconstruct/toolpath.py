@@ -9,9 +9,9 @@ again on the virtual workshop. Each frame also carries what was ``measured`` the
 forward net and the classifier ``predicted`` for the recovered commands.
 
 Notes in the plan say what should be looked at: grooves that cross, meet or overlap side by
-side, frames that could not be measured, grooves that run off the board, are wider than the
-gouge or longer than any cut the nets know, commands clipped to the nets' domain, and carved
-features too short to be a cut.
+side, frames that could not be measured, grooves that run off the board or are wider than the
+gouge, grooves longer than any cut the nets know (split into cuts end to end), commands
+clipped to the nets' domain, and carved features set aside as no cut of their own.
 """
 
 from dataclasses import dataclass
