@@ -192,6 +192,14 @@ def test_a_dent_is_set_aside_and_a_flat_board_is_refused(bundle):
         reconstruct(board(), bundle)
 
 
+def test_a_groove_off_the_board_s_edge_is_reported_as_a_lower_bound(bundle):
+    found = reconstruct(carve(board(), [straight((-10.0, 100.0), 0.0, 120.0, 2.0)]), bundle)
+    assert len(found.plan.cuts) == 1
+    assert abs(found.cuts[0].carved_length_mm - 110.0) <= PIXEL_MM
+    assert [n["reason"] for n in found.plan.notes] == [
+        "the groove runs off the board's edge: its carved length, and so its commanded length, is a lower bound"]
+
+
 def test_a_bundle_without_an_inverse_net_is_refused(bundle):
     forward_only = replace(bundle, nets={k: v for k, v in bundle.nets.items() if k != "inverse"})
     carved = carve(board(), [straight((40.0, 100.0), 0.0, 120.0, 2.0)])
