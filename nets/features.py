@@ -97,7 +97,9 @@ def designer_features(labels) -> FeatureSet:
     """The designer net's features: one logit per designer label, from the commands.
 
     It reads what the classifier reads (:data:`COMMANDS`), so the planner can constrain it
-    the same way, and learns from every frame.
+    the same way. It learns from the frames of completed cuts: a designer judges the surface a
+    cut left, and a stalled cut's later frames carve nothing (they would teach the net that
+    deep cuts, which stall more often, are smooth); the classifier keeps plans to completed cuts.
 
     Parameters
     ----------
@@ -129,7 +131,7 @@ def designer_features(labels) -> FeatureSet:
                             "must be an extra column of the dataset")
         if labels.count(name) > 1:
             raise NetsError(f"designer label {name!r} is named {labels.count(name)} times; name each label once")
-    return FeatureSet(DESIGNER, COMMANDS, labels, "all", designer_labels=labels)
+    return FeatureSet(DESIGNER, COMMANDS, labels, "completed", designer_labels=labels)
 
 INVERSE = FeatureSet("inverse", ("depth_mm", "width_mm", "length_mm", "grain_angle_deg", "s_mm"),
                      ("tool_angle_deg", "target_length_mm", "target_depth_mm", "feed_mm_s"), "clean")

@@ -107,8 +107,9 @@ def train_bundle(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: int = 5, 
         Where every fold and net is kept as it finishes, and read back from, so that a training
         interrupted and run again fits only what it had not finished, into the same bundle.
     """
-    for recipe in recipes:   # refuse data a net cannot learn from (a label that is not 0/1) before any training
-        recipe.features.matrices(recipe.features.select(dataset))
+    for recipe in recipes:   # refuse a label that is not 0/1 before any training, by its row in the data given
+        for label in recipe.features.designer_labels:
+            dataset.label(label)
     scores, nets = {}, {}
     for recipe in recipes:
         kept = checkpoints.for_net(recipe, dataset, n_folds, seed) if checkpoints is not None else None

@@ -85,13 +85,17 @@ def test_sessions_add_the_label_only_when_asked_and_change_nothing_else():
 
 @pytest.mark.parametrize("value, shown", [(0.5, "0.5"), (2, "2.0"), ("yes", "'yes'"), (np.nan, "nan")])
 def test_a_label_column_that_is_not_0_or_1_is_refused_with_row_and_value(labelled, value, shown):
+    # A frame of a stalled cut, which the designer net does not learn from: it is refused all the same,
+    # by its row in the data given.
+    row = int(np.flatnonzero(labelled["tool_damaging"] == 1)[0])
     columns = labelled.to_columns()
     columns["rough_surface"] = columns["rough_surface"].astype(object)
-    columns["rough_surface"][6] = value
+    columns["rough_surface"][row] = value
     data = CutDataset(columns, source="runs.csv")   # kept as an extra column: valid until asked to learn it
-    with pytest.raises(DatasetError, match=rf"^rough_surface in row 7 of runs.csv is {shown}; it must be 0 or 1$"):
+    refusal = rf"^rough_surface in row {row + 1} of runs.csv is {shown}; it must be 0 or 1$"
+    with pytest.raises(DatasetError, match=refusal):
         data.label("rough_surface")
-    with pytest.raises(DatasetError, match="rough_surface in row 7"):
+    with pytest.raises(DatasetError, match=refusal):
         train_bundle(data, (designer_recipe(LABELS, **SMALL),), n_folds=2, progress=False)
 
 
@@ -114,7 +118,9 @@ def test_the_designer_net_is_cross_validated_into_the_manifest(trained, labelled
     manifest = json.loads((path / "manifest.json").read_text())
     scores = report.scores["designer"]
     assert scores.kind == "classification" and scores.outputs == LABELS
-    assert scores.n_rows == len(labelled) and scores.n_cuts == labelled.n_cuts and scores.per_fold.shape == (3, 1)
+    completed = designer_features(LABELS).select(labelled)   # the frames of cuts that did not stall
+    assert completed.n_cuts < labelled.n_cuts and not completed["tool_damaging"].any()
+    assert scores.n_rows == len(completed) and scores.n_cuts == completed.n_cuts and scores.per_fold.shape == (3, 1)
     entry = manifest["cv"]["classification"]["rough_surface"]
     assert entry == {"accuracy": pytest.approx(scores.per_fold.mean()), "sd": pytest.approx(scores.per_fold.std(ddof=1))}
     # The built-in labels keep their entries, and the classifier net is unchanged by the designer's.
@@ -123,9 +129,9 @@ def test_the_designer_net_is_cross_validated_into_the_manifest(trained, labelled
                                                                               "success"]
     # Oracle: refitted fold by fold by hand on the same grouped folds, the accuracy comes out the same.
     recipe = designer_recipe(LABELS, **SMALL)
-    X, Y = recipe.features.matrices(labelled)
+    X, Y = recipe.features.matrices(completed)
     by_hand = [np.mean(recipe.estimator(2).fit(X[train], Y[train].ravel()).predict(X[test]) == Y[test].ravel())
-               for train, test in grouped_kfold(labelled, 3, 2)]
+               for train, test in grouped_kfold(completed, 3, 2)]
     assert entry["accuracy"] == pytest.approx(np.mean(by_hand), abs=1e-12)
 
 
@@ -134,7 +140,7 @@ def test_the_bundle_round_trip_keeps_the_designer_net(trained, labelled):
     manifest = json.loads((path / "manifest.json").read_text())
     entry = manifest["nets"]["designer"]
     assert entry["file"] == "designer.npz" and entry["sha256"] == file_sha256(path / "designer.npz")
-    assert entry["kind"] == "classification" and entry["rows"] == "all"
+    assert entry["kind"] == "classification" and entry["rows"] == "completed"
     assert [(c["name"], c["unit"]) for c in entry["outputs"]] == [("rough_surface", "0/1")]
     assert [c["name"] for c in entry["inputs"]] == list(designer_features(LABELS).inputs)
     loaded = ModelBundle.load(path)
