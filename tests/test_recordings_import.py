@@ -33,6 +33,7 @@ from nets.recordings.cut_detection import CutDetection
 from nets.recordings.cut_frames import HEADING_CHORD_MM
 from nets.recordings.importer import ImportSettings, import_recording
 from nets.recordings.mocap import read_mocap
+from nets.recordings.plain_mocap import write_plain_mocap
 from nets.recordings.synthetic import TRUE_TIP_MM, SyntheticSession, write_synthetic_recording
 from nets.recordings.synthetic_markers import TOOL_MARKERS_MM, tip_noise_covariance
 from nets.recordings.tip_track import Smoothing
@@ -296,3 +297,30 @@ def test_the_scan_gives_the_outcomes(tmp_path):
         assert (np.abs(data["width_mm"][rows] - width) < 2.0 + width_change).all()
         assert abs(data["length_mm"][rows][0] - truth.carved_length_mm[stroke]) < 2.0
     np.testing.assert_array_equal(data["material_removal"], (data["depth_mm"] > 0.2).astype(int))
+
+
+def test_the_plain_layout_imports_as_the_motive_take_does(recorded, imported, tmp_path):
+    take = read_mocap(recorded.paths["mocap"])
+    plain = write_plain_mocap(tmp_path / "plain.csv", take.time_s,
+                              {name: (body.position_mm, body.quaternion_xyzw) for name, body in take.bodies.items()})
+    again = import_recording(plain, recorded.paths["force"], pivot_path=recorded.paths["pivot"], setup=recorded.setup,
+                             settings=ImportSettings(clock_offset_s=recorded.truth.clock_offset_s, cut_id_prefix="take"))
+    # Re-written, the poses are rounded again (the quaternion to 7 decimals, Motive's 6). Where
+    # the depth hovers at the threshold as a cut begins, that can move the crossing, and with
+    # it every frame's moment, by a fraction of a sample (a few ms); the force, rising by up to
+    # 500 N/s at an entry, moves with it.
+    np.testing.assert_allclose(again.dataset["time_s"], imported.dataset["time_s"], atol=0.01)
+    np.testing.assert_allclose(again.dataset["force_n"], imported.dataset["force_n"], atol=5.0)
+    for name in ("s_mm", "tool_angle_deg", "feed_mm_s", "target_depth_mm", "target_length_mm"):
+        np.testing.assert_allclose(again.dataset[name], imported.dataset[name], atol=1e-2)
+
+
+def test_a_force_threshold_keeps_the_cuts_and_adds_none(recorded, imported):
+    settings = ImportSettings(clock_offset_s=recorded.truth.clock_offset_s,
+                              detection=CutDetection(force_threshold_n=15.0))
+    by_force = import_recording(recorded.paths["mocap"], recorded.paths["force"], pivot_path=recorded.paths["pivot"],
+                                setup=recorded.setup, settings=settings).dataset
+    assert by_force.n_cuts == imported.dataset.n_cuts
+    # the edge meets 15 N before it is 0.3 mm deep: every cut is found at least as long
+    lengths = lambda data: np.array([data["target_length_mm"][data.cut_index == k][0] for k in range(data.n_cuts)])
+    assert (lengths(by_force) >= lengths(imported.dataset) - 1e-9).all()
