@@ -303,8 +303,9 @@ def test_the_plain_layout_imports_as_the_motive_take_does(recorded, imported, tm
     take = read_mocap(recorded.paths["mocap"])
     plain = write_plain_mocap(tmp_path / "plain.csv", take.time_s,
                               {name: (body.position_mm, body.quaternion_xyzw) for name, body in take.bodies.items()})
+    settings = ImportSettings(clock_offset_s=recorded.truth.clock_offset_s, cut_id_prefix="take")
     again = import_recording(plain, recorded.paths["force"], pivot_path=recorded.paths["pivot"], setup=recorded.setup,
-                             settings=ImportSettings(clock_offset_s=recorded.truth.clock_offset_s, cut_id_prefix="take"))
+                             settings=settings)
     # Re-written, the poses are rounded again (the quaternion to 7 decimals, Motive's 6). Where
     # the depth hovers at the threshold as a cut begins, that can move the crossing, and with
     # it every frame's moment, by a fraction of a sample (a few ms); the force, rising by up to
