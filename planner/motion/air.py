@@ -1,13 +1,13 @@
 """Moves through the air, with ruckig: rest to rest in joint space, jerk-limited, time-optimal.
 
 Each cut is entered from a point ``clearance_mm`` above the board's top over its first frame and
-left to one over its last, with the tool held at the cut's orientation; a transfer joins one cut's
-exit to the next cut's entry. The joints are phase-synchronised (ruckig's ``Synchronization.Phase``):
-each follows the same profile, scaled, so a move is a straight line in joint space. A vertical
-approach then stays close to the vertical (within 0.11 mm on the flutes panel, 0.05 mm while in the
-wood, where time synchronisation left 1.3 mm), but it is no straight line in space: every move is
-sampled, re-checked against the joint limits, and a transfer whose TCP dips below the board's top
-is reported.
+left to one over its last, with the tool held at the cut's orientation; the moves of
+``transfer.plan_transfer`` join one cut's exit to the next cut's entry. The joints are
+phase-synchronised (ruckig's ``Synchronization.Phase``): each follows the same profile, scaled, so
+a move is a straight line in joint space. A vertical approach then stays close to the vertical
+(within 0.11 mm on the flutes panel, 0.05 mm while in the wood, where time synchronisation left
+1.3 mm), but it is no straight line in space: every move is sampled, re-checked against the joint
+limits, and a move between cuts whose TCP dips below the board's top is reported.
 """
 
 from dataclasses import dataclass, field
@@ -23,7 +23,8 @@ from robot_model.workobject import BoardFrames, WorkObject
 
 SAMPLE_S = 1e-3
 """Re-check sample interval for air moves (s): a controller's interpolation cycle is 4 ms or less."""
-KINDS = ("approach", "retract", "transfer")
+KINDS = ("approach", "retract", "lift", "transfer", "lower")
+BETWEEN_CUTS = ("lift", "transfer", "lower")
 
 
 @dataclass(frozen=True)
@@ -33,7 +34,8 @@ class AirMove:
     Attributes
     ----------
     kind : str
-        ``approach`` (down into a cut), ``retract`` (up out of it) or ``transfer`` (between cuts).
+        ``approach`` (down into a cut), ``retract`` (up out of it), or between cuts: ``transfer``
+        (across), ``lift`` (up to the transfer height) or ``lower`` (down from it).
     cut_id : str
         The cut it serves: the one it enters, leaves, or (a transfer) moves to.
     duration_s : float
@@ -130,9 +132,8 @@ def air_move(kind: str, cut_id: str, q_from_rad, q_to_rad, robot: Robot, tool: G
             break
     problems = [f"{kind} for cut {cut_id}: {message}" for message in check.violations]
     lowest = float(tcp_points_mm(robot, tool, workobject, q)[:, 2].min())
-    if kind == "transfer" and lowest < 0.0:
-        problems.append(f"transfer to cut {cut_id}: the TCP dips to {lowest:.1f} mm, below the board's top "
-                        "(0 mm); raise clearance_mm")
+    if kind in BETWEEN_CUTS and lowest < 0.0:
+        problems.append(f"{kind} to cut {cut_id}: the TCP dips to {lowest:.1f} mm, below the board's top (0 mm)")
     return AirMove(kind, cut_id, float(trajectory.duration), margin, check, lowest, tuple(problems), trajectory)
 
 

@@ -2,7 +2,9 @@
 
 Cut after cut in plan order: a transfer from the last cut's exit (``clearance_mm`` above its last
 frame) to this cut's entry (as far above its first frame), the approach down to the first frame,
-the cut, the retract up from its last frame. Each cut's inverse kinematics is seeded with the last
+the cut, the retract up from its last frame. The transfer is the path ``transfer.plan_transfer``
+finds, the one ``carve rapid`` writes: one joint move, or a lift to the transfer height, one or two
+moves across and a lowering, each timed from rest to rest with ruckig like the approaches. Each cut's inverse kinematics is seeded with the last
 cut's final joint angles, so the arm keeps one configuration across the panel. A cut that cannot
 be timed is left out, its air moves with it, and the reason is reported.
 """
@@ -14,6 +16,7 @@ import numpy as np
 from planner.motion.air import air_move, clear_of_board
 from planner.motion.limits import MotionLimits
 from planner.motion.timing import CutTiming, TimingSettings, time_cut
+from planner.motion.transfer import plan_transfer
 from planner.plan import Plan
 from robot_model.irb1600 import Robot
 from robot_model.tool import GougeTool
@@ -31,7 +34,8 @@ class PlanTiming:
     cuts : tuple of CutTiming
         One per cut of the plan, in order, timed or not.
     moves : tuple of AirMove
-        Transfers, approaches and retracts, in the order the robot makes them.
+        Approaches, retracts and the moves between cuts (lifts, transfers, lowerings), in the order
+        the robot makes them.
     problems : tuple of str
         Every frame out of reach or near a limit, every re-check failure, every feed held back.
     """
@@ -99,7 +103,7 @@ def time_plan(plan: Plan, robot="irb1600-10-1.45", tool: GougeTool | None = None
     tool, workobject = tool or GougeTool(), workobject or WorkObject()
     limits = MotionLimits.of(robot, settings.limit_fraction, settings.jerk_rise_s)
     moves, cuts, problems = [], [], []
-    seed = exit_q = None
+    seed = exit_q = left = None
 
     def move(kind, cut_id, q_from, q_to):
         timed = air_move(kind, cut_id, q_from, q_to, robot, tool, workobject, limits,
@@ -123,8 +127,12 @@ def time_plan(plan: Plan, robot="irb1600-10-1.45", tool: GougeTool | None = None
             problems.extend(f"cut {cut.id}: above its last frame: {m}" for m in leave_issues)
             continue
         if exit_q is not None:
-            move("transfer", cut.id, exit_q, entry)
+            transfer = plan_transfer(left.frames[-1], exit_q, cut.frames[0], entry, robot, tool, workobject,
+                                     settings.clearance_mm, settings.transfer, (left.id, cut.id))
+            problems.extend([transfer.problem] if transfer.problem else [])
+            for kind, q_from, q_to in transfer.legs():   # the one joint move where no path was found
+                move(kind, cut.id, q_from, q_to)
         move("approach", cut.id, entry, timing.q_rad[0])
         move("retract", cut.id, timing.q_rad[-1], leave)
-        exit_q = leave
+        exit_q, left = leave, cut
     return PlanTiming(robot.name, tuple(cuts), tuple(moves), tuple(problems))

@@ -20,6 +20,7 @@ from planner.errors import PlannerError
 from planner.motion.limits import JERK_RISE_S, LimitCheck, MotionLimits, check_motion, tcp_points_mm
 from planner.motion.tcp_speed import TcpSpeedConstraint, tcp_speed_per_path_rate
 from planner.motion.time_law import CutTrajectory
+from planner.motion.transfer import TransferSettings
 from robot_model.irb1600 import Robot
 from robot_model.kinematics import check_frames
 from robot_model.tool import GougeTool
@@ -44,9 +45,12 @@ class TimingSettings:
     margin_step, max_margin : float
         How far the limits are lowered per retiming after a failed re-check, and at most.
     clearance_mm : float
-        Height of the TCP over the board's top where each cut is entered and left (mm).
+        Height of the TCP over the board's top where each cut is entered and left (mm); more than
+        ``transfer.margin_mm``.
     jerk_rise_s : float
         Assumed time to build up full joint acceleration (s), which sets the jerk limits of air moves.
+    transfer : TransferSettings
+        How cuts are joined through the air, as ``carve rapid`` joins them.
     """
 
     limit_fraction: float = 1.0
@@ -56,13 +60,13 @@ class TimingSettings:
     max_margin: float = 0.5
     clearance_mm: float = 20.0
     jerk_rise_s: float = JERK_RISE_S
+    transfer: TransferSettings = TransferSettings()
 
     def __post_init__(self):
         for name in ("grid_per_frame", "oversample"):
             if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 1):
                 raise PlannerError(f"timing {name} is {getattr(self, name)!r}; it must be an integer >= 1")
-        if not self.clearance_mm >= 0.0:
-            raise PlannerError(f"timing clearance_mm is {self.clearance_mm!r}; it must be >= 0 mm")
+        self.transfer.check_clearance(self.clearance_mm, "timing")
         if not (0.0 < self.margin_step <= self.max_margin < 1.0):
             raise PlannerError(f"timing margin_step {self.margin_step!r} and max_margin {self.max_margin!r} "
                                "must satisfy 0 < margin_step <= max_margin < 1")

@@ -86,7 +86,8 @@ class TransferSettings:
 
     def check_clearance(self, clearance_mm: float, owner: str):
         """Raise PlannerError unless approaches ``clearance_mm`` high clear the margin (``owner`` names the settings)."""
-        if not clearance_mm > self.margin_mm:
+        if not (isinstance(clearance_mm, (int, float)) and math.isfinite(clearance_mm)
+                and clearance_mm > self.margin_mm):
             raise PlannerError(f"{owner} clearance_mm is {clearance_mm!r}; it must be > the transfer margin_mm, "
                                f"{self.margin_mm:g} mm: an approach point must itself clear the board by the margin")
         if not self.height_mm > clearance_mm:
