@@ -14,7 +14,7 @@ def add_parser(commands):
                     "kinematics (reach, joint ranges, singularities, wrist flips) and check every feed against the "
                     "tool-speed limit; if all pass, write the program to --out: one module, or when longer than "
                     "--max-lines, FILE.mod (data and main) with parts FILE_2.mod, FILE_3.mod, ... (older parts "
-                    "beyond them are removed). Speeds are the plan's feeds, to 0.1 mm/s. On any problem nothing "
+                    "beyond them are removed). Speeds are the plan's feeds, rounded down to 0.1 mm/s. On any problem nothing "
                     "is written. The plan is then timed (toppra for the cuts, ruckig for the air moves) and its "
                     "cycle time printed, with every frame the joints hold below its planned feed.")
     parser.add_argument("plan", metavar="PLAN.json")

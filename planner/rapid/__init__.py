@@ -7,7 +7,7 @@
   reach and joint limits (``reach``) in each robtarget's ``robconf`` (``robconf``);
 - ``syntax``: identifiers, numbers and file names shared by both sides.
 
-Speeds are the plan's feeds: each move runs at its target frame's feed to 0.1 mm/s, one
+Speeds are the plan's feeds: each move runs at its target frame's feed rounded down to 0.1 mm/s, one
 ``speeddata`` per distinct value; air moves at ``RapidSettings.air_speed_mm_s``. The tool-speed
 limit, 250 mm/s by default (ISO 10218-1's reduced speed), is this project's assumption, not ABB's.
 """

@@ -5,14 +5,18 @@ only through ``comment_text``, in a comment):
 
 - ``PERS tooldata tGouge`` (``GougeTool.tooldata()``) and ``PERS wobjdata wBoard`` (``uframe`` the
   ``WorkObject``'s pose, ``oframe`` the identity);
-- ``CONST speeddata vAir`` and one ``vFeed<mm/s>`` per distinct feed, to 0.1 mm/s (``vFeed12_5``:
+- ``CONST speeddata vAir`` and one ``vFeed<mm/s>`` per distinct feed, rounded down to 0.1 mm/s (``vFeed12_5``:
   12.5 mm/s), with ABB's predefined ``v_ori``, ``v_leax`` and ``v_reax`` of 500 deg/s, 5000 mm/s
   and 1000 deg/s (those of ``v100 := [100, 500, 5000, 1000]``);
 - ``CONST robtarget`` ``c0001_app``, ``c0001_000`` ... ``c0001_ret``: cut 1's approach, frames and
-  retract, cuts numbered from 1 in plan order, extax ``9E9`` (no external axes);
+  retract, cuts numbered from 1 in plan order, extax ``9E9`` (no external axes); before a cut's
+  approach, where the path from the last cut needs them, its via targets ``c0002_lift`` (over
+  the last retract), ``c0002_via`` (where there is one) and ``c0002_over`` (over the approach);
 - ``PROC Cut0001``: ``MoveJ`` to the approach (vAir, fine), ``MoveL`` down to the first frame (its
   feed, fine), along the frames (each move at its target frame's feed, the cut zone), the last
-  frame ``fine``, ``MoveL`` up to the retract (fine), all with ``tGouge \\WObj:=wBoard``;
+  frame ``fine``, ``MoveL`` up to the retract (fine), all with ``tGouge \\WObj:=wBoard``; a cut
+  with via targets starts instead with ``MoveL`` up to the lift, ``MoveJ`` across to each of the
+  others (vAir, the air zone) and ``MoveL`` down to the approach (vAir, fine);
 - ``PROC main``: ``ConfJ \\On; ConfL \\On;`` and the calls.
 
 A program of at most ``max_lines`` lines is one module, ``main`` calling the cuts. A longer one is
@@ -72,15 +76,21 @@ def render_program(name: str, robot: str, cuts: tuple, tool, workobject, setting
 
 def _cut_block(k: int, n_cuts: int, cut, width: int, frame_width: int, settings) -> dict:
     n = len(cut.feed_mm_s) - 2
-    names = ([f"c{k:0{width}d}_app"] + [f"c{k:0{width}d}_{f:0{frame_width}d}" for f in range(n)]
+    air = [f"c{k:0{width}d}_{via.role}" for via in cut.entry]
+    names = (air + [f"c{k:0{width}d}_app"] + [f"c{k:0{width}d}_{f:0{frame_width}d}" for f in range(n)]
              + [f"c{k:0{width}d}_ret"])
+    targets = [(via.trans_mm, via.rot_wxyz, via.robconf) for via in cut.entry] + list(
+        zip(cut.trans_mm, cut.rot_wxyz, cut.robconf))
     data = [f"CONST robtarget {target} := [[{', '.join(number(v, 3) for v in trans)}], "
             f"[{', '.join(number(q, 8) for q in rot)}], [{', '.join(map(str, conf))}], {_EXTAX}];"
-            for target, trans, rot, conf in zip(names, cut.trans_mm, cut.rot_wxyz, cut.robconf)]
-    zones = ["fine", "fine"] + [settings.cut_zone] * (n - 2) + ["fine"] * (1 if n > 1 else 0) + ["fine"]
-    speeds = [AIR] + [speed_name(v) for v in cut.feed_mm_s[1:]]
-    moves = [f"    {'MoveJ' if i == 0 else 'MoveL'} {target}, {speed}, {zone}, {TOOL} \\WObj:={WOBJ};"
-             for i, (target, speed, zone) in enumerate(zip(names, speeds, zones))]
+            for target, (trans, rot, conf) in zip(names, targets)]
+    zones = ([settings.air_zone] * len(air) + ["fine", "fine"] + [settings.cut_zone] * (n - 2)
+             + ["fine"] * (1 if n > 1 else 0) + ["fine"])
+    speeds = [AIR] * (len(air) + 1) + [speed_name(v) for v in cut.feed_mm_s[1:]]
+    instructions = ([via.instruction for via in cut.entry] + ["MoveL" if cut.entry else "MoveJ"]
+                    + ["MoveL"] * (n + 1))
+    moves = [f"    {instruction} {target}, {speed}, {zone}, {TOOL} \\WObj:={WOBJ};"
+             for instruction, target, speed, zone in zip(instructions, names, speeds, zones)]
     proc = f"Cut{k:0{width}d}"
     header = [f"  PROC {proc}()", f"    ! Cut {k} of {n_cuts}: plan cut {comment_text(cut.cut_id)}, pass "
                                   f"{int(cut.pass_index)}, {n} frames."]

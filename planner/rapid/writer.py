@@ -2,20 +2,23 @@
 
 Every cut becomes an approach, its frames and a retract, all solved by ``robot_model``'s inverse
 kinematics and ``check_frames`` (reach, joint ranges less their margin, singularities, wrist flips);
-every air move (MoveJ) between cuts must keep the TCP above the board's top; and every feed is held
-against the tool-speed limit. The first problem is raised as a PlannerError naming the cut, the
-frame, the joint, the value and the limit, and nothing is written.
+cuts are joined by ``planner.motion.transfer``'s path, which keeps every point of the tool
+``margin_mm`` over the board's top: one MoveJ, or, where that swing would come lower, a MoveL up
+to the transfer height, one or two MoveJ across and a MoveL down, its via targets solved and
+checked like the cuts'; and every feed is held against the tool-speed limit. The first problem is
+raised as a PlannerError naming the cut, the frame, the joint, the value and the limit, and
+nothing is written.
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from planner.errors import PlannerError
-from planner.rapid.reach import lowest_tcp_mm
+from planner.motion.transfer import TransferSettings, plan_transfer
 from planner.rapid.render import render_program
 from planner.rapid.robconf import robconf
 from planner.rapid.syntax import PREDEFINED_ZONES, identifier, part_path
@@ -37,13 +40,20 @@ class RapidSettings:
     max_speed_mm_s : float
         Tool-speed limit: no feed and no air move may be faster (mm/s).
     air_speed_mm_s : float
-        TCP speed of the moves to each cut's approach (mm/s).
+        TCP speed of the moves between cuts and to each cut's approach (mm/s).
     clearance_mm : float
-        Height of the approach and retract points above the board's top (mm).
+        Height of the approach and retract points above the board's top (mm); more than
+        ``transfer.margin_mm``.
     cut_zone : str
         Predefined zonedata between the frames of a cut (``fine`` at its start and end).
     max_lines : int
         Longest module written (lines); a longer program is split (see ``render``).
+    transfer : TransferSettings
+        How cuts are joined: the margin every point of the tool keeps over the board on the way,
+        and the transfer heights tried where one MoveJ would come lower (100 to 300 mm by default).
+    air_zone : str
+        Predefined zonedata at the via targets between cuts, which the robot passes without
+        stopping; its radius must be less than the climb from the clearance to the transfer height.
     """
 
     max_speed_mm_s: float = ISO_REDUCED_SPEED_MM_S
@@ -51,6 +61,8 @@ class RapidSettings:
     clearance_mm: float = 20.0
     cut_zone: str = "z1"
     max_lines: int = 5000
+    transfer: TransferSettings = TransferSettings()
+    air_zone: str = "z10"
 
     def __post_init__(self):
         for name in ("max_speed_mm_s", "air_speed_mm_s", "clearance_mm", "max_lines"):
@@ -60,9 +72,15 @@ class RapidSettings:
         if self.air_speed_mm_s > self.max_speed_mm_s:
             raise PlannerError(f"RAPID setting air_speed_mm_s is {self.air_speed_mm_s}; it must be <= "
                                f"max_speed_mm_s, {self.max_speed_mm_s} mm/s")
-        if self.cut_zone not in PREDEFINED_ZONES:
-            raise PlannerError(f"RAPID setting cut_zone is {self.cut_zone!r}; choose one of "
-                               f"{', '.join(sorted(PREDEFINED_ZONES))}")
+        for name in ("cut_zone", "air_zone"):
+            if getattr(self, name) not in PREDEFINED_ZONES:
+                raise PlannerError(f"RAPID setting {name} is {getattr(self, name)!r}; choose one of "
+                                   f"{', '.join(sorted(PREDEFINED_ZONES))}")
+        self.transfer.check_clearance(self.clearance_mm, "RAPID setting")
+        climb_mm = self.transfer.height_mm - self.clearance_mm
+        if self.air_zone != "fine" and float(self.air_zone[1:]) >= climb_mm:
+            raise PlannerError(f"RAPID setting air_zone is {self.air_zone!r}; its radius must be < {climb_mm:g} mm, "
+                               "the climb from clearance_mm to the transfer height_mm")
 
 
 @dataclass(frozen=True)
@@ -81,9 +99,12 @@ class CutTargets:
     robconf : tuple of N + 2 tuples ``(cf1, cf4, cf6, cfx)``
     q_rad : ndarray, shape (N + 2, 6)
         The joint angles the robconf comes from (rad).
+    entry : tuple of AirTarget
+        The via targets from the last cut's retract to this approach, in move order; empty for the
+        first cut and where one MoveJ joins them.
     feed_mm_s : ndarray, shape (N + 2,)
         TCP speed of the move to each target (mm/s): the air speed for the approach, the frame's
-        feed to 0.1 mm/s for a frame, the last frame's feed for the retract.
+        feed rounded down to 0.1 mm/s for a frame, the last frame's feed for the retract.
     """
 
     cut_id: str
@@ -93,6 +114,33 @@ class CutTargets:
     robconf: tuple
     q_rad: np.ndarray
     feed_mm_s: np.ndarray
+    entry: tuple = field(default=(), compare=False)
+
+
+@dataclass(frozen=True)
+class AirTarget:
+    """A via target between cuts, as written: ``planner.motion.transfer.ViaTarget`` with its robconf.
+
+    Attributes
+    ----------
+    role : str
+        ``lift``, ``via`` or ``over`` (``transfer.ROLES``); the robtarget is ``cK_<role>``.
+    instruction : str
+        The move to it, ``MoveL`` or ``MoveJ``.
+    trans_mm : ndarray, shape (3,)
+        The TCP in the work object (mm).
+    rot_wxyz : ndarray, shape (4,)
+        Its orientation, q1 >= 0.
+    robconf : tuple ``(cf1, cf4, cf6, cfx)``
+    q_rad : ndarray, shape (6,)
+    """
+
+    role: str
+    instruction: str
+    trans_mm: np.ndarray
+    rot_wxyz: np.ndarray
+    robconf: tuple
+    q_rad: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -149,8 +197,8 @@ def rapid_program(plan, name: str = "carve", robot=DEFAULT_ROBOT, tool: GougeToo
     """The RAPID program of ``plan`` (a ``planner.plan.Plan``), every target checked first.
 
     ``robot`` is a ``robot_model.Robot`` or a variant's name. Raises PlannerError for a feed over
-    ``settings.max_speed_mm_s``, for the first target that fails ``check_frames``, or for an air
-    move between cuts that takes the TCP below the board's top.
+    ``settings.max_speed_mm_s``, for the first target that fails ``check_frames``, or for two cuts
+    that no path of ``plan_transfer`` joins within ``settings.transfer``'s heights.
 
     Examples
     --------
@@ -178,12 +226,14 @@ def rapid_program(plan, name: str = "carve", robot=DEFAULT_ROBOT, tool: GougeToo
         cuts.append(targets)
         problems += issues
         seed = None if issues else targets.q_rad[-1]
-    for before, after in zip(cuts, cuts[1:]) if not problems else ():   # joint angles to trust
-        low = lowest_tcp_mm(robot, tool, workobject.pose(), before.q_rad[-1], after.q_rad[0])
-        if low < 0.0:
-            problems.append(f"air move from cut {before.cut_id!r} to cut {after.cut_id!r}: the MoveJ takes the TCP "
-                            f"down to z = {low:.1f} mm, below the board's top; raise clearance_mm "
-                            f"({settings.clearance_mm:g} mm)")
+    for k in range(1, len(cuts)) if not problems else ():   # joint angles to trust
+        before, after = cuts[k - 1], cuts[k]
+        transfer = plan_transfer(plan.cuts[k - 1].frames[-1], before.q_rad[-1], plan.cuts[k].frames[0],
+                                 after.q_rad[0], robot, tool, workobject, settings.clearance_mm, settings.transfer,
+                                 (before.cut_id, after.cut_id))
+        if transfer.problem:
+            problems.append(transfer.problem)
+        cuts[k] = replace(after, entry=tuple(_air_target(robot, via) for via in transfer.vias))
     if problems:
         more = f"; {len(problems) - 1} more problem(s) in the plan" if len(problems) > 1 else ""
         raise PlannerError(problems[0] + more)
@@ -198,9 +248,9 @@ def _check_feeds(plan, max_speed_mm_s: float):
             if feed > max_speed_mm_s:
                 raise PlannerError(f"feed_mm_s in frame {f} of cut {cut.id!r} is {feed}; it must be <= "
                                    f"{max_speed_mm_s:g} mm/s, the tool-speed limit")
-            if round(feed, 1) <= 0:
+            if written_speed_mm_s(feed) <= 0:
                 raise PlannerError(f"feed_mm_s in frame {f} of cut {cut.id!r} is {feed}; RAPID speeds are "
-                                   "written to 0.1 mm/s, so it must be >= 0.05 mm/s")
+                                   "written in whole 0.1 mm/s, rounded down, so it must be >= 0.1 mm/s")
 
 
 def _cut_targets(cut, robot, tool, workobject, settings, q_seed=None) -> tuple:
@@ -215,11 +265,27 @@ def _cut_targets(cut, robot, tool, workobject, settings, q_seed=None) -> tuple:
     names = ["approach above frame 0"] + [f"frame {f}" for f in range(n)] + [f"retract above frame {n - 1}"]
     issues = [f"cut {cut.id!r} {names[issue.frame]}: {issue.message.split(': ', 1)[1]}" for issue in report.issues]
     in_board = [workobject.pose().actInv(target) for target in board.tcp_targets(workobject)]
-    feeds = np.round(ends("feed_mm_s"), 1)
+    feeds = written_speed_mm_s(ends("feed_mm_s"))
     feeds[0] = settings.air_speed_mm_s
     return CutTargets(cut.id, cut.pass_index, np.array([pose.translation * 1000.0 for pose in in_board]),
                       np.array([_wxyz(pose.rotation) for pose in in_board]),
                       tuple(robconf(robot, q) for q in report.q_rad), report.q_rad, feeds), issues
+
+
+def written_speed_mm_s(feed_mm_s):
+    """A feed as RAPID gets it: rounded down to whole 0.1 mm/s, so that no move runs faster than its
+    planned feed (by more than the 1e-6 mm/s that spares a feed of 12.3 stored as 12.2999... a step).
+
+    Examples
+    --------
+    >>> written_speed_mm_s(np.array([12.34, 12.36, 12.3, 0.05])).tolist()
+    [12.3, 12.3, 12.3, 0.0]
+    """
+    return np.floor(np.asarray(feed_mm_s, dtype=float) * 10.0 + 1e-5) / 10.0
+
+
+def _air_target(robot, via) -> AirTarget:
+    return AirTarget(via.role, via.instruction, via.trans_mm, _wxyz(via.rotation), robconf(robot, via.q_rad), via.q_rad)
 
 
 def _wxyz(rotation) -> np.ndarray:
