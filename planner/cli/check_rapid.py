@@ -1,6 +1,7 @@
 """``carve check-rapid``: re-check a RAPID program: syntax, names, references, speeds, reach and limits."""
 
 from planner.errors import PlannerError
+from planner.plan import Plan
 from planner.rapid.checker import check_rapid
 from planner.rapid.writer import DEFAULT_ROBOT, ISO_REDUCED_SPEED_MM_S
 from robot_model.irb1600 import VARIANTS
@@ -12,17 +13,21 @@ def add_parser(commands):
         description="Read FILE.mod and its parts FILE_2.mod, FILE_3.mod, ... (as carve rapid writes them) and check "
                     "them: RAPID syntax (the rapidchecker package and this project's reader), identifiers, declared "
                     "data and references, finite numbers, every speeddata against the tool-speed limit, and every "
-                    "move main runs for reach and joint limits in its robconf. Prints a one-line summary and exits "
-                    "0, or exits non-zero naming the first problem. Writes nothing.")
+                    "move main runs for reach and joint limits in its robconf; with --plan, every cutting move against "
+                    "its frame's planned feed. Prints a one-line summary and exits 0, or exits non-zero naming the "
+                    "first problem. Writes nothing.")
     parser.add_argument("module", metavar="FILE.mod")
     parser.add_argument("--robot", choices=sorted(VARIANTS), default=DEFAULT_ROBOT, help="the IRB 1600 variant")
     parser.add_argument("--max-speed-mm-s", type=float, default=ISO_REDUCED_SPEED_MM_S,
                         help="tool-speed limit (default: ISO 10218-1's reduced speed, 250 mm/s)")
+    parser.add_argument("--plan", metavar="PLAN.json", default=None,
+                        help="the plan the program was written from: no MoveL may be faster than its frame's feed")
     parser.set_defaults(run=run)
 
 
 def run(args):
-    report = check_rapid(args.module, robot=args.robot, max_speed_mm_s=args.max_speed_mm_s)
+    plan = Plan.load(args.plan) if args.plan else None
+    report = check_rapid(args.module, robot=args.robot, max_speed_mm_s=args.max_speed_mm_s, plan=plan)
     if not report.is_success():
         raise PlannerError(report.summary())
     print(report.summary())

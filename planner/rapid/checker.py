@@ -12,7 +12,8 @@ upper-case keywords, whitespace) and this package's reader (``reader``); then it
 - references: a ``PROC main``; every MoveL and MoveJ ``ToPoint, Speed, Zone, Tool [\\WObj]`` naming
   a declared robtarget, speeddata, zonedata (or a predefined zone), tooldata and wobjdata; every
   other statement ``ConfJ``/``ConfL`` or a call of a routine of the program;
-- speeds: every speeddata's ``v_tcp`` > 0 and at most the tool-speed limit;
+- speeds: every speeddata's ``v_tcp`` > 0 and at most the tool-speed limit; given the plan, every
+  MoveL no faster than its frame's planned feed (``feeds``);
 - reach: every move ``main`` runs, solved in its robconf (``reach``).
 
 The result is a RapidReport; nothing raises for a bad program but a file that cannot be read.
@@ -24,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from planner.rapid.data import RapidDataError, typed, where
+from planner.rapid.feeds import planned_feed_problems
 from planner.rapid.reach import Move, check_moves
 from planner.rapid.reader import Name, RapidSyntaxError, parse_module, program_paths, read_text
 from planner.rapid.syntax import MAX_NUM, PREDEFINED_ZONES, identifier_problem
@@ -36,7 +38,7 @@ _MOVE_ARGUMENTS = ("robtarget", "speeddata", "zonedata", "tooldata")
 
 @dataclass(frozen=True)
 class RapidIssue:
-    """One problem: ``check`` is syntax, name, data, number, reference, structure, speed, reach,
+    """One problem: ``check`` is syntax, name, data, number, reference, structure, speed, plan, reach,
     configuration, joint_limit, singularity, wrist_flip or air_move; ``message`` is one line."""
 
     check: str
@@ -60,6 +62,8 @@ class RapidReport:
         The tool-speed limit checked against.
     issues : tuple of RapidIssue
         Syntax first, then the rules, then reach and limits in program order.
+    against_plan : bool
+        Whether every cutting move was held to its frame's planned feed.
     """
 
     paths: tuple
@@ -69,6 +73,7 @@ class RapidReport:
     speeds_mm_s: tuple
     max_speed_mm_s: float
     issues: tuple
+    against_plan: bool = False
 
     def is_success(self) -> bool:
         return not self.issues
@@ -82,15 +87,18 @@ class RapidReport:
         speeds = f"{min(self.speeds_mm_s):g} to {max(self.speeds_mm_s):g}" if self.speeds_mm_s else "no"
         return (f"{files}: {self.n_moves} moves to {self.n_robtargets} robtargets on {self.robot}, speeds {speeds} "
                 f"mm/s (limit {self.max_speed_mm_s:g}): syntax (rapidchecker and RAPID rules), names, references, "
-                "numbers, speeds, reach, robconf, joint limits, singularities and wrist flips all pass")
+                "numbers, speeds, reach, robconf, joint limits, singularities and wrist flips all pass"
+                + (", and no cut is faster than its planned feed" if self.against_plan else ""))
 
 
 def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_SPEED_MM_S,
-                margin_deg: float = JOINT_MARGIN_DEG) -> RapidReport:
+                margin_deg: float = JOINT_MARGIN_DEG, plan=None) -> RapidReport:
     """Check the program written to ``path`` on ``robot`` (a ``Robot`` or a variant's name).
 
-    Raises RapidSyntaxError only when ``path`` cannot be read as text; every problem of the
-    program itself is an issue of the report.
+    With ``plan`` (a ``planner.plan.Plan``, the one the program was written from), every MoveL
+    must also run no faster than its frame's planned feed (``feeds``). Raises RapidSyntaxError
+    only when ``path`` cannot be read as text; every problem of the program itself is an issue of
+    the report.
 
     Examples
     --------
@@ -116,12 +124,12 @@ def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_S
             modules.append(parse_module(text, module_path))
         except RapidSyntaxError as error:
             issues.append(RapidIssue("syntax", str(error)))
-    counts = _check_program(modules, robot, max_speed_mm_s, margin_deg, issues) if len(modules) == len(paths) \
-        else (0, 0, ())
-    return RapidReport(tuple(paths), robot.name, *counts, max_speed_mm_s, tuple(issues))
+    counts = _check_program(modules, robot, max_speed_mm_s, margin_deg, plan, issues) \
+        if len(modules) == len(paths) else (0, 0, ())
+    return RapidReport(tuple(paths), robot.name, *counts, max_speed_mm_s, tuple(issues), plan is not None)
 
 
-def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, issues: list) -> tuple:
+def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, plan, issues: list) -> tuple:
     """The rules, speeds and reach of parsed modules; returns (robtargets, moves, speeds)."""
     data, routines, steps = _tables(modules, issues)
     speeds = [record for kind, record, _ in data.values() if kind == "speeddata" and record]
@@ -130,6 +138,8 @@ def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, iss
             issues.append(RapidIssue("speed", f"{record.source}: v_tcp is {record.v_tcp_mm_s:g} mm/s; it must be "
                                               f"> 0 and <= {max_speed_mm_s:g} mm/s, the tool-speed limit"))
     moves = _run(routines, steps, modules[0], issues)
+    if plan is not None:
+        issues += [RapidIssue(check, message) for check, message in planned_feed_problems(moves, plan)]
     issues += [RapidIssue(check, message) for check, message in check_moves(robot, moves, margin_deg)]
     n_targets = sum(kind == "robtarget" for kind, _, _ in data.values())
     return n_targets, len(moves), tuple(record.v_tcp_mm_s for record in speeds)
@@ -228,7 +238,7 @@ def _move(statement, place: str, data: dict, issues: list) -> Move | None:
             records.append(entry[1])
     if len(records) < len(wanted) or any(r is None for r, (_, k) in zip(records, wanted) if k != "zonedata"):
         return None
-    return Move(statement.name, records[0], records[3], records[4] if len(records) > 4 else None, place)
+    return Move(statement.name, records[0], records[3], records[4] if len(records) > 4 else None, place, records[1])
 
 
 def _run(routines: dict, steps: dict, main_module, issues: list) -> list:

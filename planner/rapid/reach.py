@@ -32,6 +32,7 @@ class Move:
     tool: object
     wobj: object | None
     place: str
+    speed: object = None
 
     def label(self) -> str:
         return f"robtarget {self.target.name} ({self.instruction}, {self.place})"

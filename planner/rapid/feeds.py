@@ -1,0 +1,57 @@
+"""A read-back program's cutting speeds against the plan it was written from: none faster than planned.
+
+``render`` names cut k's robtargets ``cK_app``, ``cK_F`` (frame F) and ``cK_ret``, cuts numbered
+from 1 in plan order. A move to ``cK_F`` cuts towards frame F of the plan's cut K, and the
+retract ``cK_ret`` leaves at the cut's last frame, so each must run no faster than that frame's
+``feed_mm_s`` (a planned feed is a ceiling: the writer rounds it down to 0.1 mm/s). The MoveJ to
+an approach is an air move, held to the tool-speed limit alone.
+"""
+
+import re
+
+SPEED_TOLERANCE_MM_S = 1e-6
+"""How far a written speed may exceed its feed: the writer's rounding down spares float noise this much."""
+_TARGET = re.compile(r"c(\d+)_(\d+|app|ret)", re.IGNORECASE)
+
+
+def planned_feed_problems(moves: list, plan) -> list:
+    """``("speed" or "plan", message)`` for every move faster than its planned feed, or not of the plan.
+
+    Parameters
+    ----------
+    moves : list of reach.Move
+        The moves ``main`` runs, their speeddata resolved.
+    plan : planner.plan.Plan
+        The plan the program was written from.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as Record
+    >>> plan = Record(cuts=(Record(id="p0-c1", frames=({"feed_mm_s": 12.0},)),))
+    >>> move = Record(instruction="MoveL", target=Record(name="c1_000"), speed=Record(name="vFast", v_tcp_mm_s=20.0),
+    ...               label=lambda: "robtarget c1_000 (MoveL, demo.mod line 9)")
+    >>> check, message = planned_feed_problems([move], plan)[0]
+    >>> check, message.split(": ", 1)[1]
+    ('speed', "vFast is 20 mm/s, faster than the 12 mm/s planned for frame 0 of plan cut 'p0-c1'")
+    """
+    problems = []
+    for move in moves:
+        if move.instruction.lower() != "movel":
+            continue
+        found = _TARGET.fullmatch(move.target.name)
+        cut_number, frame = (int(found[1]), found[2].lower()) if found else (None, None)
+        if found is None or frame == "app" or not 1 <= cut_number <= len(plan.cuts):
+            problems.append(("plan", f"{move.label()}: a MoveL to a robtarget that is no frame of the plan "
+                                     f"({len(plan.cuts)} cuts), so its planned feed is unknown"))
+            continue
+        cut = plan.cuts[cut_number - 1]
+        index = len(cut.frames) - 1 if frame == "ret" else int(frame)
+        if index >= len(cut.frames):
+            problems.append(("plan", f"{move.label()}: plan cut {cut.id!r} has {len(cut.frames)} frames, not a "
+                                     f"frame {index}"))
+            continue
+        feed = float(cut.frames[index]["feed_mm_s"])
+        if move.speed.v_tcp_mm_s > feed + SPEED_TOLERANCE_MM_S:
+            problems.append(("speed", f"{move.label()}: {move.speed.name} is {move.speed.v_tcp_mm_s:g} mm/s, faster "
+                                      f"than the {feed:g} mm/s planned for frame {index} of plan cut {cut.id!r}"))
+    return problems
