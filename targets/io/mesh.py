@@ -121,13 +121,14 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
     """Read an STL, OBJ, PLY or GLB mesh (every geometry in it, placed by its scene graph) and sample it."""
     file_type = path.suffix.lower().lstrip(".")
     try:
-        scene = trimesh.load_scene(path, file_type=file_type)
+        # Placing the geometries by the scene graph is part of the reading: a damaged file can parse
+        # into geometry that cannot be placed (an OBJ vertex of one coordinate, say).
+        mesh = trimesh.load_scene(path, file_type=file_type).to_mesh()
     # trimesh's parsers raise many kinds of error on a damaged file; each means the same here.
     except Exception as error:
         first = _first_error(error)
         raise TargetError(f"cannot read {path} as a {file_type.upper()} mesh "
                           f"({type(first).__name__}: {' '.join(str(first).split())})") from error
-    mesh = scene.to_mesh()
     vertices = _board_from_gltf(mesh.vertices) if file_type == "glb" else mesh.vertices
     return sample(vertices, mesh.faces, pixel_mm, board, source=str(path))
 
