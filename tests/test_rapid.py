@@ -15,6 +15,7 @@ import planner.panel
 import targets.patterns
 from planner.cli import main
 from planner.errors import PlannerError
+from planner.motion.transfer import TransferSettings
 from planner.plan import Cut, Plan
 from planner.rapid.checker import check_rapid
 from planner.rapid.data import typed
@@ -170,9 +171,15 @@ def test_an_unreachable_frame_a_fast_feed_or_a_low_air_move_writes_nothing(tmp_p
     with pytest.raises(PlannerError, match=r"cut 'low' approach above frame 0: joint_5 is -11\d\.\d deg; "
                                            r"it must be in \[-113.0, 113.0\] deg"):
         write_rapid(hand_plan(Cut("low", 0, (low,))), path)
-    with pytest.raises(PlannerError, match=r"air move from cut 'p0-c0001' to cut 'p0-c0002': the MoveJ takes the TCP "
-                                           r"down to z = -\d+\.\d mm, below the board's top"):
+    with pytest.raises(PlannerError, match=r"clearance_mm is 5.0; it must be > the transfer margin_mm, 10 mm"):
         write_rapid(hand_plan(), path, settings=RapidSettings(clearance_mm=5.0))
+    there_and_back = hand_plan(Cut("there", 0, frames(40.0)),
+                               Cut("back", 0, frames(160.0, x0_mm=260.0, heading_deg=180.0)))
+    too_low = TransferSettings(margin_mm=15.0, height_mm=22.0, max_height_mm=22.0)   # no height can work
+    with pytest.raises(PlannerError, match=r"air move from cut 'there' to cut 'back': the MoveJ at 20 mm clearance "
+                                           r"takes the TCP down to -\d+\.\d mm, .* no transfer height from 22 to 22 "
+                                           r"mm clears it; at 22 mm, the MoveJ across takes the TCP down to -\d"):
+        write_rapid(there_and_back, path, settings=RapidSettings(transfer=too_low, air_zone="z1"))
     assert list(tmp_path.iterdir()) == []
 
 

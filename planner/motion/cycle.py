@@ -4,9 +4,10 @@ Cut after cut in plan order: a transfer from the last cut's exit (``clearance_mm
 frame) to this cut's entry (as far above its first frame), the approach down to the first frame,
 the cut, the retract up from its last frame. The transfer is the path ``transfer.plan_transfer``
 finds, the one ``carve rapid`` writes: one joint move, or a lift to the transfer height, one or two
-moves across and a lowering, each timed from rest to rest with ruckig like the approaches. Each cut's inverse kinematics is seeded with the last
-cut's final joint angles, so the arm keeps one configuration across the panel. A cut that cannot
-be timed is left out, its air moves with it, and the reason is reported.
+moves across and a lowering, each timed from rest to rest with ruckig like the approaches. Each
+cut's inverse kinematics is seeded with the last cut's final joint angles, so the arm keeps one
+configuration across the panel. A cut that cannot be timed is left out, its air moves with it, and
+the reason is reported.
 """
 
 from dataclasses import dataclass

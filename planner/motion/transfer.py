@@ -85,7 +85,8 @@ class TransferSettings:
         return heights if heights[-1] == self.max_height_mm else np.r_[heights, self.max_height_mm]
 
     def check_clearance(self, clearance_mm: float, owner: str):
-        """Raise PlannerError unless approaches ``clearance_mm`` high clear the margin (``owner`` names the settings)."""
+        """Raise PlannerError unless approaches ``clearance_mm`` high clear the margin and the transfer
+        height is above them; ``owner`` names the settings in the message."""
         if not (isinstance(clearance_mm, (int, float)) and math.isfinite(clearance_mm)
                 and clearance_mm > self.margin_mm):
             raise PlannerError(f"{owner} clearance_mm is {clearance_mm!r}; it must be > the transfer margin_mm, "
@@ -220,10 +221,11 @@ def plan_transfer(leave_frame, q_from_rad, enter_frame, q_to_rad, robot: Robot, 
         lowest = min(legs, key=lambda leg: leg.lowest_mm)
         if lowest.lowest_mm >= settings.margin_mm:
             return found((lift, via, over), float(height), lowest.lowest_mm)
-        reason = f"the MoveJ across takes {across.describe()}, and through a via point over the midpoint {lowest.describe()}"
+        reason = (f"the MoveJ across takes {across.describe()}, and through a via point over the midpoint "
+                  f"{lowest.describe()}")
     heights = settings.heights_mm()
     problem = (f"air move from cut {cut_ids[0]!r} to cut {cut_ids[1]!r}: the MoveJ at {clearance_mm:g} mm clearance "
-               f"takes {direct.describe()}, within the {settings.margin_mm:g} mm margin over the board's top, and no "
+               f"takes {direct.describe()}, below the {settings.margin_mm:g} mm margin over the board's top, and no "
                f"transfer height from {heights[0]:g} to {heights[-1]:g} mm clears it; at {heights[-1]:g} mm, {reason}")
     return Transfer(*cut_ids, q_from, q_to, (), float("nan"), direct.lowest_mm, problem)
 
