@@ -104,10 +104,14 @@ def assert_program_is_safe(plan: Plan, folder, name="carve.mod", cell: RobotCell
     tool, frame = GougeTool(), cell.workobject.pose()
     limits = np.degrees(cell.robot.joint_limits_rad)
     for cut in program.cuts:
-        q_deg = np.degrees(cut.q_rad)
+        # the via targets that join it to the cut before, then its approach, frames and retract
+        q_rad = np.array([via.q_rad for via in cut.entry] + list(cut.q_rad))
+        trans = [via.trans_mm for via in cut.entry] + list(cut.trans_mm)
+        rot = [via.rot_wxyz for via in cut.entry] + list(cut.rot_wxyz)
+        q_deg = np.degrees(q_rad)
         assert (q_deg >= limits[:, 0] + JOINT_MARGIN_DEG - 1e-9).all() and \
             (q_deg <= limits[:, 1] - JOINT_MARGIN_DEG + 1e-9).all(), (cut.cut_id, q_deg.round(2).tolist())
-        for q, trans_mm, rot_wxyz in zip(cut.q_rad, cut.trans_mm, cut.rot_wxyz):
+        for q, trans_mm, rot_wxyz in zip(q_rad, trans, rot):
             reached = frame.actInv(cell.robot.flange_pose(q) * tool.flange_to_tcp())
             w, x, y, z = rot_wxyz
             expected = _rotation(w, x, y, z)
@@ -303,6 +307,21 @@ def test_check_rapid_catches_a_planted_fault(written, fault, old, new, reason):
     planted.write_text(text.replace(old, new, 1))
     status, output = _check_rapid_cli(planted, "--plan", folder / "plan.json")
     assert status != 0 and output.count("\n") == 1 and reason in output, output
+
+
+def test_cuts_joined_through_via_targets_keep_every_invariant(tmp_path):
+    """Cuts at opposite corners, in opposite directions: one MoveJ would swing too low, so the writer
+    lifts, crosses and lowers through via targets, moves at air speed that are no frame of the plan."""
+    def frames(x0, y0, heading, feed):
+        step = 10.0 * np.array([np.cos(np.radians(heading)), np.sin(np.radians(heading))])
+        return tuple({"x_mm": x0 + k * step[0], "y_mm": y0 + k * step[1], "heading_deg": heading, "s_mm": 10.0 * k,
+                      "grain_angle_deg": 0.0, "tool_angle_deg": 30.0, "depth_mm": 1.0, "feed_mm_s": feed,
+                      "target_length_mm": 20.0} for k in range(3))
+
+    plan = Plan(board={}, tool={}, cuts=(Cut("a", 0, frames(20.0, 20.0, 0.0, 15.0)),
+                                         Cut("b", 0, frames(280.0, 180.0, 180.0, 12.0))))
+    text = assert_program_is_safe(plan, tmp_path)
+    assert "MoveL c0002_lift, vAir" in text and "MoveL c0002_app, vAir" in text
 
 
 def test_a_speed_over_the_planned_feed_passes_without_the_plan(written):

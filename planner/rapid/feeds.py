@@ -1,21 +1,23 @@
 """A read-back program's cutting speeds against the plan it was written from: none faster than planned.
 
-``render`` names cut k's robtargets ``cK_app``, ``cK_F`` (frame F) and ``cK_ret``, cuts numbered
-from 1 in plan order. A move to ``cK_F`` cuts towards frame F of the plan's cut K, and the
-retract ``cK_ret`` leaves at the cut's last frame, so each must run no faster than that frame's
-``feed_mm_s`` (a planned feed is a ceiling: the writer rounds it down to 0.1 mm/s). The MoveJ to
-an approach is an air move, held to the tool-speed limit alone.
+``render`` names cut k's robtargets ``cK_F`` (frame F) and ``cK_ret``, cuts numbered from 1 in
+plan order, and its air targets ``cK_app`` and, between cuts, ``cK_lift``, ``cK_via`` and
+``cK_over``. A move to ``cK_F`` cuts towards frame F of the plan's cut K, and the retract
+``cK_ret`` leaves at the cut's last frame, so each must run no faster than that frame's
+``feed_mm_s`` (a planned feed is a ceiling: the writer rounds it down to 0.1 mm/s). A move to an
+air target is held to the tool-speed limit alone.
 """
 
 import re
 
 SPEED_TOLERANCE_MM_S = 1e-6
 """How far a written speed may exceed its feed: the writer's rounding down spares float noise this much."""
-_TARGET = re.compile(r"c(\d+)_(\d+|app|ret)", re.IGNORECASE)
+AIR_TARGETS = ("app", "lift", "via", "over")
+_TARGET = re.compile(r"c(\d+)_(\d+|ret|" + "|".join(AIR_TARGETS) + ")", re.IGNORECASE)
 
 
 def planned_feed_problems(moves: list, plan) -> list:
-    """``("speed" or "plan", message)`` for every move faster than its planned feed, or not of the plan.
+    """``("speed" or "plan", message)`` for every cutting move faster than its planned feed, or not of the plan.
 
     Parameters
     ----------
@@ -36,13 +38,13 @@ def planned_feed_problems(moves: list, plan) -> list:
     """
     problems = []
     for move in moves:
-        if move.instruction.lower() != "movel":
-            continue
         found = _TARGET.fullmatch(move.target.name)
         cut_number, frame = (int(found[1]), found[2].lower()) if found else (None, None)
-        if found is None or frame == "app" or not 1 <= cut_number <= len(plan.cuts):
-            problems.append(("plan", f"{move.label()}: a MoveL to a robtarget that is no frame of the plan "
-                                     f"({len(plan.cuts)} cuts), so its planned feed is unknown"))
+        if frame in AIR_TARGETS or (found is None and move.instruction.lower() == "movej"):
+            continue
+        if found is None or not 1 <= cut_number <= len(plan.cuts):
+            problems.append(("plan", f"{move.label()}: a {move.instruction} to a robtarget that is no frame of "
+                                     f"the plan ({len(plan.cuts)} cuts), so its planned feed is unknown"))
             continue
         cut = plan.cuts[cut_number - 1]
         index = len(cut.frames) - 1 if frame == "ret" else int(frame)
