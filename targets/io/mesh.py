@@ -53,9 +53,6 @@ def sample(vertices: np.ndarray, faces: np.ndarray, pixel_mm: float, board: Boar
     _check_triangles(vertices, faces, source)
     # Merging vertices (process=True) lets trimesh tell a closed solid, whose bottom is the board's.
     mesh = trimesh.Trimesh(vertices, faces, process=True)
-    if len(mesh.faces) == 0:
-        raise TargetError(f"{source} holds only degenerate triangles (no area); a mesh target must be the carved "
-                          "surface or a closed solid of the carved board")
     grid = Heightfield.flat(board if board is not None else _reached_board(mesh, pixel_mm, source), pixel_mm)
     x, y = np.meshgrid(grid.x_mm, grid.y_mm)
     above = max(mesh.bounds[1, 2], 0.0) + 1.0
