@@ -11,12 +11,13 @@ def add_parser(commands):
     parser = commands.add_parser(
         "rapid", help="check a plan on the IRB 1600 and write it as an offline ABB RAPID program",
         description="Read a plan (contract 2), solve every frame, approach and retract with the robot's inverse "
-                    "kinematics (reach, joint ranges, singularities, wrist flips) and check every feed against the "
-                    "tool-speed limit; if all pass, write the program to --out: one module, or when longer than "
-                    "--max-lines, FILE.mod (data and main) with parts FILE_2.mod, FILE_3.mod, ... (older parts "
-                    "beyond them are removed). Speeds are the plan's feeds, rounded down to 0.1 mm/s. On any problem nothing "
-                    "is written. The plan is then timed (toppra for the cuts, ruckig for the air moves) and its "
-                    "cycle time printed, with every frame the joints hold below its planned feed.")
+                    "kinematics (reach, joint ranges, singularities, wrist flips), join cuts by a joint move or, where "
+                    "it would swing the tool near the board, up, across and down through via targets, and check every "
+                    "feed against the tool-speed limit; if all pass, write the program to --out: one module, or "
+                    "when longer than --max-lines, FILE.mod (data and main) with parts FILE_2.mod, FILE_3.mod, ... "
+                    "(older parts beyond them are removed). Speeds are the plan's feeds, rounded down to 0.1 mm/s. "
+                    "On any problem nothing is written. The plan is then timed (toppra for the cuts, ruckig for the "
+                    "air moves) and its cycle time printed, with every frame the joints hold below its planned feed.")
     parser.add_argument("plan", metavar="PLAN.json")
     parser.add_argument("--out", required=True, metavar="FILE.mod", help="where to write the program")
     add_robot_options(parser, allow_none=False)
@@ -35,8 +36,10 @@ def run(args):
     program = write_rapid(plan, args.out, robot=cell.robot, workobject=cell.workobject, settings=settings)
     n_frames = sum(len(cut.trans_mm) - 2 for cut in program.cuts)
     parts = f" in {len(program.modules)} modules" if len(program.modules) > 1 else ""
+    lifted = sum(bool(cut.entry) for cut in program.cuts)
+    over = f"; {lifted} move(s) between cuts go over a transfer height, clear of the board" if lifted else ""
     print(f"wrote {Path(args.out)}{parts}: {len(program.cuts)} cuts, {n_frames} frames on {program.robot}, "
-          f"every target in reach and limits")
+          f"every target in reach and limits{over}")
     from planner.motion import time_plan
 
     timing = time_plan(plan, robot=cell.robot, workobject=cell.workobject)

@@ -11,7 +11,7 @@ nothing is written.
 """
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -114,7 +114,7 @@ class CutTargets:
     robconf: tuple
     q_rad: np.ndarray
     feed_mm_s: np.ndarray
-    entry: tuple = field(default=(), compare=False)
+    entry: tuple = ()
 
 
 @dataclass(frozen=True)
