@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from planner.motion.clearance import joint_line
 from planner.rapid import robconf as conf_
 from robot_model import GougeTool, InverseKinematics, Robot, check_joint_path
 
@@ -52,15 +53,15 @@ def gouge_tool(tool) -> tuple:
     return GougeTool(tcp_offset_mm=tcp_mm, roll_deg=roll_deg, mass_kg=tool.mass_kg), None
 
 
-def lowest_tcp_mm(robot: Robot, tool: GougeTool, frame: pin.SE3, q_from_rad, q_to_rad, samples: int = 32) -> float:
+def lowest_tcp_mm(robot: Robot, tool: GougeTool, frame: pin.SE3, q_from_rad, q_to_rad) -> float:
     """The lowest height (mm) of the TCP in ``frame`` on a MoveJ from ``q_from_rad`` to ``q_to_rad``.
 
     A MoveJ brings all axes to the destination at the same time (ABB), modelled here as the straight
-    line in joint space, sampled ``samples`` times: the TCP bows off the straight line between its ends.
+    line in joint space, sampled as the writer samples it (``planner.motion.clearance.joint_line``):
+    the TCP bows off the straight line between its ends.
     """
-    q_from, q_to = np.asarray(q_from_rad, dtype=float), np.asarray(q_to_rad, dtype=float)
-    heights = [frame.actInv(robot.flange_pose(q_from + t * (q_to - q_from)) * tool.flange_to_tcp()).translation[2]
-               for t in np.linspace(0.0, 1.0, samples + 1)]
+    heights = [frame.actInv(robot.flange_pose(q) * tool.flange_to_tcp()).translation[2]
+               for q in joint_line(q_from_rad, q_to_rad)]
     return float(min(heights)) * 1000.0
 
 
