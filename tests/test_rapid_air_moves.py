@@ -86,7 +86,7 @@ def written(request, tmp_path_factory):
 
 
 def test_the_plain_joint_move_between_the_cuts_dips_into_the_board(written):
-    name, plan, program, _ = written
+    name, _, program, _ = written
     for k in REFUSED_BEFORE[name]:   # what carve rapid refused: a MoveJ taking the TCP below the board's top
         before, after = program.cuts[k - 1], program.cuts[k]
         assert dense_joint_move_mm(before.q_rad[-1], after.q_rad[0]) < 0.0
@@ -157,7 +157,7 @@ def test_the_cycle_time_includes_the_via_moves(written):
     expected = []
     for k, cut in enumerate(program.cuts):
         if k:
-            expected += ["lift"] + ["transfer"] * (len(cut.entry) - 1) + ["lower"] if cut.entry else ["transfer"]
+            expected += (["lift"] + ["transfer"] * (len(cut.entry) - 1) + ["lower"]) if cut.entry else ["transfer"]
         expected += ["approach", "retract"]
     assert [move.kind for move in timing.moves] == expected
     between = [move for move in timing.moves if move.kind in ("lift", "transfer", "lower")]
