@@ -137,12 +137,15 @@ def test_boolean_pattern_plan_evaluation_and_rapid(server):
     assert [m["file"] for m in modules] == ["carve.mod"] and modules[0]["text"] == rapid.text
 
 
-def test_rapid_refuses_a_plan_out_of_the_robots_reach(server):
+def test_a_board_beyond_reach_is_planned_around_and_refused_for_a_shorter_robot(server):
     _, client = server
     job = submit(client, pattern="flutes", pixel_mm=2.0, planner="boolean",
                  board={"length_mm": 1500, "width_mm": 60})
     done(client, job)
-    response = client.get(f"/plans/{job}/rapid")
+    plan = client.get(f"/plans/{job}").json()
+    assert any(note["action"] == "unreachable" for note in plan["notes"])   # the planner checked the 10/1.45
+    assert client.get(f"/plans/{job}/rapid").status_code == 200
+    response = client.get(f"/plans/{job}/rapid", params={"robot": "irb1600-6-1.2"})
     assert response.status_code == 422
     assert "out of reach" in response.json()["detail"] and "\n" not in response.json()["detail"]
 
