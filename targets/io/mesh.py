@@ -20,6 +20,8 @@ from targets.heightfield import Heightfield
 #: Decimals (of a mm) a closed mesh's thickness is rounded to, dropping float32 noise (GLB stores metres).
 THICKNESS_DECIMALS = 4
 MM_PER_M = 1000.0
+#: Rays cast at once when sampling a mesh: about 350 MB of trimesh's working arrays.
+RAYS_PER_BLOCK = 1_000_000
 
 
 def sample(vertices: np.ndarray, faces: np.ndarray, pixel_mm: float, board: Board | None = None,
@@ -45,38 +47,51 @@ def sample(vertices: np.ndarray, faces: np.ndarray, pixel_mm: float, board: Boar
     Heightfield
         Depth (mm), shape (width / pixel_mm, length / pixel_mm).
     """
-    vertices = np.asarray(vertices, dtype=float).reshape(-1, 3)
-    faces = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
-    if len(faces) == 0:
+    vertices, faces = np.asarray(vertices, dtype=float), np.asarray(faces, dtype=np.int64)
+    if faces.size == 0:
         raise TargetError(f"{source} holds no triangles; a mesh target must be the carved surface or a closed "
                           "solid of the carved board")
+    if vertices.ndim != 2 or vertices.shape[1] != 3 or faces.ndim != 2 or faces.shape[1] != 3:
+        raise TargetError(f"{source} holds vertices of shape {vertices.shape} and triangles of shape {faces.shape}; "
+                          "a mesh target needs points of 3 coordinates and triangles of 3 corners")
     _check_triangles(vertices, faces, source)
     # Merging vertices (process=True) lets trimesh tell a closed solid, whose bottom is the board's.
     mesh = trimesh.Trimesh(vertices, faces, process=True)
     grid = Heightfield.flat(board if board is not None else _reached_board(mesh, pixel_mm, source), pixel_mm)
-    x, y = np.meshgrid(grid.x_mm, grid.y_mm)
-    above = max(mesh.bounds[1, 2], 0.0) + 1.0
-    origins = np.column_stack([x.ravel(), y.ravel(), np.full(x.size, above)])
-    directions = np.tile([0.0, 0.0, -1.0], (x.size, 1))
-    # The first hit of a downward ray is the highest surface over the pixel centre: the top.
-    hits, rays, _ = mesh.ray.intersects_location(origins, directions, multiple_hits=False)
-    z = np.full(x.size, np.nan)
-    z[rays] = hits[:, 2]
-    z = z.reshape(x.shape)
+    z = _top_z(mesh, grid)
     missing = np.isnan(z)
     if missing.any():
         i, j = np.argwhere(missing)[0]
         (x_low, y_low, _), (x_high, y_high, _) = mesh.bounds
         raise TargetError(f"{source} does not cover the board: {missing.sum()} of {z.size} pixel centres have no "
-                          f"surface above or below them, the first at x {x[i, j]:g} mm, y {y[i, j]:g} mm (the mesh "
-                          f"spans x {x_low:g} to {x_high:g} mm, y {y_low:g} to {y_high:g} mm; the board is "
-                          f"{grid.board.length_mm:g} x {grid.board.width_mm:g} mm from the origin)")
+                          f"surface above or below them, the first at x {grid.x_mm[j]:g} mm, y {grid.y_mm[i]:g} mm "
+                          f"(the mesh spans x {x_low:g} to {x_high:g} mm, y {y_low:g} to {y_high:g} mm; the board "
+                          f"is {grid.board.length_mm:g} x {grid.board.width_mm:g} mm from the origin)")
     if z.max() > TOLERANCES.mesh_top_mm:
         i, j = np.unravel_index(np.argmax(z), z.shape)
-        raise TargetError(f"{source} rises {z[i, j]:g} mm above the board's top at x {x[i, j]:g} mm, "
-                          f"y {y[i, j]:g} mm (pixel [{i}, {j}]); the top must be at z = 0 with the carving "
+        raise TargetError(f"{source} rises {z[i, j]:g} mm above the board's top at x {grid.x_mm[j]:g} mm, "
+                          f"y {grid.y_mm[i]:g} mm (pixel [{i}, {j}]); the top must be at z = 0 with the carving "
                           "below it (z up, mm)")
     return grid.with_depth(np.maximum(-z, 0.0))
+
+
+def _top_z(mesh: trimesh.Trimesh, grid: Heightfield) -> np.ndarray:
+    """z of the highest surface over each pixel centre, NaN where there is none; shape of the grid.
+
+    The rays go down in blocks of pixels: trimesh's ray set-up takes some 350 bytes a ray, so a grid
+    of millions of pixels would otherwise need gigabytes at once.
+    """
+    z = np.full(grid.depth_mm.size, np.nan)
+    above = max(mesh.bounds[1, 2], 0.0) + 1.0
+    for start in range(0, z.size, RAYS_PER_BLOCK):
+        pixel = np.arange(start, min(start + RAYS_PER_BLOCK, z.size))
+        row, column = np.divmod(pixel, grid.shape[1])
+        origins = np.column_stack([grid.x_mm[column], grid.y_mm[row], np.full(pixel.size, above)])
+        directions = np.tile([0.0, 0.0, -1.0], (pixel.size, 1))
+        # The first hit of a downward ray is the highest surface over the pixel centre: the top.
+        hits, ray, _ = mesh.ray.intersects_location(origins, directions, multiple_hits=False)
+        z[start + ray] = hits[:, 2]
+    return z.reshape(grid.shape)
 
 
 def solid(heightfield: Heightfield) -> tuple:

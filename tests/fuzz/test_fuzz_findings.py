@@ -5,6 +5,7 @@ ValueError, KeyError, TypeError), or was refused in a message of more than one l
 import json
 import shutil
 import struct
+import tracemalloc
 import zlib
 from pathlib import Path
 
@@ -48,8 +49,9 @@ def _png(width: int, height: int, data: bytes) -> bytes:
 # ---- targets -------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("header, reason", [
-    (b"(100000, 100000)", "Unable to allocate"),   # once a MemoryError
-    (b"(2, [", "cannot read"),                     # once tokenize.TokenError
+    (b"(100000, 100000)", "Unable to allocate"),                    # once a MemoryError
+    (b"(2, [", "cannot read"),                                      # once tokenize.TokenError
+    (b"(2, " + b"8" * 60 + b")", "too large to convert to C long"),   # once an OverflowError (atheris)
 ])
 def test_npy_headers_declaring_what_the_file_cannot_hold(tmp_path, header, reason):
     path = tmp_path / "t.npy"
@@ -88,6 +90,28 @@ def test_rhino_meshes_naming_missing_or_broken_corners(tmp_path, vertices, faces
     model.Write(str(tmp_path / "t.3dm"), 7)
     with pytest.raises(TargetError, match=reason):   # once IndexError, and ValueError rounding a NaN
         load_target(tmp_path / "t.3dm", pixel_mm=1.0)
+
+
+def test_an_obj_of_points_with_two_coordinates(tmp_path):
+    (tmp_path / "t.obj").write_text("v 0 0\nv 4 0\nv 4 3\nf 1 2 3\n")
+    with pytest.raises(TargetError, match="holds vertices of shape \\(3, 2\\)"):   # once ValueError (atheris)
+        load_target(tmp_path / "t.obj", pixel_mm=1.0)
+
+
+def test_a_tiny_mesh_over_a_huge_grid_is_sampled_in_bounded_memory(tmp_path):
+    """184 bytes of STL reaching 1.2 km: 3.6 million rays, once cast at once in some 1.3 GB (atheris's
+    out-of-memory); in blocks of a million they take a few hundred MB."""
+    corners = np.array([[[0, 0, 0], [1.2e6, 0, 0], [4, 3, 0]], [[0, 0, 0], [4, 3, 0], [0, 3, 0]]], dtype="<f4")
+    triangles = b"".join(np.zeros(3, "<f4").tobytes() + corner.tobytes() + b"\0\0" for corner in corners)
+    (tmp_path / "far.stl").write_bytes(b"\0" * 80 + struct.pack("<I", 2) + triangles)
+    tracemalloc.start()
+    try:
+        with pytest.raises(TargetError, match="does not cover the board"):
+            load_target(tmp_path / "far.stl", pixel_mm=1.0)
+        peak_bytes = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak_bytes < 800 * 2**20, peak_bytes
 
 
 def test_a_mesh_file_trimesh_parses_but_cannot_place(tmp_path):
