@@ -4,7 +4,8 @@ atheris is not a dependency of the project: ``pip install atheris`` (a wheel exi
 3.11 on x86-64 Linux, atheris 3.0.0). The hypothesis tests in ``tests/fuzz/`` run on every
 ``make test``; this harness runs one reader for as long as asked, mutating a seed corpus of
 valid inputs by the coverage it reaches. Any exception other than the project's own
-``CarvingError`` is a crash: libFuzzer stops and writes the input to ``crash-*``.
+``CarvingError`` is a crash: libFuzzer stops and writes the input to ``crash-*`` beside the corpus
+(a temporary folder the run names), or where ``-artifact_prefix=`` says.
 
 Run::
 
@@ -114,7 +115,11 @@ def main(argv):
         except CarvingError:
             pass   # refused with the project's own error: the property holds
 
-    atheris.Setup([argv[0], *argv[2:], str(corpus)], one_input)
+    options = argv[2:]
+    if not any(option.startswith("-artifact_prefix=") for option in options):
+        options.append(f"-artifact_prefix={corpus}/")   # a crashing input goes beside the corpus, not here
+    print(f"corpus and crashing inputs in {corpus}", file=sys.stderr)
+    atheris.Setup([argv[0], *options, str(corpus)], one_input)
     atheris.Fuzz()
 
 

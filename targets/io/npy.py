@@ -31,9 +31,9 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
         # Never unpickle: a target file may come from anywhere.
         depth = np.load(path, allow_pickle=False)
     # MemoryError and OverflowError: a header may declare an array far larger than the file, which numpy
-    # allocates first, or one whose size is past a C long; TokenError: numpy tokenizes the header, and
-    # lets an unbalanced bracket in it out as that.
-    except (OSError, ValueError, EOFError, MemoryError, OverflowError, tokenize.TokenError) as error:
+    # allocates first, or one whose size is past a C long; TokenError and SyntaxError: numpy parses the
+    # header and its dtype as Python, and lets an unbalanced bracket in them out as those.
+    except (OSError, ValueError, EOFError, MemoryError, OverflowError, tokenize.TokenError, SyntaxError) as error:
         raise TargetError(f"cannot read {path} as a .npy array ({error}); a .npy target must hold a 2-D array "
                           "of numbers (depth in mm), saved without pickling") from error
     if not isinstance(depth, np.ndarray):

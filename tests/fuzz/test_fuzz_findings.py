@@ -61,6 +61,14 @@ def test_npy_headers_declaring_what_the_file_cannot_hold(tmp_path, header, reaso
         load_target(path, pixel_mm=1.0)
 
 
+def test_an_npy_dtype_that_is_not_one(tmp_path):
+    path = tmp_path / "t.npy"
+    np.save(path, np.zeros((2, 2)))
+    path.write_bytes(path.read_bytes().replace(b"'<f8'", b"'<),'", 1))
+    with pytest.raises(TargetError, match="cannot read .* as a .npy array"):   # once SyntaxError (atheris)
+        load_target(path, pixel_mm=1.0)
+
+
 def test_a_png_declaring_a_billion_pixels_is_refused_before_decoding(tmp_path):
     (tmp_path / "bomb.png").write_bytes(_png(30000, 30000, _png_chunk(b"IDAT", zlib.compress(b""))))
     with pytest.raises(TargetError, match="declares 30000 x 30000 pixels; a target may have at most 25000000"):
