@@ -120,8 +120,10 @@ class Plan:
         if robot is not None and not isinstance(robot, dict):
             raise PlannerError(f"plan 'robot' is {type(robot).__name__}; it must be an object naming the variant and "
                                "work object the plan was checked against")
-        return cls(dict(board), dict(tool), tuple(parsed), str(data.get("planner", "unknown")),
-                   tuple(n for n in notes if isinstance(n, dict)) if isinstance(notes, list) else (), robot)
+        notes = tuple(n for n in notes if isinstance(n, dict)) if isinstance(notes, list) else ()
+        for name, part in (("board", board), ("tool", tool), ("cuts", cuts), ("notes", notes), ("robot", robot)):
+            _check_finite(part, name)   # what save writes back, as JSON, which has no NaN or infinity
+        return cls(dict(board), dict(tool), tuple(parsed), str(data.get("planner", "unknown")), notes, robot)
 
     @classmethod
     def load(cls, path) -> "Plan":
@@ -175,6 +177,20 @@ def _number(mapping, key, where):
         shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
         raise PlannerError(f"{key} in {where} is {shown}; it must be a finite number")
     return value
+
+
+def _check_finite(value, where: str):
+    """Refuse a NaN or infinite float anywhere inside ``value``, naming its path (e.g. ``cuts[0].frames[2]``)."""
+    stack = [(value, where)]
+    while stack:   # a loop, not a recursion: an object built in memory may nest deeper than Python recurses
+        item, path = stack.pop()
+        if isinstance(item, float) and not math.isfinite(item):
+            raise PlannerError(f"plan {path} is {item!r}; every number in a plan must be finite")
+        if isinstance(item, dict):
+            stack.extend((child, f"{path}.{key if str(key).isidentifier() else repr(key)}")
+                         for key, child in item.items())
+        elif isinstance(item, (list, tuple)):
+            stack.extend((child, f"{path}[{k}]") for k, child in enumerate(item))
 
 
 def _finite(value) -> bool:

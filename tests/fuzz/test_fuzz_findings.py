@@ -158,6 +158,13 @@ def test_plan_files_with_numbers_or_nesting_json_allows_and_python_cannot_hold(t
         Plan.load(tmp_path / "plan.json")
 
 
+def test_a_plan_holding_nan_where_contract_2_does_not_look():
+    nan = json.loads(json.dumps(PLAN))
+    nan["cuts"][0]["frames"][0]["predicted"] = {"p_success": float("nan")}
+    with pytest.raises(PlannerError, match="plan cuts\\[0\\].frames\\[0\\].predicted.p_success is nan"):
+        Plan.from_dict(nan)   # once loaded, then refused by save with a ValueError (allow_nan=False)
+
+
 def test_plans_the_workshop_and_the_robot_cell_cannot_hold():
     huge = json.loads(json.dumps(PLAN))
     huge["board"]["grain_direction_deg"] = 10**400
