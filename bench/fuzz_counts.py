@@ -2,7 +2,7 @@
 
 Run: ``.venv/bin/python bench/fuzz_counts.py`` (the tests of ``tests/fuzz/`` as ``make test`` runs
 them, slow ones included: a few minutes on two cores), or with ``--long`` for ten times the inputs
-(``HYPOTHESIS_PROFILE=long``; about an hour). Every input either loaded or was refused with the
+(``HYPOTHESIS_PROFILE=long``; hours rather than minutes). Every input either loaded or was refused with the
 project's own error in one line; a failure of that property fails the run, and no table is printed.
 """
 

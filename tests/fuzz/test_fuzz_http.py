@@ -11,13 +11,16 @@ one of the statuses
 its own bug (``reading ... failed``), which would mean the reader let a foreign error out.
 """
 
+import io
 import json
 import logging
 from urllib.parse import quote
 
+import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 from fuzz_harness import assert_one_line, record, run_fuzz, time_limit
 from planner.service import ServiceSettings, create_app
@@ -133,7 +136,14 @@ def post_json(service, request):
 
 @st.composite
 def uploads(draw):
-    """(files, fields) of a multipart POST /plans: a target file of any format, or junk, and option fields."""
+    """(files, fields) of a multipart POST /plans: a small target the service plans, a target file of any
+    format, or junk, and option fields."""
+    if draw(st.sampled_from([True, False, False])):
+        buffer = io.BytesIO()
+        np.save(buffer, draw(hnp.arrays(np.float64, (draw(st.integers(1, 40)), draw(st.integers(1, 40))),
+                                        elements=st.floats(0, 5))))
+        planner = draw(st.sampled_from(["boolean", "constant"]))
+        return [("file", ("relief.npy", buffer.getvalue()))], {"pixel_mm": "1", "planner": planner}
     suffix, content = draw(target_file() | st.tuples(st.just(".npy"), st.binary(max_size=256)))
     name = f"relief{suffix}" if draw(st.integers(0, 2)) else draw(st.sampled_from(SUFFIXES))
     part = draw(st.sampled_from(["file"] * 7 + ["target"]))
