@@ -38,7 +38,8 @@ def read_scan_mesh(path, units: str = "mm") -> tuple:
     ------
     ScanError
         Naming the file and the problem: an unknown type or unit, an unreadable file, no
-        triangles (empty, a point cloud or lines), or a vertex that is not finite.
+        triangles (empty, a point cloud or lines), a vertex that is not finite, or a triangle
+        naming a vertex the file does not hold.
     """
     path = Path(path)
     file_type = _mesh_type(path)
@@ -62,6 +63,12 @@ def read_scan_mesh(path, units: str = "mm") -> tuple:
         k = int(np.flatnonzero(bad)[0])
         raise ScanError(f"scan {path} has {int(bad.sum())} vertices that are not finite, the first vertex {k} at "
                         f"{vertices[k].tolist()}; every vertex must be a finite point")
+    # Unprocessed, a damaged file's triangles may name vertices it does not hold.
+    outside = (faces < 0) | (faces >= len(vertices))
+    if outside.any():
+        k, corner = np.argwhere(outside)[0]
+        raise ScanError(f"scan {path}: triangle {k} names vertex {faces[k, corner]}, but the scan has {len(vertices)} "
+                        f"vertices (0 to {len(vertices) - 1})")
     return vertices, faces
 
 

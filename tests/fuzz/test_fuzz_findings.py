@@ -14,7 +14,8 @@ import pytest
 import rhino3dm
 
 from nets.bundle import MANIFEST, ModelBundle
-from nets.errors import NetsError
+from nets.errors import NetsError, ScanError
+from nets.recordings.scan_mesh import read_scan_mesh
 from nets.workshop.plan_execution import execute_plan
 from planner.errors import PlannerError
 from planner.plan import Plan
@@ -243,3 +244,13 @@ def test_rapid_lists_nested_thousands_deep(tmp_path):
     report = check_rapid(tmp_path / "deep.mod")
     assert not report.is_success()
     assert any("nests brackets too deep for it to parse" in issue.message for issue in report.issues)
+
+
+# ---- recordings ----------------------------------------------------------------------------------
+
+def test_a_scan_whose_triangles_name_vertices_it_lacks(tmp_path):
+    (tmp_path / "scan.ply").write_text("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                       "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                       "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 71213\n")
+    with pytest.raises(ScanError, match="triangle 0 names vertex 71213, but the scan has 3 vertices"):
+        read_scan_mesh(tmp_path / "scan.ply")   # once IndexError, in trimesh's bounds of the unprocessed mesh
