@@ -77,8 +77,8 @@ class Heightfield:
         _check_pixel(pixel_mm)
         rows, columns = board.width_mm / pixel_mm, board.length_mm / pixel_mm
         if rows * columns > MAX_CELLS:
-            raise TargetError(f"a {board.length_mm:g} x {board.width_mm:g} mm board at {pixel_mm:g} mm pixels is a grid "
-                              f"of {rows * columns:.3g} cells; the limit is {MAX_CELLS}: use a larger pixel size")
+            raise TargetError(f"a {board.length_mm:g} x {board.width_mm:g} mm board at {pixel_mm:g} mm pixels is a "
+                              f"grid of {rows * columns:.3g} cells; the limit is {MAX_CELLS}: use a larger pixel size")
         return cls(np.zeros((int(round(rows)), int(round(columns)))), pixel_mm, board)
 
     @property

@@ -100,7 +100,8 @@ def _open(path) -> Image.Image:
         # Decoded whole before the file is closed: the pixels and text fields stay in memory.
         with Image.open(path) as image:
             image.load()
-    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as error:
+    # SyntaxError and EOFError: Pillow's PNG decoder raises them for a broken chunk or a cut-off stream.
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError, EOFError, Image.DecompressionBombError) as error:
         if size is not None and 0 in size:
             raise TargetError(f"{path} is an empty image (0 x 0 pixels); a target needs at least one pixel") from error
         raise TargetError(f"cannot read {path} as a PNG image ({error})") from error
