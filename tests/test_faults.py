@@ -415,13 +415,19 @@ def test_a_damaged_checkpoint_is_fitted_again(small_data, tmp_path):
 def test_carve_train_stopped_by_ctrl_c_says_what_it_kept_and_resumes(small_data, tmp_path):
     data = save_dataset(small_data, tmp_path / "cuts.csv")
     out, staging = tmp_path / "bundle", tmp_path / ".bundle.training"
-    command = [*CARVE, "train", "--data", str(data), "--folds", "2", "--out", str(out)]
+    # Five folds of three nets: the first checkpoint lands long before the last. The process is
+    # stopped the moment it appears and interrupted while stopped, so that on a fast machine the
+    # training cannot run to its end between seeing the checkpoint and the signal.
+    command = [*CARVE, "train", "--data", str(data), "--folds", "5", "--out", str(out)]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 300
     while not list(staging.glob("*.npz")):
         assert process.poll() is None and time.monotonic() < deadline, process.communicate()
-        time.sleep(0.05)
+        time.sleep(0.005)
+    process.send_signal(signal.SIGSTOP)
+    assert process.poll() is None, "the training ended before it could be interrupted"
     process.send_signal(signal.SIGINT)
+    process.send_signal(signal.SIGCONT)
     _, stderr = process.communicate(timeout=300)
     kept = sorted(path.name for path in staging.iterdir())
     assert process.returncode == 130, stderr
@@ -432,7 +438,7 @@ def test_carve_train_stopped_by_ctrl_c_says_what_it_kept_and_resumes(small_data,
     rerun = subprocess.run(command, capture_output=True, text=True, timeout=600)
     assert rerun.returncode == 0, rerun.stderr
     assert f"resumed: {len(kept)} folds and nets read back from {staging}" in rerun.stdout
-    assert ModelBundle.load(out).cv["folds"] == 2 and not staging.exists()
+    assert ModelBundle.load(out).cv["folds"] == 5 and not staging.exists()
 
 
 def test_carve_train_into_a_missing_folder_fails_before_training(small_data, tmp_path, capsys):
