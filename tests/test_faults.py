@@ -419,7 +419,10 @@ def test_carve_train_stopped_by_ctrl_c_says_what_it_kept_and_resumes(small_data,
     # stopped the moment it appears and interrupted while stopped, so that on a fast machine the
     # training cannot run to its end between seeing the checkpoint and the signal.
     command = [*CARVE, "train", "--data", str(data), "--folds", "5", "--out", str(out)]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # A job started in the background by a shell without job control inherits SIGINT ignored, and
+    # Python then leaves it ignored; a user's Ctrl-C reaches a carve with the default disposition.
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 300
     while not list(staging.glob("*.npz")):
         assert process.poll() is None and time.monotonic() < deadline, process.communicate()
