@@ -24,6 +24,7 @@ from nets.dataset_rules import (COLUMN_RULES, CONTRACT_COLUMNS, INPUT_COLUMNS, L
                                 OUTCOME_COLUMNS, PER_CUT_COLUMNS, TEXT_COLUMNS, ColumnRule,
                                 first_appearance, validate_columns, validate_label)
 from nets.dataset_summary import DatasetSummary
+from nets.csv_errors import refused_as
 from nets.errors import DatasetError
 from robot_model.files import atomic_output
 
@@ -337,7 +338,7 @@ def grouped_kfold(dataset: CutDataset, n_folds: int = 5,
 
 def _read_csv(path: Path, source: str) -> tuple[list[str], list[tuple[str, ...]], list[int]]:
     """Header, the text fields of each column, and each row's file line; blank lines skipped."""
-    try:
+    with refused_as(DatasetError, "cut dataset", source):
         # utf-8-sig also reads the byte-order mark that spreadsheet programs put first
         with path.open(newline="", encoding="utf-8-sig") as file:
             reader = csv.reader(file)
@@ -359,16 +360,6 @@ def _read_csv(path: Path, source: str) -> tuple[list[str], list[tuple[str, ...]]
                                        "every row needs one field per column")
                 rows.append(row)
                 lines.append(reader.line_num)
-    except FileNotFoundError:
-        raise DatasetError(f"cut dataset {source} does not exist") from None
-    except IsADirectoryError:
-        raise DatasetError(f"cut dataset {source} is a directory, not a CSV file") from None
-    except UnicodeDecodeError as error:
-        raise DatasetError(f"cut dataset {source} is not UTF-8 text ({error.reason})") from None
-    except csv.Error as error:
-        raise DatasetError(f"cut dataset {source} is not readable CSV: {error}") from None
-    except OSError as error:
-        raise DatasetError(f"cannot read cut dataset {source}: {error.strerror}") from None
     return header, list(zip(*rows)) or [()] * len(header), lines
 
 

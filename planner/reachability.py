@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from planner.errors import PlannerError
 from planner.strategies import Piece, sub_request
 from robot_model import BoardFrames, GougeTool, Robot, WorkObject, check_frames
 
@@ -47,8 +48,6 @@ class RobotCell:
     @classmethod
     def from_dict(cls, data: dict) -> "RobotCell":
         """The cell a plan records, refused with a PlannerError naming the field when malformed."""
-        from planner.errors import PlannerError
-
         variant, workobject = data.get("variant"), data.get("workobject", {})
         if not isinstance(variant, str) or not isinstance(workobject, dict):
             raise PlannerError(f"plan robot is {data!r}; it needs a 'variant' name and a 'workobject' object")

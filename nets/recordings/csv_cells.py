@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nets.csv_errors import refused_as
 from nets.errors import RecordingError
 
 
@@ -47,7 +48,7 @@ def read_csv_rows(path, what: str, first_only: bool = False) -> tuple[list[list[
     ([['time_s', 'fx_n'], ['0.0', '1.5']], [1, 2])
     """
     source = str(path)
-    try:
+    with refused_as(RecordingError, what, source):
         # utf-8-sig also reads the byte-order mark that spreadsheet programs put first
         with Path(path).open(newline="", encoding="utf-8-sig") as file:
             reader = csv.reader(file)
@@ -57,16 +58,6 @@ def read_csv_rows(path, what: str, first_only: bool = False) -> tuple[list[list[
                 lines.append(reader.line_num)
                 if first_only and any(rows[-1]):
                     break
-    except FileNotFoundError:
-        raise RecordingError(f"{what} {source} does not exist") from None
-    except IsADirectoryError:
-        raise RecordingError(f"{what} {source} is a directory, not a CSV file") from None
-    except UnicodeDecodeError as error:
-        raise RecordingError(f"{what} {source} is not UTF-8 text ({error.reason})") from None
-    except csv.Error as error:
-        raise RecordingError(f"{what} {source} is not readable CSV: {error}") from None
-    except OSError as error:
-        raise RecordingError(f"cannot read {what} {source}: {error.strerror}") from None
     return rows, lines
 
 
