@@ -72,8 +72,8 @@ def test_closed_loop_judging_on_the_workshop(plans, target):
     for evaluation in results.values():
         d = evaluation.to_dict()
         assert d["simulated"] is True
-        assert set(d["surface"]) == {"rmse_mm", "mae_mm", "max_overcut_mm", "max_undercut_mm", "removed_volume_mm3",
-                                     "target_volume_mm3", "coverage"}
+        assert set(d["surface"]) >= {"rmse_mm", "mae_mm", "max_overcut_mm", "max_undercut_mm", "removed_volume_mm3",
+                                     "target_volume_mm3", "coverage", "region_rmse_mm", "region_within_fraction"}
         assert d["frames"] > 0 and d["cutting_time_s"] > 0
     # Safety is a property of every learned plan; how it compares with the baselines is measured
     # by bench/bench_planner.py on full panels, not asserted on this small one.
