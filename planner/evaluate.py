@@ -5,6 +5,10 @@ depth); the wood it meets is what earlier passes really carved, not what the pla
 So, pass by pass, each frame's commanded cut is its edge depth minus the true surface there, the
 workshop carves it (simulated: the ground truth), and the realised grooves are swept into the
 heightfield the next pass meets.
+
+Beside the carving, the plan's belief (``planner.belief``: the surface its own predictions say
+it carves) is compared with the target and with the carving: belief against target is the
+planning error, belief against carving the model error.
 """
 
 from dataclasses import asdict, dataclass, field
@@ -13,12 +17,13 @@ import numpy as np
 
 from nets.workshop import execute_plan
 from nets.workshop.designer_labels import SIMULATED_DESIGNER_LABELS
-from planner.errors import PlannerError
+from planner.belief import believed_surface, check_same_board
+from planner.grooves import cut_groove, half_segment_mm
 from planner.plan import Plan
 from robot_model.gouge import Gouge
-from targets.carving import carve, stroke_below_surface
+from targets.carving import carve
 from targets.heightfield import Heightfield
-from targets.metrics import surface_error
+from targets.metrics import region_rmse_mm, surface_error
 
 
 @dataclass(frozen=True)
@@ -28,8 +33,10 @@ class Evaluation:
     Attributes
     ----------
     surface : dict
-        :class:`targets.metrics.SurfaceError` fields: RMSE, MAE, largest overcut and undercut,
-        removed and target volume, coverage.
+        :class:`targets.metrics.SurfaceError` fields of the carved surface against the target:
+        over the board (RMSE, MAE, largest overcut and undercut, removed and target volume,
+        coverage) and over the target region (``region_rmse_mm``, ``region_within_fraction``,
+        ...).
     tool_damaging_frames, no_removal_frames, frames : int
     cutting_time_s : float
         Path length over feed, summed over every frame.
@@ -38,6 +45,11 @@ class Evaluation:
     designer_label_frames : dict of str to int
         Frames, over every pass, that the workshop marks with each simulated designer label
         (``rough_surface``: torn deeper than 0.3 mm; :mod:`nets.workshop.designer_labels`).
+    belief : dict or None
+        The :class:`targets.metrics.SurfaceError` fields of the plan's believed surface
+        (:func:`planner.belief.believed_surface`) against the target, the planning error, and
+        ``belief_vs_carved_region_rmse_mm``, the RMSE between the believed and the carved surface
+        over the target region, the model error. None for a plan whose frames hold no predictions.
     """
 
     surface: dict
@@ -47,6 +59,7 @@ class Evaluation:
     cutting_time_s: float
     removal_per_minute_mm3: float
     designer_label_frames: dict = field(default_factory=dict)
+    belief: dict | None = None
 
     def to_dict(self) -> dict:
         return {"simulated": True, **asdict(self)}
@@ -54,7 +67,7 @@ class Evaluation:
 
 def evaluate_plan(plan: Plan, target: Heightfield, seed: int = 0) -> tuple:
     """Carve ``plan`` on the workshop over ``target``'s grid; returns (Evaluation, carved Heightfield)."""
-    _check_board(plan, target)
+    check_same_board(plan, target)
     gouge = Gouge.of_size(float(plan.tool["width_mm"]), float(plan.tool["radius_mm"]), name=str(plan.tool.get("name")))
     carved = target.with_depth(np.zeros(target.shape))
     damaging = no_removal = frames = 0
@@ -85,7 +98,16 @@ def evaluate_plan(plan: Plan, target: Heightfield, seed: int = 0) -> tuple:
         time_s += run.cutting_time_s
     error = surface_error(carved, target)
     per_minute = error.removed_volume_mm3 / (time_s / 60.0) if time_s > 0 else 0.0
-    return Evaluation(error.to_dict(), damaging, no_removal, frames, time_s, per_minute, labelled), carved
+    return Evaluation(error.to_dict(), damaging, no_removal, frames, time_s, per_minute, labelled,
+                      _belief(plan, target, carved)), carved
+
+
+def _belief(plan, target, carved):
+    believed = believed_surface(plan, target)
+    if believed is None:
+        return None
+    return surface_error(believed, target).to_dict() | {
+        "belief_vs_carved_region_rmse_mm": region_rmse_mm(believed, carved, target)}
 
 
 def _sub_plan(plan, commanded):
@@ -99,19 +121,5 @@ def _sub_plan(plan, commanded):
 
 def _realised_stroke(cut, x, y, surface, depth, width, gouge):
     """The groove a cut really left, from segment end to end (frames sit mid-segment)."""
-    heading = np.deg2rad(cut.frames[0]["heading_deg"])
-    s = np.array([f["s_mm"] for f in cut.frames])
-    half = 0.5 * (s[1] - s[0]) if len(s) > 1 else s[0]
-    c, d = np.cos(heading), np.sin(heading)
-    ends = lambda v: np.r_[v[0], v, v[-1]]
-    xs = np.r_[x[0] - half * c, x, x[-1] + half * c]
-    ys = np.r_[y[0] - half * d, y, y[-1] + half * d]
-    return stroke_below_surface(xs, ys, ends(surface), ends(depth), ends(width), gouge, cut.id)
-
-
-def _check_board(plan, target):
-    board = target.board
-    for key, value in (("length_mm", board.length_mm), ("width_mm", board.width_mm)):
-        if abs(float(plan.board[key]) - value) > 1e-6:
-            raise PlannerError(f"the plan's board {key} is {plan.board[key]} but the target's is {value:g}; evaluate a "
-                               "plan against the target it was planned for")
+    half = half_segment_mm([f["s_mm"] for f in cut.frames])
+    return cut_groove(x, y, cut.frames[0]["heading_deg"], half, surface, depth, width, gouge, cut.id)

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from tqdm import tqdm
 
+from planner.grooves import cut_groove, half_segment_mm
 from planner.plan import Cut, Plan
 from planner.reachability import RobotAwarePlanner, RobotCell, StrokePath
 from planner.strategies import (BOOLEAN_ANGLE_DEG, BOOLEAN_FEED_MM_S, STROKE_TIME_LIMIT_S, IdealGouge, LearnedPlanner,
@@ -24,7 +25,7 @@ from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
 from planner.stroke.designer import check_designer_terms
 from robot_model.gouge import DEFAULT_GOUGE
-from targets.carving import Stroke, carve, stroke_below_surface
+from targets.carving import Stroke, carve
 from targets.heightfield import Heightfield
 from targets.layout import LayoutSettings, lay_out_pass
 
@@ -186,13 +187,9 @@ def _frames(stroke, frames, piece):
 
 def _predicted_stroke(stroke, frames, planned, gouge, name) -> Stroke:
     """What the plan expects to carve: the predicted depth and width, from segment end to end."""
-    half = 0.5 * (stroke.s_mm[1] - stroke.s_mm[0]) if len(stroke.s_mm) > 1 else stroke.s_mm[0]
-    c, s = np.cos(np.deg2rad(stroke.heading_deg)), np.sin(np.deg2rad(stroke.heading_deg))
-    x = np.r_[stroke.x_mm[frames[0]] - half * c, stroke.x_mm[frames], stroke.x_mm[frames[-1]] + half * c]
-    y = np.r_[stroke.y_mm[frames[0]] - half * s, stroke.y_mm[frames], stroke.y_mm[frames[-1]] + half * s]
-    ends = lambda v: np.r_[v[0], v, v[-1]]
-    return stroke_below_surface(x, y, ends(stroke.surface_mm[frames]), ends(planned.predicted["depth_mm"]),
-                                ends(planned.predicted["width_mm"]), gouge, name)
+    return cut_groove(stroke.x_mm[frames], stroke.y_mm[frames], stroke.heading_deg, half_segment_mm(stroke.s_mm),
+                      stroke.surface_mm[frames], planned.predicted["depth_mm"], planned.predicted["width_mm"], gouge,
+                      name)
 
 
 _WORKER = {}

@@ -1,0 +1,75 @@
+"""The plan's belief: the surface its own predictions say it carves.
+
+Each frame of a planned cut holds what the planner expected of it: the surface it meets
+(``surface_mm``) and the groove's depth and width below that surface (``predicted``). Carved
+with those, exactly as the panel planner expects them, they give the believed surface (each
+groove is measured from the board's top, so the order of the passes does not change it).
+Against the target it shows the planning error (what the plan would leave if the nets were
+right); against the workshop's carving, the model error (how far the nets were wrong).
+"""
+
+import numpy as np
+
+from planner.errors import PlannerError
+from planner.grooves import cut_groove, half_segment_mm
+from planner.plan import Plan
+from robot_model.gouge import Gouge
+from targets.carving import carve
+from targets.heightfield import Heightfield
+
+
+def believed_surface(plan: Plan, target: Heightfield) -> Heightfield | None:
+    """What ``plan`` expects to carve over ``target``'s grid, from its frames' predictions.
+
+    Parameters
+    ----------
+    plan : Plan
+        Contract 2. Each frame's ``predicted`` ``depth_mm`` and ``width_mm`` give its groove below
+        ``surface_mm``, the surface the planner expected (0 where a frame has none, as the robot
+        reads it).
+    target : Heightfield
+        Only its grid and board are used; the plan must be for the same board.
+
+    Returns
+    -------
+    Heightfield or None
+        The believed removal depth; None when a frame has no predicted depth and width (a plan
+        written by hand, or reconstructed from a scan): such a plan has no belief to report.
+
+    Examples
+    --------
+    >>> from planner.api import plan_target
+    >>> carving = plan_target("pattern:flutes", pixel_mm=2.0, planner="boolean", workers=1, robot=None)
+    >>> belief = believed_surface(carving.plan, carving.target)
+    >>> float(abs(belief.depth_mm - carving.predicted.depth_mm).max()) < 1e-9
+    True
+    """
+    check_same_board(plan, target)
+    if not all(_has_prediction(frame) for cut in plan.cuts for frame in cut.frames):
+        return None
+    gouge = Gouge.of_size(float(plan.tool["width_mm"]), float(plan.tool["radius_mm"]), name=str(plan.tool.get("name")))
+    grooves = []
+    for cut in plan.cuts:
+        frames = cut.frames
+        column = lambda key: [f[key] for f in frames]
+        predicted = lambda key: [f["predicted"][key] for f in frames]
+        grooves.append(cut_groove(column("x_mm"), column("y_mm"), frames[0]["heading_deg"],
+                                  half_segment_mm(column("s_mm")), [f.get("surface_mm", 0.0) for f in frames],
+                                  predicted("depth_mm"), predicted("width_mm"), gouge, cut.id))
+    return carve(target.with_depth(np.zeros(target.shape)), grooves)
+
+
+def check_same_board(plan: Plan, target: Heightfield) -> None:
+    """Refuse a plan made for another board than ``target``'s (length and width, mm)."""
+    board = target.board
+    for key, value in (("length_mm", board.length_mm), ("width_mm", board.width_mm)):
+        if abs(float(plan.board[key]) - value) > 1e-6:
+            raise PlannerError(f"the plan's board {key} is {plan.board[key]} but the target's is {value:g}; evaluate a "
+                               "plan against the target it was planned for")
+
+
+def _has_prediction(frame) -> bool:
+    predicted = frame.get("predicted")
+    return isinstance(predicted, dict) and all(
+        isinstance(predicted.get(key), (int, float)) and not isinstance(predicted.get(key), bool)
+        for key in ("depth_mm", "width_mm"))
