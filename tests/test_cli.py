@@ -137,6 +137,10 @@ def test_plan_and_evaluate_a_pattern(tmp_path):
     result = json.loads(done.stdout)
     assert result["simulated"] is True and result["surface"]["rmse_mm"] > 0
     assert {"tool_damaging_frames", "no_removal_frames", "cutting_time_s", "removal_per_minute_mm3"} <= set(result)
+    region = {"region_rmse_mm", "region_mae_mm", "region_pixels", "region_area_mm2", "region_within_fraction",
+              "region_short_fraction", "region_over_fraction", "region_max_overcut_mm", "region_tolerance_mm", "band_mm"}
+    assert region <= set(result["surface"]) and result["surface"]["region_pixels"] > 0
+    assert region | {"belief_vs_carved_region_rmse_mm"} <= set(result["belief"])   # the Boolean plan predicts its cuts
 
 
 def test_plan_refuses_bad_input_in_one_line(tmp_path):

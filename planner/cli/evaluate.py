@@ -12,8 +12,12 @@ def add_parser(commands):
         "evaluate", help="carve a plan on the virtual workshop and compare it with its target",
         description="Read a plan (contract 2) and its target (contract 3), carve the plan pass by pass on the virtual "
                     "workshop (simulated ground truth: the wood the cuts really meet), and print JSON on standard "
-                    "output: surface RMSE, MAE, largest overcut and undercut, removed volume, tool-damaging and "
-                    "no-removal frames, cutting time. Writes nothing.")
+                    "output (every figure simulated): under 'surface', RMSE, MAE, largest overcut and undercut over "
+                    "the board, removed volume, coverage, and over the target region (where the target is deeper "
+                    "than 0.1 mm) region_rmse_mm, region_mae_mm and the shares within 0.5 mm of the target, short of "
+                    "it and over it; under 'belief', the same figures for the surface the plan's own predictions say "
+                    "it carves, and belief_vs_carved_region_rmse_mm (null for a plan without predictions); "
+                    "tool-damaging and no-removal frames, cutting time. Writes nothing.")
     parser.add_argument("plan", metavar="PLAN.json")
     parser.add_argument("--target", required=True, metavar="TARGET", help="the target the plan was made for")
     parser.add_argument("--pixel-mm", type=float, default=None, help="grid pixel size in mm (patterns default to 0.5)")
