@@ -6,8 +6,15 @@ Examples
 >>> carving = plan_target("pattern:flutes", pixel_mm=2.0, planner="boolean", workers=1)
 >>> carving.plan.planner, len(carving.plan.cuts) > 0
 ('boolean', True)
->>> round(carving.evaluate().surface["target_volume_mm3"] / 1000, 1)     # cm^3, simulated
+>>> evaluation = carving.evaluate()                  # on the virtual workshop: simulated
+>>> round(evaluation.surface["target_volume_mm3"] / 1000, 1)     # cm^3
 44.1
+>>> evaluation.surface["region_area_mm2"]        # the target region, where it is deeper than 0.1 mm
+24672.0
+>>> evaluation.surface["region_rmse_mm"] > evaluation.surface["rmse_mm"]   # the board's RMSE dilutes it
+True
+>>> sorted(k for k in evaluation.belief if k not in evaluation.surface)   # the plan's belief beside it
+['belief_vs_carved_region_rmse_mm']
 """
 
 from dataclasses import dataclass, field
