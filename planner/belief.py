@@ -34,7 +34,7 @@ def believed_surface(plan: Plan, target: Heightfield) -> Heightfield | None:
     -------
     Heightfield or None
         The believed removal depth; None when a frame has no predicted depth and width (a plan
-        written by hand, or reconstructed from a scan): such a plan has no belief to report.
+        written by hand, say): such a plan has no belief to report, rather than a wrong one.
 
     Examples
     --------
@@ -53,7 +53,7 @@ def believed_surface(plan: Plan, target: Heightfield) -> Heightfield | None:
         frames = cut.frames
         column = lambda key: [f[key] for f in frames]
         predicted = lambda key: [f["predicted"][key] for f in frames]
-        grooves.append(cut_groove(column("x_mm"), column("y_mm"), frames[0]["heading_deg"],
+        grooves.append(cut_groove(column("x_mm"), column("y_mm"), column("heading_deg"),
                                   half_segment_mm(column("s_mm")), [f.get("surface_mm", 0.0) for f in frames],
                                   predicted("depth_mm"), predicted("width_mm"), gouge, cut.id))
     return carve(target.with_depth(np.zeros(target.shape)), grooves)

@@ -122,4 +122,5 @@ def _sub_plan(plan, commanded):
 def _realised_stroke(cut, x, y, surface, depth, width, gouge):
     """The groove a cut really left, from segment end to end (frames sit mid-segment)."""
     half = half_segment_mm([f["s_mm"] for f in cut.frames])
-    return cut_groove(x, y, cut.frames[0]["heading_deg"], half, surface, depth, width, gouge, cut.id)
+    heading = [f["heading_deg"] for f in cut.frames]
+    return cut_groove(x, y, heading, half, surface, depth, width, gouge, cut.id)

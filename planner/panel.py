@@ -187,7 +187,8 @@ def _frames(stroke, frames, piece):
 
 def _predicted_stroke(stroke, frames, planned, gouge, name) -> Stroke:
     """What the plan expects to carve: the predicted depth and width, from segment end to end."""
-    return cut_groove(stroke.x_mm[frames], stroke.y_mm[frames], stroke.heading_deg, half_segment_mm(stroke.s_mm),
+    heading = np.broadcast_to(stroke.heading_deg, np.shape(stroke.s_mm))[frames]   # one, or one per frame
+    return cut_groove(stroke.x_mm[frames], stroke.y_mm[frames], heading, half_segment_mm(stroke.s_mm),
                       stroke.surface_mm[frames], planned.predicted["depth_mm"], planned.predicted["width_mm"], gouge,
                       name)
 
