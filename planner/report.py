@@ -116,15 +116,33 @@ def _plot_success_region(bundle, path):
     _save(fig, path)
 
 
+def _region_rows(s, belief) -> list:
+    """The figures over the target region, and the plan's belief against the target and the carving."""
+    band = s["band_mm"]
+    rows = [("target region", f"{s['region_area_mm2'] / 100:.1f} cm² (deeper than {s['region_tolerance_mm']:g} mm)"),
+            ("region RMSE / MAE", f"{s['region_rmse_mm']:.3f} / {s['region_mae_mm']:.3f} mm"),
+            (f"region within ±{band:g} mm of the target", f"{100 * s['region_within_fraction']:.1f} %"),
+            (f"region short / over by more than {band:g} mm",
+             f"{100 * s['region_short_fraction']:.1f} / {100 * s['region_over_fraction']:.1f} %"),
+            ("region largest overcut", f"{s['region_max_overcut_mm']:.2f} mm"),
+            ("coverage", f"{100 * s['coverage']:.1f} %")]
+    if belief is None:
+        return rows + [("plan's belief", "none: the plan's frames hold no predictions")]
+    return rows + [("belief region RMSE (planning error: predicted against target)",
+                    f"{belief['region_rmse_mm']:.3f} mm"),
+                   ("belief vs carved region RMSE (model error: predicted against carved)",
+                    f"{belief['belief_vs_carved_region_rmse_mm']:.3f} mm")]
+
+
 def _page(carving, evaluation, bundle, timing, paths) -> str:
     e = evaluation.to_dict()
     s = e["surface"]
     plan = carving.plan
     rows = [("planner", plan.planner), ("cuts / passes / frames", f"{len(plan.cuts)} / {len(plan.passes())} / {plan.n_frames}"),
-            ("surface RMSE", f"{s['rmse_mm']:.3f} mm"), ("surface MAE", f"{s['mae_mm']:.3f} mm"),
+            *_region_rows(s, e["belief"]),
+            ("surface RMSE / MAE (whole board)", f"{s['rmse_mm']:.3f} / {s['mae_mm']:.3f} mm"),
             ("largest overcut / undercut", f"{s['max_overcut_mm']:.2f} / {s['max_undercut_mm']:.2f} mm"),
             ("removed / target volume", f"{s['removed_volume_mm3'] / 1000:.1f} / {s['target_volume_mm3'] / 1000:.1f} cm³"),
-            ("coverage", f"{100 * s['coverage']:.1f} %"),
             ("tool-damaging / no-removal frames", f"{e['tool_damaging_frames']} / {e['no_removal_frames']}"),
             ("cutting time", f"{e['cutting_time_s']:.1f} s"),
             ("removal per minute", f"{e['removal_per_minute_mm3'] / 1000:.1f} cm³/min")]
@@ -151,6 +169,9 @@ table{{border-collapse:collapse}}th,td{{border:1px solid #ccc;padding:4px 8px;te
 <p id="simulated"><strong>Simulated.</strong> The carved surface and every figure about it come from the virtual
 workshop, a model of lime and a 20 mm sweep-9 gouge, not from real timber. Board: {board}.</p>
 <h2>Summary</h2><table id="summary">{table}</table>
+<p>The region figures are taken over the target region alone, where the target is deeper than
+{s["region_tolerance_mm"]:g} mm; the whole-board figures also count the untouched wood around it. The plan's belief
+is the surface its own predictions say it carves.</p>
 <h2>Surfaces</h2><img src="{paths["surfaces"].name}" alt="target, predicted and carved surfaces">
 <p>3-D view: <a href="{paths["glb"].name}">carved.glb</a> (the carved board as a solid; opens in a glTF viewer or Blender).</p>
 <h2>Along the cuts</h2><img src="{paths["strokes"].name}" alt="tool angle, depth, feed and success along cuts">
