@@ -129,6 +129,9 @@ def test_boolean_pattern_plan_evaluation_and_rapid(server):
     evaluation = client.get(status["links"]["evaluation"])
     assert evaluation.status_code == 200 and evaluation.json()["simulated"] is True
     assert evaluation.json()["frames"] == sum(len(cut["frames"]) for cut in plan["cuts"])
+    surface, belief = evaluation.json()["surface"], evaluation.json()["belief"]
+    assert {"region_rmse_mm", "region_within_fraction", "coverage"} <= set(surface) and surface["region_pixels"] > 0
+    assert set(surface) < set(belief) and belief["belief_vs_carved_region_rmse_mm"] >= 0
     assert client.get(status["links"]["evaluation"]).json() == evaluation.json()   # kept, and the same
     rapid = client.get(status["links"]["rapid"])
     assert rapid.status_code == 200 and rapid.headers["content-type"].startswith("text/plain")
