@@ -64,8 +64,10 @@ class BatchTarget:
 class TargetResult:
     """What became of one target: ``status`` is ``done``, ``skipped`` or ``failed``.
 
-    ``time_s`` is the time spent on it in this run (None when skipped); ``rmse_mm`` and
-    ``tool_damaging_frames`` are simulated, on the virtual workshop.
+    ``time_s`` is the time spent on it in this run (None when skipped); ``rmse_mm`` (over the
+    board), ``region_rmse_mm`` (over the target region), ``coverage`` and ``tool_damaging_frames``
+    are simulated, on the virtual workshop (:class:`targets.metrics.SurfaceError`). A target
+    skipped as done by an earlier release has no region RMSE or coverage recorded: None.
     """
 
     name: str
@@ -77,6 +79,8 @@ class TargetResult:
     time_s: float | None = None
     reason: str | None = None
     retryable: bool | None = None
+    region_rmse_mm: float | None = None
+    coverage: float | None = None
 
 
 def safe_names(raw_names) -> list:
@@ -184,7 +188,9 @@ def run_batch(folder, out, settings: BatchSettings = BatchSettings(), scheduler:
         done = _read_json(out / target.name / "done.json")
         if done and done.get("input_sha256") == target.sha256 and done.get("settings") == recorded:
             results[target.name] = TargetResult(target.name, target.source, "skipped", done.get("cuts"),
-                                                done.get("rmse_mm"), done.get("tool_damaging_frames"))
+                                                done.get("rmse_mm"), done.get("tool_damaging_frames"),
+                                                region_rmse_mm=done.get("region_rmse_mm"),
+                                                coverage=done.get("coverage"))
         else:
             pending.append(target)
     backend = _Workers(scheduler, workers, len(pending))
@@ -243,8 +249,10 @@ def _record(folder: Path, target: BatchTarget, outcome: dict, recorded: dict) ->
     plan, evaluation = outcome["plan"], outcome["evaluation"]
     _write_json(folder / "plan.json", plan)
     _write_json(folder / "evaluation.json", evaluation)
-    found = {"cuts": len(plan["cuts"]), "rmse_mm": evaluation["surface"]["rmse_mm"],
-             "tool_damaging_frames": evaluation["tool_damaging_frames"], "time_s": outcome["time_s"]}
+    surface = evaluation["surface"]
+    found = {"cuts": len(plan["cuts"]), "rmse_mm": surface["rmse_mm"], "region_rmse_mm": surface["region_rmse_mm"],
+             "coverage": surface["coverage"], "tool_damaging_frames": evaluation["tool_damaging_frames"],
+             "time_s": outcome["time_s"]}
     _write_json(folder / "done.json", about | {"settings": recorded, "simulated": True} | found)
     return TargetResult(target.name, target.source, "done", **found)
 

@@ -76,7 +76,8 @@ def test_command_plans_the_folder_records_the_broken_file_and_resumes(folder, tm
     done = subprocess.run(list(map(str, command)), capture_output=True, text=True, timeout=120)
     assert done.returncode == 1
     assert done.stderr.strip().splitlines()[-1].startswith("carve batch: 1 of 5 targets failed")
-    assert all(name in done.stdout for name in GOOD | {"broken.png", "RMSE (mm)", "damaging frames"})
+    assert all(name in done.stdout for name in GOOD | {"broken.png", "RMSE (mm)", "damaging frames", "region RMSE (mm)",
+                                                       "coverage (%)"})
     summary = json.loads((out / "summary.json").read_text())
     assert summary["counts"] == {"done": 4, "skipped": 0, "failed": 1}
     listed = {row["name"]: row["status"] for row in summary["targets"]}
@@ -90,6 +91,8 @@ def test_command_plans_the_folder_records_the_broken_file_and_resumes(folder, tm
     rerun = subprocess.run(list(map(str, command)), capture_output=True, text=True, timeout=120)
     summary = json.loads((out / "summary.json").read_text())
     assert rerun.returncode == 1 and summary["counts"] == {"done": 0, "skipped": 4, "failed": 1}
+    skipped = [row for row in summary["targets"] if row["status"] == "skipped"]
+    assert all(row["region_rmse_mm"] >= 0 and 0 <= row["coverage"] <= 1 for row in skipped)   # kept in done.json
 
     np.save(folder / "board-b.npy", groove(slice(10, 30), slice(30, 40), 1.5))
     rows = run_batch(folder, out, BOOLEAN, workers=2)
@@ -104,6 +107,7 @@ def test_learned_planner_on_a_tiny_target(tmp_path):
     np.save(folder / "tiny.npy", groove(slice(15, 25), slice(5, 55), 2.0))
     [row] = run_batch(folder, tmp_path / "out", BatchSettings("learned", pixel_mm=1.0), workers=1)
     assert (row.status, row.reason) == ("done", None) and row.cuts > 0 and row.rmse_mm < 1.0
+    assert row.region_rmse_mm > row.rmse_mm and 0 < row.coverage <= 1   # the groove is a small part of the board
     assert json.loads((tmp_path / "out" / "tiny.npy" / "plan.json").read_text())["planner"] == "learned"
 
 

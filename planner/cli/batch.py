@@ -52,9 +52,12 @@ def run(args):
 
 
 def summary_table(rows) -> str:
-    """The batch's results as a plain-text table: target, status, cuts, RMSE, damaging frames, time."""
-    header = ("target", "status", "cuts", "RMSE (mm)", "damaging frames", "time (s)")
-    cells = [header] + [(r.name, r.status, _cell(r.cuts), _cell(r.rmse_mm, "{:.3f}"),
+    """The batch's results as a plain-text table: target, status, cuts, RMSE over the board and over
+    the target region, coverage, damaging frames, time."""
+    header = ("target", "status", "cuts", "RMSE (mm)", "region RMSE (mm)", "coverage (%)", "damaging frames",
+              "time (s)")
+    cells = [header] + [(r.name, r.status, _cell(r.cuts), _cell(r.rmse_mm, "{:.3f}"), _cell(r.region_rmse_mm, "{:.3f}"),
+                         _cell(None if r.coverage is None else 100 * r.coverage, "{:.1f}"),
                          _cell(r.tool_damaging_frames), _cell(r.time_s, "{:.1f}")) for r in rows]
     widths = [max(len(row[k]) for row in cells) for k in range(len(header))]
     lines = ["  ".join(c.ljust(w) if k < 2 else c.rjust(w) for k, (c, w) in enumerate(zip(row, widths)))
