@@ -8,7 +8,8 @@ from nets.workshop.physics import CuttingModel, FrameOutcomes
 from nets.workshop.plan_execution import PlanExecution, execute_plan
 from nets.workshop.sessions import SESSIONS, record_session
 from nets.workshop.species import SPECIES, Species
+from nets.workshop.woods import Wood, draw_wood
 from nets.workshop.workshop import Workshop
 
 __all__ = ["CuttingModel", "FrameCommands", "FrameOutcomes", "PlanExecution", "SESSIONS", "SPECIES",
-           "Species", "Workshop", "execute_plan", "record_session"]
+           "Species", "Wood", "Workshop", "draw_wood", "execute_plan", "record_session"]

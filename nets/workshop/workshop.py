@@ -1,5 +1,7 @@
 """The virtual workshop: a species, a gouge and the cutting mechanics, under one seed."""
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from nets.workshop.board import WoodBoard, WoodState
@@ -7,6 +9,9 @@ from nets.workshop.commands import FrameCommands
 from nets.workshop.physics import CuttingModel, FrameOutcomes, simulate_cuts
 from nets.workshop.species import Species, species_by_name
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
+
+if TYPE_CHECKING:
+    from nets.workshop.woods import Wood
 
 _CARVE_STREAM = 0xCA2FE
 
@@ -44,6 +49,20 @@ class Workshop:
         self.gouge = gouge
         self.model = model
         self.seed = int(seed)
+
+    @classmethod
+    def of_wood(cls, wood: "Wood", gouge: Gouge = DEFAULT_GOUGE, seed: int = 0) -> "Workshop":
+        """The workshop on a drawn wood (:func:`nets.workshop.woods.draw_wood`): its species and mechanics.
+
+        ``seed`` still fixes the boards and the scatter; the wood fixes the constants.
+
+        Examples
+        --------
+        >>> from nets.workshop.woods import draw_wood
+        >>> Workshop.of_wood(draw_wood("oak", wood_seed=2), seed=1).species.name
+        'oak'
+        """
+        return cls(species=wood.species, gouge=gouge, model=wood.model, seed=seed)
 
     def board(self, index: int = 0, grain_direction_deg: float = 0.0) -> WoodBoard:
         """Board number ``index`` of this workshop."""
