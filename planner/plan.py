@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from nets.workshop.woods import WOOD_SEED_MAX
 from planner.errors import PlannerError
 from robot_model.files import atomic_output
 
@@ -41,7 +42,8 @@ class Plan:
     Attributes
     ----------
     board : dict
-        ``length_mm``, ``width_mm``, ``thickness_mm``, ``grain_direction_deg``, ``species``.
+        ``length_mm``, ``width_mm``, ``thickness_mm``, ``grain_direction_deg``, ``species``, and
+        optionally ``wood_seed`` (the wood of that species that judges the plan).
     tool : dict
         ``name``, ``width_mm``, ``radius_mm``.
     cuts : tuple of Cut
@@ -95,6 +97,7 @@ class Plan:
         board = _section(data, "board", ("length_mm", "width_mm", "thickness_mm", "grain_direction_deg"))
         if not isinstance(board.get("species"), str):
             raise PlannerError("plan board has no 'species' name")
+        _check_wood_seed(board.get("wood_seed"))
         tool = _section(data, "tool", ("width_mm", "radius_mm"))
         cuts = data.get("cuts")
         if not isinstance(cuts, list):
@@ -152,6 +155,14 @@ def _section(data, name, required):
     for key in required:
         _number(section, key, f"plan {name}")
     return section
+
+
+def _check_wood_seed(value):
+    """A board's optional ``wood_seed``: which wood of its species judges the plan (None: the nominal one)."""
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= WOOD_SEED_MAX):
+        shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
+        raise PlannerError(f"wood_seed in plan board is {shown}; it must be an integer in [0, {WOOD_SEED_MAX}] or "
+                           "absent (the species' nominal wood)")
 
 
 def _check_frame(frame, where):

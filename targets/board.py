@@ -1,10 +1,14 @@
 """The board: the piece of timber a target is carved into."""
 
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
 from targets.errors import TargetError
+
+WOOD_SEED_MAX = 2**31 - 1
+"""Largest wood seed a board carries (the workshop's ``nets.workshop.woods.WOOD_SEED_MAX``)."""
 
 
 @dataclass(frozen=True)
@@ -22,6 +26,9 @@ class Board:
         Heading, from the x axis, that cuts with the grain (degrees, in [0, 360)).
     species : str
         The wood, e.g. ``"lime"`` (a name the workshop knows, for judging plans).
+    wood_seed : int or None
+        Which wood of that species the workshop judges plans on (0 to 2**31 - 1; see
+        ``nets.workshop.woods.draw_wood``); None, the default, for the species' nominal wood.
 
     Examples
     --------
@@ -34,6 +41,7 @@ class Board:
     thickness_mm: float = 40.0
     grain_direction_deg: float = 0.0
     species: str = "lime"
+    wood_seed: int | None = None
 
     def __post_init__(self):
         for name in ("length_mm", "width_mm", "thickness_mm"):
@@ -45,6 +53,12 @@ class Board:
         object.__setattr__(self, "grain_direction_deg", float(np.mod(self.grain_direction_deg, 360.0)))
         if not isinstance(self.species, str) or not self.species:
             raise TargetError(f"board species is {self.species!r}; it must be a name such as 'lime'")
+        seed = self.wood_seed
+        if seed is not None:
+            if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= WOOD_SEED_MAX:
+                raise TargetError(f"board wood_seed is {seed!r}; it must be an integer in [0, {WOOD_SEED_MAX}] or "
+                                  "None (the species' nominal wood)")
+            object.__setattr__(self, "wood_seed", int(seed))
 
     def grain_angle_deg(self, heading_deg):
         """Unsigned angle, 0 to 180, between a heading and the with-the-grain heading."""
@@ -52,6 +66,7 @@ class Board:
         return np.where(difference > 180.0, 360.0 - difference, difference)[()]
 
     def to_dict(self) -> dict:
-        """The board as contract 2 writes it in a plan."""
+        """The board as contract 2 writes it in a plan (``wood_seed`` only where one is set)."""
         return {"length_mm": self.length_mm, "width_mm": self.width_mm, "thickness_mm": self.thickness_mm,
-                "grain_direction_deg": self.grain_direction_deg, "species": self.species}
+                "grain_direction_deg": self.grain_direction_deg, "species": self.species,
+                **({"wood_seed": self.wood_seed} if self.wood_seed is not None else {})}

@@ -1,7 +1,7 @@
 """Carrying out a plan (contract 2) in the virtual workshop, frame by frame.
 
 This is the ground truth plans are judged on: the frames' commands go through the same
-mechanics that generated the training data, on the plan's species and tool, and what comes
+mechanics that generated the training data, on the plan's wood and tool, and what comes
 back is what the wood did, not what the planner predicted. A frame's ``depth_mm`` is the
 edge's commanded depth below the wood surface the cut meets.
 """
@@ -14,6 +14,7 @@ import numpy as np
 from nets.errors import NetsError
 from nets.workshop.commands import FrameCommands
 from nets.workshop.physics import FrameOutcomes
+from nets.workshop.woods import check_wood_seed, draw_wood
 from nets.workshop.workshop import Workshop
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
 
@@ -66,9 +67,10 @@ def execute_plan(plan: Mapping, seed: int = 0) -> PlanExecution:
     Parameters
     ----------
     plan : mapping
-        The plan as parsed from its JSON.
+        The plan as parsed from its JSON. Its board's optional ``wood_seed`` picks the wood of
+        its species (:func:`nets.workshop.woods.draw_wood`); without it, the nominal wood.
     seed : int
-        Fixes the board's wood and its scatter.
+        Fixes the board's wood fields and its scatter.
 
     Raises
     ------
@@ -84,6 +86,7 @@ def execute_plan(plan: Mapping, seed: int = 0) -> PlanExecution:
     if not isinstance(cuts, list) or not cuts:
         raise NetsError("plan has no cuts; 'cuts' must be a non-empty list")
     grain_direction = _number(board, "grain_direction_deg", "plan board")
+    wood = draw_wood(str(board["species"]), check_wood_seed(board.get("wood_seed"), "plan board wood_seed"))
     columns = {name: [] for name in _FRAME_FIELDS}
     cut_of_frame, frame_in_cut, cut_ids = [], [], []
     for c, cut in enumerate(cuts):
@@ -108,7 +111,7 @@ def execute_plan(plan: Mapping, seed: int = 0) -> PlanExecution:
                              grain_angle_deg=arrays["grain_angle_deg"], feed_mm_s=arrays["feed_mm_s"],
                              target_depth_mm=arrays["depth_mm"], target_length_mm=arrays["target_length_mm"],
                              x_mm=arrays["x_mm"], y_mm=arrays["y_mm"])
-    workshop = Workshop(species=str(board["species"]), gouge=gouge, seed=seed)
+    workshop = Workshop.of_wood(wood, gouge=gouge, seed=seed)
     outcomes = workshop.carve(commands, grain_direction_deg=grain_direction)
     return PlanExecution(cut_ids, cut_of_frame, arrays["x_mm"], arrays["y_mm"], arrays["heading_deg"],
                          outcomes, _cutting_time_s(commands))
