@@ -13,15 +13,19 @@ from pathlib import Path
 from nets.bundle import ModelBundle
 from nets.dataset import CutDataset
 from nets.training import TrainingReport, train_bundle
-from nets.workshop import SESSIONS, Workshop, record_session
+from nets.workshop import SESSIONS, Workshop, draw_wood, record_session
 
 DEFAULT_BUNDLE_DIR = Path(__file__).parent / "bundles" / "default"
 DEFAULT_SEED = 0
 
 
-def default_training_data(seed: int = DEFAULT_SEED) -> CutDataset:
-    """The three sessions of the paper on the workshop, concatenated (simulated)."""
-    workshop = Workshop(seed=seed)
+def default_training_data(seed: int = DEFAULT_SEED, species: str = "lime", wood_seed: int | None = None) -> CutDataset:
+    """The three sessions of the paper on the workshop, concatenated (simulated).
+
+    ``species`` and ``wood_seed`` pick the wood (:func:`nets.workshop.draw_wood`); the defaults,
+    nominal lime, give the data the shipped bundle is trained on.
+    """
+    workshop = Workshop.of_wood(draw_wood(species, wood_seed), seed=seed)
     human = record_session("human", workshop, seed=seed)
     sessions = {"human": human}
     for session in SESSIONS[1:]:

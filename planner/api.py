@@ -17,7 +17,7 @@ True
 ['belief_vs_carved_region_rmse_mm']
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from nets.bundle import ModelBundle
@@ -37,6 +37,20 @@ def load_bundle(models=None) -> ModelBundle:
     from nets.default_bundle import DEFAULT_BUNDLE_DIR
 
     return ModelBundle.load(models or DEFAULT_BUNDLE_DIR)
+
+
+def with_wood_seed(target: Heightfield, wood_seed: int | None) -> Heightfield:
+    """``target`` on wood ``wood_seed`` of its board's species; unchanged for None.
+
+    Examples
+    --------
+    >>> from targets.io import load_target
+    >>> with_wood_seed(load_target("pattern:flutes", pixel_mm=2.0), 7).board.wood_seed
+    7
+    """
+    if wood_seed is None:
+        return target
+    return replace(target, board=replace(target.board, wood_seed=wood_seed))
 
 
 @dataclass
@@ -76,7 +90,8 @@ class PlannedCarving:
 def plan_target(target, models=None, planner: str = "learned", pixel_mm: float | None = None,
                 depth_mm: float | None = None, board: Board | None = None, workers: int | None = None,
                 progress: bool = False, robot: RobotCell | str | None = "irb1600-10-1.45", avoid_labels=(),
-                want_labels=(), label_margin: float | None = 1.0, label_weight: float = 0.0) -> PlannedCarving:
+                want_labels=(), label_margin: float | None = 1.0, label_weight: float = 0.0,
+                wood_seed: int | None = None) -> PlannedCarving:
     """Plan a target from any source of contract 3.
 
     Parameters
@@ -102,6 +117,9 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
         Each such label's margin constraint, in logits (None for none).
     label_weight : float
         The weight of a cost on each such label's probability (0 for none).
+    wood_seed : int, optional
+        Which wood of the board's species the plan is judged on, written into its board
+        (:func:`with_wood_seed`); by default the target's board decides (the nominal wood).
     """
     designer_constraints, designer_costs = designer_label_terms(avoid_labels, want_labels, label_margin, label_weight)
     if (designer_constraints or designer_costs) and planner != "learned":
@@ -109,6 +127,7 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
 
         raise PlannerError(f"designer labels steer the learned planner; the {planner} planner does not use them")
     heightfield = target if isinstance(target, Heightfield) else load_target(target, pixel_mm, depth_mm, board)
+    heightfield = with_wood_seed(heightfield, wood_seed)
     bundle = None if planner == "boolean" else load_bundle(models)
     if isinstance(robot, str):
         from robot_model import Robot

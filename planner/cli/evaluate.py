@@ -1,7 +1,9 @@
 """``carve evaluate``: carve a plan on the virtual workshop and print the result as JSON."""
 
 import json
+from dataclasses import replace
 
+from planner.cli.wood_options import add_wood_seed_option
 from planner.evaluate import evaluate_plan
 from planner.plan import Plan
 from targets.io import load_target
@@ -23,11 +25,15 @@ def add_parser(commands):
     parser.add_argument("--pixel-mm", type=float, default=None, help="grid pixel size in mm (patterns default to 0.5)")
     parser.add_argument("--depth-mm", type=float, default=None, help="full-scale depth of a PNG, or a pattern's depth (mm)")
     parser.add_argument("--seed", type=int, default=0, help="fixes the workshop's wood")
+    add_wood_seed_option(parser, "judge the plan on wood N of its board's species instead of the plan's own "
+                                 "(its board's wood_seed, else the nominal wood)")
     parser.set_defaults(run=run)
 
 
 def run(args):
     plan = Plan.load(args.plan)
+    if args.wood_seed is not None:
+        plan = replace(plan, board={**plan.board, "wood_seed": args.wood_seed})
     target = load_target(args.target, pixel_mm=args.pixel_mm, depth_mm=args.depth_mm)
     evaluation, _ = evaluate_plan(plan, target, seed=args.seed)
     print(json.dumps(evaluation.to_dict(), indent=1))

@@ -3,7 +3,9 @@
 import argparse
 from pathlib import Path
 
+from planner.api import with_wood_seed
 from planner.cli.robot_options import add_robot_options, robot_cell
+from planner.cli.wood_options import add_wood_seed_option
 from planner.panel import PLANNERS, PanelSettings, plan_panel
 from planner.strategies import STROKE_TIME_LIMIT_S
 from targets.io import load_target
@@ -31,6 +33,8 @@ def add_parser(commands):
                         help="solver time the learned planner may spend on one stroke; a stroke that runs out is "
                              f"dropped and noted in the plan (default {STROKE_TIME_LIMIT_S:g} s)")
     add_robot_options(parser, allow_none=True)
+    add_wood_seed_option(parser, "write wood N of the board's species into the plan's board, the wood carve "
+                                 "evaluate judges it on (default: none, the species' nominal wood)")
     parser.add_argument("--avoid-label", nargs="+", default=(), metavar="LABEL",
                         help="designer labels to keep off, e.g. rough_surface: every ensemble member's logit <= -margin")
     parser.add_argument("--want-label", nargs="+", default=(), metavar="LABEL",
@@ -50,7 +54,7 @@ def run(args):
         from planner.errors import PlannerError
 
         raise PlannerError(f"cannot write plan {args.out}: folder {Path(args.out).parent} does not exist")
-    target = load_target(args.target, pixel_mm=args.pixel_mm, depth_mm=args.depth_mm)
+    target = with_wood_seed(load_target(args.target, pixel_mm=args.pixel_mm, depth_mm=args.depth_mm), args.wood_seed)
     from planner.stroke.constraints import DEFAULT_CONSTRAINTS
     from planner.stroke.costs import DEFAULT_COSTS
     from planner.stroke.designer import designer_label_terms

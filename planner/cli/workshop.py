@@ -1,11 +1,15 @@
 """``carve workshop``: a simulated recording session, written as a cut dataset."""
 
-from nets.dataset import load_dataset, save_dataset
+import numpy as np
+
+from nets.dataset import CutDataset, load_dataset, save_dataset
 from nets.errors import NetsError
 from nets.workshop.designer_labels import SIMULATED_DESIGNER_LABELS
 from nets.workshop.sessions import DEFAULT_CUTS, DEFAULT_FRAMES_PER_CUT, SESSIONS, record_session
 from nets.workshop.species import SPECIES
+from nets.workshop.woods import draw_wood
 from nets.workshop.workshop import Workshop
+from planner.cli.wood_options import add_wood_seed_option
 
 
 def add_parser(commands):
@@ -14,6 +18,7 @@ def add_parser(commands):
         description="Simulate one of the paper's recording sessions in the virtual workshop and "
                     "write its cut dataset (contract 1) to --out. Reads --human for the robot "
                     "session's domain (without it, a default human session is simulated first). "
+                    "--wood-seed records on a drawn wood of the species instead of its nominal one. "
                     "All data it writes is simulated.")
     parser.add_argument("--session", required=True, choices=SESSIONS,
                         help="human: a skilled carver; robot: exploration inside a human dataset's "
@@ -24,6 +29,8 @@ def add_parser(commands):
                         help=f"target frames per cut (default {DEFAULT_FRAMES_PER_CUT})")
     parser.add_argument("--seed", type=int, default=0, help="fixes the wood, the choices and the noise")
     parser.add_argument("--species", default="lime", choices=sorted(SPECIES), help="wood species (default lime)")
+    add_wood_seed_option(parser, "record on wood N of the species, its constants drawn from N, and add a wood_seed "
+                                 "column (default: the species' nominal wood, no column)")
     parser.add_argument("--human", metavar="FILE.csv", help="human dataset whose domain the robot session explores")
     parser.add_argument("--designer-labels", nargs="+", default=(), choices=sorted(SIMULATED_DESIGNER_LABELS),
                         metavar="LABEL",
@@ -37,9 +44,14 @@ def run(args):
     if args.human and args.session != "robot":
         raise NetsError(f"--human is only used by the robot session, not by {args.session!r}")
     human = load_dataset(args.human) if args.human else None
-    data = record_session(args.session, Workshop(species=args.species, seed=args.seed), args.cuts,
-                          args.frames, args.seed, human=human, designer_labels=tuple(args.designer_labels))
+    workshop = Workshop.of_wood(draw_wood(args.species, args.wood_seed), seed=args.seed)
+    data = record_session(args.session, workshop, args.cuts, args.frames, args.seed, human=human,
+                          designer_labels=tuple(args.designer_labels))
+    if args.wood_seed is not None:
+        columns = {name: data[name] for name in data.column_names}
+        data = CutDataset({**columns, "wood_seed": np.full(len(data), args.wood_seed)}, source=data.source)
     path = save_dataset(data, args.out)
     labelled = "".join(f"; {name} on {int(data[name].sum())} frames" for name in args.designer_labels)
-    print(f"wrote {data.n_cuts} simulated {args.session} cuts ({len(data)} frames) to {path}{labelled}")
+    wood = "" if args.wood_seed is None else f"; {args.species} wood {args.wood_seed}"
+    print(f"wrote {data.n_cuts} simulated {args.session} cuts ({len(data)} frames) to {path}{labelled}{wood}")
 
