@@ -78,6 +78,7 @@ def test_demo_runs_the_whole_pipeline(tmp_path):
     done = carve("demo", "--out", tmp_path / "out")
     assert done.returncode == 0, done.stderr
     assert "simulated" in done.stdout and "check-rapid passed" in done.stdout
+    assert "region RMSE" in done.stdout and "of the region within 0.5 mm, coverage" in done.stdout
     for name in ("plan.json", "evaluation.json", "timing.json", "carving.mod", "report.html", "surfaces.png",
                  "strokes.png", "success_region.png", "carved.glb"):
         assert (tmp_path / "out" / name).stat().st_size > 0, name

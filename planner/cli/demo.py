@@ -60,9 +60,15 @@ def run(args):
     print()
     print(f"{DEMO_TARGET}: {len(carving.plan.cuts)} cuts in {len(carving.plan.passes())} passes, "
           f"{carving.plan.n_frames} frames")
-    print(f"on the virtual workshop (simulated): RMSE {s['rmse_mm']:.3f} mm, largest overcut {s['max_overcut_mm']:.2f} mm, "
+    print(f"on the virtual workshop (simulated): region RMSE {s['region_rmse_mm']:.3f} mm (board "
+          f"{s['rmse_mm']:.3f} mm), {100 * s['region_within_fraction']:.1f} % of the region within "
+          f"{s['band_mm']:g} mm, coverage {100 * s['coverage']:.1f} %, largest overcut {s['max_overcut_mm']:.2f} mm, "
           f"{evaluation.tool_damaging_frames} tool-damaging frames, {s['removed_volume_mm3'] / 1000:.1f} of "
           f"{s['target_volume_mm3'] / 1000:.1f} cm^3 removed")
+    if evaluation.belief is not None:
+        belief = evaluation.belief
+        print(f"the plan's own prediction: region RMSE {belief['region_rmse_mm']:.3f} mm against the target (planning "
+              f"error), {belief['belief_vs_carved_region_rmse_mm']:.3f} mm against the workshop's carving (model error)")
     print(f"on the IRB 1600: cycle time {timing.total_s:.1f} s (cutting {timing.cutting_s:.1f} s, air "
           f"{timing.air_s:.1f} s), {len(timing.problems)} timing notes; RAPID: {len(program.cuts)} cuts, "
           f"check-rapid {'passed' if report.is_success() else 'FAILED'}")
