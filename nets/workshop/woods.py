@@ -136,7 +136,7 @@ class Wood:
                 **{name: getattr(self.model, name) for name in MODEL_RANGES}}
 
     def describe(self) -> str:
-        """One line for a report, e.g. ``lime wood 3 (simulated): density 512 kg/m^3, ...``."""
+        """One line for a report: ``lime wood 3 (simulated): density 534 kg/m^3, neutral clearance 11.5 deg, ...``"""
         seed = "nominal" if self.wood_seed is None else f"wood {self.wood_seed}"
         m, s = self.model, self.species
         return (f"{s.name} {seed} (simulated): density {s.density_kg_m3:.0f} kg/m^3, neutral clearance "
@@ -153,8 +153,8 @@ def draw_wood(species: str | Species = "lime", wood_seed: int | None = None) -> 
         ``"lime"``, ``"pine"``, ``"oak"``, or a custom species (its nominal constants).
     wood_seed : int or None
         0 to :data:`WOOD_SEED_MAX`. Draws every constant of :data:`SPECIES_RANGES` and
-        :data:`MODEL_RANGES` from ``numpy.random.default_rng([wood_seed, stream])``, the stream
-        fixed by the species' name, so a species' wood ``n`` is always the same wood and lime's
+        :data:`MODEL_RANGES` from ``numpy.random.default_rng([wood_seed, stream, crc32(name)])``,
+        a stream fixed by the species' name, so a species' wood ``n`` is always the same wood and lime's
         wood ``n`` is drawn independently of oak's. None gives the species and
         ``CuttingModel()`` unchanged.
 
