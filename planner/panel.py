@@ -10,20 +10,22 @@ planned as laid out is recorded in the plan's notes.
 import math
 import os
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from tqdm import tqdm
 
 from planner.grooves import cut_groove, half_segment_mm
+from planner.guard import choose, nets_carving, with_predictions
+from planner.passes import FINISHING, PassSettings, schedule
 from planner.plan import Cut, Plan
 from planner.reachability import RobotAwarePlanner, RobotCell, StrokePath
 from planner.strategies import (BOOLEAN_ANGLE_DEG, BOOLEAN_FEED_MM_S, STROKE_TIME_LIMIT_S, IdealGouge, LearnedPlanner,
-                                human_medians)
+                                human_medians, shallowest_trusted_cut_mm)
 from planner.stroke import StrokeRequest
 from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
-from planner.stroke.designer import check_designer_terms
+from planner.stroke.designer import DESIGNER_TERMS, check_designer_terms
 from robot_model.gouge import DEFAULT_GOUGE
 from targets.carving import Stroke, carve
 from targets.heightfield import Heightfield
@@ -44,8 +46,8 @@ class PanelSettings:
     workers : int or None
         Processes for the learned planner (default: the machine's cores); 1 plans in-process.
     clean_up_passes : int
-        Passes allowed beyond the layers the target's depth needs (``max depth / max_cut_mm``,
-        rounded up), to take off what the planned cuts are expected to leave.
+        Finishing passes allowed after the first, to take off what the planned cuts are
+        expected to leave.
     progress : bool
     robot : RobotCell or None
         When given, every stroke is checked on the robot as it is planned, and re-planned inside
@@ -56,6 +58,12 @@ class PanelSettings:
     stroke_time_limit_s : float
         The solver time the learned planner may spend on one stroke (s); a stroke that runs
         out is dropped, and the plan's notes say so.
+    passes : PassSettings
+        The finishing allowance, the finishing scallop and the shortest cut
+        (:mod:`planner.passes`).
+    guard : bool
+        Whether the learned planner checks its plan against the geometric plans of the same
+        layout in its nets' belief and returns the better (:mod:`planner.guard`).
     """
 
     layout: LayoutSettings = LayoutSettings()
@@ -67,6 +75,8 @@ class PanelSettings:
     stroke_costs: tuple = DEFAULT_COSTS
     stroke_constraints: tuple = DEFAULT_CONSTRAINTS
     stroke_time_limit_s: float = STROKE_TIME_LIMIT_S
+    passes: PassSettings = PassSettings()
+    guard: bool = True
 
 
 @dataclass(frozen=True)
@@ -80,7 +90,33 @@ class PanelResult:
 
 def plan_panel(target: Heightfield, planner: str = "learned", bundle=None, settings: PanelSettings = PanelSettings(),
                gouge=DEFAULT_GOUGE) -> PanelResult:
-    """Plan every pass of ``target`` with ``planner`` (one of :data:`PLANNERS`)."""
+    """Plan every pass of ``target`` with ``planner`` (one of :data:`PLANNERS`).
+
+    Roughing passes take the target down to a finishing allowance above it, finishing passes
+    take the rest (:mod:`planner.passes`); each pass is laid out on the surface the planner
+    expects the earlier ones to have left. The learned planner then checks its plan against
+    the Boolean and constant plans of the same layout in its nets' belief, and returns the
+    better (:mod:`planner.guard`), unless ``settings.guard`` is off or designer labels are
+    asked for (the geometric plans know nothing of them).
+    """
+    result = _plan_passes(target, planner, bundle, settings, gouge)
+    designer = any(isinstance(term, DESIGNER_TERMS) for term in settings.stroke_costs + settings.stroke_constraints)
+    if planner != "learned" or not settings.guard or designer:
+        return result
+    results, beliefs = {"learned": result}, {"learned": nets_carving(result.plan, target, bundle)}
+    baselines = ("boolean", "constant") if bundle.training_data.get("session_medians", {}).get("human") else ("boolean",)
+    for name in baselines:
+        results[name] = _plan_passes(target, name, bundle, replace(settings, progress=False), gouge)
+        beliefs[name] = nets_carving(results[name].plan, target, bundle)
+    chosen, note = choose(beliefs, target)
+    if chosen == "learned":
+        return replace(result, plan=replace(result.plan, notes=tuple(result.plan.notes) + (note,)))
+    return PanelResult(with_predictions(results[chosen].plan, beliefs[chosen], "learned", note),
+                       beliefs[chosen].surface, result.solve_times_s)
+
+
+def _plan_passes(target: Heightfield, planner: str, bundle, settings: PanelSettings, gouge) -> PanelResult:
+    """Every pass of ``target`` with one strategy, as laid out."""
     strategy = _strategy(planner, bundle, gouge)
     if strategy is None:   # refused here, before the worker processes start
         check_designer_terms(bundle, settings.stroke_costs + settings.stroke_constraints)
@@ -88,23 +124,32 @@ def plan_panel(target: Heightfield, planner: str = "learned", bundle=None, setti
     current = target.with_depth(np.zeros(target.shape))
     cuts, notes, times = [], [], []
     number = 1
-    layers = math.ceil(target.max_depth_mm / settings.layout.max_cut_mm - 1e-9)
+    passes = schedule(target, settings.layout, settings.passes, gouge,
+                      shallowest_trusted_cut_mm(bundle) if bundle is not None else 0.0, settings.clean_up_passes)
+    tolerance = settings.layout.tolerance_mm
     with _Runner(strategy, bundle, settings) as runner:
-        for index in range(min(settings.layout.max_passes, layers + settings.clean_up_passes)):
-            if not (target.depth_mm - current.depth_mm > settings.layout.tolerance_mm).any():
-                break
-            laid = lay_out_pass(target, current, index, gouge, settings.layout, first_number=number)
+        for step in passes:
+            if not (step.aim.depth_mm - current.depth_mm > tolerance).any():
+                if step.kind == FINISHING:
+                    break
+                continue
+            laid = lay_out_pass(step.aim, current, step.index, gouge, step.layout, first_number=number)
             if not laid.strokes:
-                break
+                continue
             number += len(laid.strokes)
             requests, sources = [], []
             for stroke in laid.strokes:
+                if stroke.target_length_mm < settings.passes.min_cut_mm - 1e-9:
+                    notes.append(_short_note(stroke.name, stroke.target_length_mm, settings.passes.min_cut_mm))
+                    continue
                 for part, suffix, note in _split_long(stroke, max_stroke):
                     path = StrokePath(stroke.x_mm[part], stroke.y_mm[part], stroke.heading_deg, stroke.surface_mm[part])
-                    requests.append((_request(target, stroke, part, settings.layout, gouge), path))
+                    request = _request(target, stroke, part, step.layout, gouge, finishing=step.kind == FINISHING)
+                    requests.append((request, path))
                     sources.append((stroke, part, stroke.name + suffix, note))
-            results = runner.map(requests, f"pass {index}")
+            results = runner.map(requests, f"pass {step.index} ({step.kind})")
             predicted_strokes = []
+            spacing = step.layout.frame_spacing_mm
             for (stroke, part, base_name, split_note), pieces in zip(sources, results):
                 for k, piece in enumerate(pieces):
                     name = base_name + (f"-{k + 1}" if len(pieces) > 1 else "")
@@ -112,14 +157,18 @@ def plan_panel(target: Heightfield, planner: str = "learned", bundle=None, setti
                         notes.append({"stroke": name, "action": text.split(":")[0], "reason": text})
                     if piece.planned is None:
                         continue
+                    if piece.frames.size * spacing < settings.passes.min_cut_mm - 1e-9:
+                        notes.append(_short_note(name, piece.frames.size * spacing, settings.passes.min_cut_mm))
+                        continue
                     frames = part[piece.frames]
-                    cuts.append(Cut(name, index, tuple(_frames(stroke, frames, piece))))
+                    cuts.append(Cut(name, step.index, tuple(_frames(stroke, frames, piece))))
                     predicted_strokes.append(_predicted_stroke(stroke, frames, piece.planned, gouge, name))
                     times.append(piece.planned.solve_time_s)
             after = carve(current, predicted_strokes)
-            if not (after.depth_mm - current.depth_mm > settings.layout.tolerance_mm).any():
-                break   # the planned cuts remove nothing more: stop rather than repeat the pass
+            progress = (after.depth_mm - current.depth_mm > tolerance).any()
             current = after
+            if not progress and step.kind == FINISHING:
+                break   # the planned cuts remove nothing more: stop rather than repeat the pass
     plan = Plan(board=target.board.to_dict(), tool={"name": gouge.name, "width_mm": gouge.width_mm,
                                                      "radius_mm": gouge.radius_mm},
                 cuts=tuple(cuts), planner=planner, notes=tuple(notes),
@@ -159,19 +208,27 @@ def _split_long(stroke, max_stroke_mm):
     return [(part, f"-{chr(97 + k)}", note) for k, part in enumerate(np.array_split(np.arange(n), pieces))]
 
 
-def _request(target, stroke, part, layout, gouge) -> StrokeRequest:
+def _request(target, stroke, part, layout, gouge, finishing: bool) -> StrokeRequest:
     surface = stroke.surface_mm[part]
     wanted = np.maximum(stroke.depth_mm[part] - surface, 0.0)
     limit = np.maximum(stroke.limit_depth_mm[part] - surface, 0.0)
-    # A finishing stroke is asked to reach the target itself (not a layer above it).
-    reaches = stroke.depth_mm[part] >= target.depth_at(stroke.x_mm[part], stroke.y_mm[part]) - layout.tolerance_mm
-    finishing = bool(np.mean(reaches) >= 0.5)
+    if finishing:
+        # A finishing stroke tracks the target where it reaches it; one that only takes a layer
+        # towards it (a roughing stroke was dropped there) removes the most within the limit.
+        reaches = stroke.depth_mm[part] >= target.depth_at(stroke.x_mm[part], stroke.y_mm[part]) - layout.tolerance_mm
+        finishing = bool(np.mean(reaches) >= 0.5)
     spacing = layout.frame_spacing_mm
     s = (np.arange(part.size) + 0.5) * spacing
     return StrokeRequest(grain_angle_deg=np.full(part.size, stroke.grain_angle_deg), s_mm=s,
                          target_length_mm=part.size * spacing, target_depth_mm=wanted,
                          target_width_mm=gouge.width_at_depth(wanted), limit_depth_mm=limit,
                          step_mm=np.full(part.size, spacing), finishing=finishing)
+
+
+def _short_note(name: str, length_mm: float, min_cut_mm: float) -> dict:
+    return {"stroke": name, "action": "dropped",
+            "reason": f"dropped: {length_mm:.0f} mm is shorter than the {min_cut_mm:g} mm shortest cut a gouge takes "
+                      "(entry, body and exit); a later pass takes what it would have carved"}
 
 
 def _frames(stroke, frames, piece):

@@ -131,8 +131,7 @@ class LearnedPlanner:
         return self._problems[key]
 
     def _shallowest_trained_cut(self) -> float:
-        box = dict(zip(self.bundle.domain.columns, self.bundle.domain.low))
-        return max(float(box.get("target_depth_mm", 0.0)), self.bounds.depth_mm[0])
+        return shallowest_trusted_cut_mm(self.bundle, self.bounds)
 
     def warm_start(self, request: StrokeRequest):
         """Commands the inverse net proposes for the wanted geometry, or a carver's defaults."""
@@ -252,6 +251,13 @@ def _attempts(constraints) -> list:
             (_with_margin(constraints, 0.0, DesignerLabelMargin), f"relaxed: designer-label margin to 0 (predicted {sides})"),
             (without, f"relaxed: designer label {labels} not enforced (no plan for this stroke kept to it)"),
             (_with_margin(without, 0.0), f"{classifier_relaxed}; designer label {labels} not enforced")]
+
+
+def shallowest_trusted_cut_mm(bundle, bounds: ToolBounds = ToolBounds()) -> float:
+    """The shallowest commanded cut the learned planner plans (mm): the shallowest in the nets'
+    training data (their domain's box), or the tool bounds' lowest depth if that is deeper."""
+    box = dict(zip(bundle.domain.columns, bundle.domain.low))
+    return max(float(box.get("target_depth_mm", 0.0)), float(bounds.depth_mm[0]))
 
 
 def human_medians(bundle) -> tuple:
