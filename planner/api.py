@@ -22,6 +22,7 @@ from pathlib import Path
 
 from nets.bundle import ModelBundle
 from planner.panel import PanelSettings, plan_panel
+from planner.passes import PassSettings
 from planner.plan import Plan
 from planner.reachability import RobotCell
 from planner.stroke.constraints import DEFAULT_CONSTRAINTS
@@ -91,7 +92,8 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
                 depth_mm: float | None = None, board: Board | None = None, workers: int | None = None,
                 progress: bool = False, robot: RobotCell | str | None = "irb1600-10-1.45", avoid_labels=(),
                 want_labels=(), label_margin: float | None = 1.0, label_weight: float = 0.0,
-                wood_seed: int | None = None) -> PlannedCarving:
+                wood_seed: int | None = None, passes: PassSettings = PassSettings(),
+                guard: bool = True) -> PlannedCarving:
     """Plan a target from any source of contract 3.
 
     Parameters
@@ -120,6 +122,11 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
     wood_seed : int, optional
         Which wood of the board's species the plan is judged on, written into its board
         (:func:`with_wood_seed`); by default the target's board decides (the nominal wood).
+    passes : PassSettings
+        The finishing allowance, the finishing scallop and the shortest cut (:mod:`planner.passes`).
+    guard : bool
+        Check the learned plan against the Boolean and constant plans of the same layout in the
+        nets' belief and return the better (:mod:`planner.guard`).
     """
     designer_constraints, designer_costs = designer_label_terms(avoid_labels, want_labels, label_margin, label_weight)
     if (designer_constraints or designer_costs) and planner != "learned":
@@ -134,6 +141,6 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
 
         robot = RobotCell(Robot.load(robot))
     settings = PanelSettings(workers=workers, progress=progress, robot=robot, stroke_costs=DEFAULT_COSTS + designer_costs,
-                             stroke_constraints=DEFAULT_CONSTRAINTS + designer_constraints)
+                             stroke_constraints=DEFAULT_CONSTRAINTS + designer_constraints, passes=passes, guard=guard)
     result = plan_panel(heightfield, planner, bundle, settings)
     return PlannedCarving(result.plan, heightfield, result.predicted)

@@ -148,3 +148,16 @@ def test_the_guard_returns_geometry_when_the_learned_strokes_are_believed_worse(
 def test_the_guard_keeps_a_learned_plan_believed_no_worse(deep_plan):
     _, result = deep_plan
     assert any(n["action"] in ("checked", "fallback") for n in result.plan.notes)
+
+
+@pytest.mark.parametrize("option, value", [("--min-cut-mm", "-3"), ("--finish-allowance-mm", "nan"),
+                                           ("--finish-scallop-mm", "x")])
+def test_carve_plan_refuses_bad_pass_options_by_name(option, value, tmp_path):
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-m", "planner.cli", "plan", "--target", "pattern:flutes", "--planner",
+                           "boolean", "--out", str(tmp_path / "plan.json"), option, value],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode != 0 and option in done.stderr.strip().splitlines()[-1]
+    assert not (tmp_path / "plan.json").exists()

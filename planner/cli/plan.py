@@ -1,12 +1,14 @@
 """``carve plan``: plan a target into a plan (contract 2)."""
 
 import argparse
+import math
 from pathlib import Path
 
 from planner.api import with_wood_seed
 from planner.cli.robot_options import add_robot_options, robot_cell
 from planner.cli.wood_options import add_wood_seed_option
 from planner.panel import PLANNERS, PanelSettings, plan_panel
+from planner.passes import PassSettings
 from planner.strategies import STROKE_TIME_LIMIT_S
 from targets.io import load_target
 
@@ -19,7 +21,9 @@ def add_parser(commands):
                     "learned NLP, or a baseline with --planner), check every stroke on the robot (--robot, --board-origin-mm, "
                     "--board-yaw-deg) and re-plan it inside the tool angles the robot reaches, and write the plan "
                     "(contract 2) as JSON to --out. --avoid-label and --want-label steer the learned planner by "
-                    "designer labels the bundle has learned (carve train --labels).")
+                    "designer labels the bundle has learned (carve train --labels). Roughing passes leave a finishing allowance that "
+                    "close-spaced finishing passes take; the learned plan is checked against the Boolean and constant "
+                    "plans of the same layout in its nets' belief and the better returned (--no-guard: never).")
     parser.add_argument("--target", required=True, metavar="TARGET", help="a target file or pattern:NAME")
     parser.add_argument("--models", metavar="DIR", help="a model bundle (default: the one shipped with the package)")
     parser.add_argument("--out", required=True, metavar="PLAN.json", help="where to write the plan")
@@ -32,6 +36,20 @@ def add_parser(commands):
     parser.add_argument("--stroke-time-limit-s", type=float, default=STROKE_TIME_LIMIT_S, metavar="S",
                         help="solver time the learned planner may spend on one stroke; a stroke that runs out is "
                              f"dropped and noted in the plan (default {STROKE_TIME_LIMIT_S:g} s)")
+    defaults = PassSettings()
+    parser.add_argument("--finish-allowance-mm", type=_positive_mm, default=defaults.finish_allowance_mm, metavar="MM",
+                        help="stock the roughing passes leave for the finishing pass (default "
+                             f"{defaults.finish_allowance_mm:g} mm; at least {defaults.trusted_margin_mm:g} mm over "
+                             "the shallowest cut the nets were trained on)")
+    parser.add_argument("--finish-scallop-mm", type=_positive_mm, default=defaults.finish_scallop_mm, metavar="MM",
+                        help="ridge height the finishing strokes may leave between them; sets their stepover "
+                             f"(default {defaults.finish_scallop_mm:g} mm)")
+    parser.add_argument("--min-cut-mm", type=_positive_mm, default=defaults.min_cut_mm, metavar="MM",
+                        help=f"the shortest cut planned (default {defaults.min_cut_mm:g} mm); shorter strokes are left "
+                             "out and noted")
+    parser.add_argument("--no-guard", action="store_true",
+                        help="return the learned plan even where the nets believe the Boolean or constant plan of the "
+                             "same layout carves the target better")
     add_robot_options(parser, allow_none=True)
     add_wood_seed_option(parser, "write wood N of the board's species into the plan's board, the wood carve "
                                  "evaluate judges it on (default: none, the species' nominal wood)")
@@ -68,7 +86,9 @@ def run(args):
     bundle = ModelBundle.load(args.models or DEFAULT_BUNDLE_DIR) if args.planner != "boolean" else None
     settings = PanelSettings(workers=args.workers, robot=robot_cell(args), stroke_costs=DEFAULT_COSTS + costs,
                              stroke_constraints=DEFAULT_CONSTRAINTS + constraints,
-                             stroke_time_limit_s=args.stroke_time_limit_s)
+                             stroke_time_limit_s=args.stroke_time_limit_s, guard=not args.no_guard,
+                             passes=PassSettings(finish_allowance_mm=args.finish_allowance_mm,
+                                                 finish_scallop_mm=args.finish_scallop_mm, min_cut_mm=args.min_cut_mm))
     result = plan_panel(target, args.planner, bundle, settings)
     path = result.plan.save(args.out)
     plan = result.plan
@@ -80,6 +100,17 @@ def run(args):
                       for verb, labels in (("avoided", args.avoid_label), ("wanted", args.want_label)) if labels)
     print(f"wrote {path}: {args.planner} plan, {len(plan.cuts)} cuts in {len(plan.passes())} passes, {plan.n_frames} "
           f"frames; strokes not planned as laid out: {summary}{steered}")
+
+
+def _positive_mm(text):
+    """A finite length > 0 mm."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of mm") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0 mm")
+    return value
 
 
 def _margin(text):
