@@ -168,7 +168,8 @@ def test_learned_planner_on_a_tiny_board(server):
     ({"pattern": "rosette", "pixel_mm": 9}, "pixel_mm: Input should be less than or equal to 5"),
     ({"pattern": "rosette", "pixel_mm": "fine"}, "pixel_mm: Input should be a valid number"),
     ({"pattern": "rosette", "planner": "fast"}, "planner: Input should be 'learned', 'boolean' or 'constant'"),
-    ({"pattern": "gargoyle"}, "pattern: Input should be 'flutes', 'rosette', 'scallops' or 'waves'"),
+    ({"pattern": "gargoyle"}, "pattern: Input should be 'dish', 'flutes', 'groove', 'ripples', 'rosette', "
+                              "'scallops', 'terraces' or 'waves'"),
     ({"pattern": "rosette", "board": {"length_mm": 1e6}}, "board.length_mm: Input should be less than or equal to"),
     ({"pattern": "rosette", "board": {"species": "balsa"}}, "board.species: Input should be"),
     ({"pattern": "rosette", "colour": "red"}, "colour: Extra inputs are not permitted"),

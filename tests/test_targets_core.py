@@ -26,7 +26,8 @@ def test_pattern_options_scale_it():
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    (dict(name="spiral"), "pattern 'spiral' is unknown; the built-in patterns are flutes, rosette, scallops, waves"),
+    (dict(name="spiral"), "pattern 'spiral' is unknown; the built-in patterns are dish, flutes, groove, ripples, "
+                          "rosette, scallops, terraces, waves"),
     (dict(name="waves", depth_mm=-1.0), "pattern depth is -1.0; it must be a finite number > 0 mm"),
     (dict(name="waves", pixel_mm=0.0), "pixel size 0.0 mm must be > 0"),
     (dict(name="waves", pixel_mm=0.7), "must be > 0 and divide the board's length (300 mm)"),
