@@ -7,9 +7,10 @@ def add_parser(commands):
     parser = commands.add_parser(
         "target", help="load a target and write it as .npy, .png, .stl, .ply, .glb or .3dm",
         description="Read a target (contract 3: .npy, 8- or 16-bit grayscale .png, .stl, .obj, .ply, .glb, .3dm, "
-                    "or pattern:NAME for flutes, waves, scallops, rosette) onto a grid of --pixel-mm and write it to "
-                    "--out: .npy (depths in mm), .png (a 16-bit heightmap that loads back; --colour for a picture "
-                    "with a colour scale), or a closed mesh of the carved board (.stl, .ply, .glb, .3dm).")
+                    "or pattern:NAME for flutes, waves, scallops, rosette, dish, terraces, groove, ripples) onto a "
+                    "grid of --pixel-mm and write it to --out: .npy (depths in mm), .png (a 16-bit heightmap that "
+                    "loads back; --colour for a picture with a colour scale), or a closed mesh of the carved board "
+                    "(.stl, .ply, .glb, .3dm).")
     parser.add_argument("target", metavar="TARGET", help="a target file or pattern:NAME")
     parser.add_argument("--out", required=True, metavar="FILE", help="where to write it; the suffix picks the format")
     parser.add_argument("--pixel-mm", type=float, default=None, help="grid pixel size in mm (a pattern defaults to 0.5)")
