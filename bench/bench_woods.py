@@ -45,6 +45,7 @@ def bundle_for(species, wood_seed, cache: Path):
         return ModelBundle.load(folder), 0.0
     start = time.perf_counter()
     report = train_bundle(data, seed=0, progress=False)
+    folder.parent.mkdir(parents=True, exist_ok=True)
     report.bundle.save(folder)
     return report.bundle, time.perf_counter() - start
 

@@ -46,9 +46,16 @@ class SkilledCarver:
     enter (settling over ``entry_settle_mm``), lowered by ``exit_lower_deg`` over the last
     ``exit_fraction`` of the cut to lift out, with a tremor of ``tremor_deg`` correlated over
     ``tremor_correlation_mm`` of travel. Feed swells in the middle of the cut.
+
+    A share ``finishing_share`` of the cuts are finishing cuts, as a carver takes them to bring a
+    surface to its final form: shallow (``finishing_depth_range_mm``, eased the same way), drawn
+    from a stream of their own so that the other cuts stay as they were. They give the nets, and
+    the robot session that explores the carver's domain, the shallow cuts a finishing pass needs.
     """
 
     depth_range_mm: tuple = (1.2, 3.2)
+    finishing_share: float = 0.3
+    finishing_depth_range_mm: tuple = (0.3, 1.0)
     clearance_range_deg: tuple = (4.0, 9.0)
     feed_range_mm_s: tuple = (12.0, 30.0)
     length_range_mm: tuple = (40.0, 150.0)
@@ -145,6 +152,9 @@ def record_human_session(workshop: Workshop, n_cuts: int, frames_per_cut: int, s
     g = np.deg2rad(grain)
     ease = 1.0 - carver.across_ease * np.sin(g) ** 2 - carver.against_ease * np.maximum(0.0, -np.cos(g))
     depth = rng.uniform(*carver.depth_range_mm, n_cuts) * ease
+    finishing_rng = np.random.default_rng([seed, 5])
+    finishing = finishing_rng.random(n_cuts) < carver.finishing_share
+    depth = np.where(finishing, finishing_rng.uniform(*carver.finishing_depth_range_mm, n_cuts) * ease, depth)
     base_angle = workshop.gouge.bevel_deg + rng.uniform(*carver.clearance_range_deg, n_cuts)
     feed = rng.uniform(*carver.feed_range_mm_s, n_cuts) * (0.5 + 0.5 * ease)
     length = rng.uniform(*carver.length_range_mm, n_cuts)
