@@ -11,8 +11,16 @@ grain, never against it (its grain angle is at most 90 deg). Along each stroke, 
 section to reach every pixel of the stroke's band — the deepest it may go without cutting
 below the target, and the grain angle of its heading.
 
+A curved groove, a ring or a valley that turns is carved better by strokes that follow it
+(``targets.form_strokes``: along its valley lines, each frame with its own heading, never
+against the grain). With ``follow_form`` on, each region is laid out both ways and
+:func:`choose_strokes` keeps the straight runs unless the judge (by default
+:func:`ideal_gouge_score`, what the ideal gouge carves) finds the form-following strokes
+better by more than ``form_margin_mm``.
+
 :func:`lay_out` plans every pass assuming each one carves exactly its frames (the ideal
-gouge); a planner calls :func:`lay_out_pass` on the surface it predicts instead.
+gouge); a planner calls :func:`lay_out_pass` on the surface it predicts instead, and may pass
+its own judge.
 """
 
 from dataclasses import dataclass, field
@@ -21,9 +29,11 @@ import numpy as np
 from scipy import ndimage
 
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
-from targets.carving import Stroke, carve
+from targets.carving import carve
 from targets.errors import TargetError
+from targets.form_strokes import form_layouts
 from targets.heightfield import Heightfield
+from targets.laid_stroke import LaidStroke, band_depths
 
 
 @dataclass(frozen=True)
@@ -49,6 +59,15 @@ class LayoutSettings:
         groove of the gouge's own section) when no frame would then go deeper than this below
         the target; the pixel grid alone puts the target's slopes a fraction of a pixel off.
     max_passes : int
+    follow_form : bool
+        Lay each region out both in straight runs and along its form (``targets.form_strokes``),
+        and keep the one the judge prefers; off, straight runs only.
+    min_cut_mm : float
+        A form-following stroke split where it turns across the grain leaves pieces; one shorter
+        than this is noted.
+    form_margin_mm : float
+        How much lower (better) a form-following layout's score must be to replace the straight
+        runs: on a tie within this, the straight runs are kept.
     """
 
     max_cut_mm: float = 2.5
@@ -59,9 +78,14 @@ class LayoutSettings:
     tolerance_mm: float = 0.2
     sparse_overcut_mm: float = 0.25
     max_passes: int = 20
+    follow_form: bool = True
+    min_cut_mm: float = 15.0
+    form_margin_mm: float = 0.02
 
     def __post_init__(self):
-        for name in ("max_cut_mm", "stepover_ratio", "frame_spacing_mm", "tolerance_mm"):
+        if not np.isfinite(self.form_margin_mm) or self.form_margin_mm < 0:
+            raise TargetError(f"layout form_margin_mm is {self.form_margin_mm!r}; it must be a finite number >= 0")
+        for name in ("max_cut_mm", "stepover_ratio", "frame_spacing_mm", "tolerance_mm", "min_cut_mm"):
             value = getattr(self, name)
             if not np.isfinite(value) or value <= 0:
                 raise TargetError(f"layout {name} is {value!r}; it must be a finite number > 0")
@@ -70,73 +94,15 @@ class LayoutSettings:
 
 
 @dataclass(frozen=True)
-class LaidStroke:
-    """One stroke of a pass, its frames as arrays of shape (n_frames,).
-
-    Attributes
-    ----------
-    name : str
-        ``p{pass}-c{number}``, as plans name cuts.
-    pass_index : int
-    heading_deg, grain_angle_deg : float
-        Direction of travel from the board's x axis, and its angle to the grain (<= 90).
-    x_mm, y_mm, s_mm : ndarray
-        Frame positions, and arc length from the start of the stroke (frames sit mid-way in
-        segments of ``frame_spacing_mm``).
-    surface_mm : ndarray
-        Depth of the surface the cut meets at each frame (removed by earlier passes).
-    depth_mm : ndarray
-        Depth below the board's top the edge must reach (absolute, not below the surface).
-    limit_depth_mm : ndarray
-        Deepest the edge may go without the gouge cutting below the target anywhere in its band.
-    width_mm : ndarray
-        Width of the groove that ``depth_mm`` makes at the board's top: the gouge's chord.
-    end_depths_mm : ndarray, shape (2,)
-        The depth asked for at the stroke's start and end (s = 0 and its length), where the
-        tool enters and leaves.
-    """
-
-    name: str
-    pass_index: int
-    heading_deg: float
-    grain_angle_deg: float
-    x_mm: np.ndarray
-    y_mm: np.ndarray
-    s_mm: np.ndarray
-    surface_mm: np.ndarray
-    depth_mm: np.ndarray
-    limit_depth_mm: np.ndarray
-    width_mm: np.ndarray
-    end_depths_mm: np.ndarray
-
-    @property
-    def target_length_mm(self) -> float:
-        return float(self.s_mm[-1] + self.s_mm[0])
-
-    @property
-    def cut_depth_mm(self) -> np.ndarray:
-        """Depth of the edge below the surface it meets, at each frame."""
-        return np.maximum(self.depth_mm - self.surface_mm, 0.0)
-
-    def carving_stroke(self, gouge: Gouge = DEFAULT_GOUGE) -> Stroke:
-        """The stroke as the ideal gouge sweeps it: from its start, through its frames, to its end."""
-        half = self.s_mm[0]
-        c, s = np.cos(np.deg2rad(self.heading_deg)), np.sin(np.deg2rad(self.heading_deg))
-        x = np.r_[self.x_mm[0] - half * c, self.x_mm, self.x_mm[-1] + half * c]
-        y = np.r_[self.y_mm[0] - half * s, self.y_mm, self.y_mm[-1] + half * s]
-        depth = np.r_[self.end_depths_mm[0], self.depth_mm, self.end_depths_mm[1]]
-        return Stroke.of_gouge(x, y, depth, gouge, self.name)
-
-
-@dataclass(frozen=True)
 class LayoutPass:
     """The strokes of one pass and what they leave undone."""
 
     index: int
     strokes: tuple
-    directions_deg: tuple          # per region, from the grain axis
+    directions_deg: tuple          # per region, from the grain axis; None where it follows the form
     uncovered: np.ndarray          # bool (n_rows, n_columns): needed this pass, touched by no stroke
     surface_after: Heightfield     # the ideal gouge's result
+    notes: tuple = ()              # (stroke name, reason): where the form forced a short piece
 
 
 @dataclass(frozen=True)
@@ -198,24 +164,86 @@ def lay_out(target: Heightfield, gouge: Gouge = DEFAULT_GOUGE, settings: LayoutS
 
 
 def lay_out_pass(target: Heightfield, current: Heightfield, index: int, gouge: Gouge = DEFAULT_GOUGE,
-                 settings: LayoutSettings = LayoutSettings(), first_number: int = 1) -> LayoutPass:
-    """The strokes of one pass over ``current`` (what is removed so far) towards ``target``."""
+                 settings: LayoutSettings = LayoutSettings(), first_number: int = 1,
+                 judge=None) -> LayoutPass:
+    """The strokes of one pass over ``current`` (what is removed so far) towards ``target``.
+
+    With ``settings.follow_form``, each region is laid out in straight runs and along its form,
+    and :func:`choose_strokes` keeps one by ``judge(target, current, floor, rows, cols, gouge)``:
+    a callable that returns the score (lower is better) of a list of strokes over that region,
+    :func:`ideal_gouge_score` by default.
+    """
     if current.shape != target.shape:
         raise TargetError(f"the current surface has {current.shape} pixels but the target {target.shape}")
+    judge = judge or ideal_gouge_score
     floor = np.minimum(target.depth_mm, current.depth_mm + settings.max_cut_mm)
     needs = floor - current.depth_mm > settings.tolerance_mm
     regions, n_regions = ndimage.label(needs, structure=np.ones((3, 3)))
     stepover = settings.stepover_ratio * float(gouge.width_at_depth(settings.max_cut_mm))
-    strokes, directions = [], []
+    strokes, directions, notes = [], [], []
     for region in range(1, n_regions + 1):
         rows, cols = np.nonzero(regions == region)
         direction = _choose_direction(target, rows, cols, stepover, settings)
+        number = first_number + len(strokes)
+        chosen = _region_strokes(target, current, floor, rows, cols, direction, stepover, index, number, gouge,
+                                 settings)
+        if settings.follow_form:
+            forms = [f for f in form_layouts(target, current, floor, rows, cols, stepover, index, number, gouge,
+                                             settings) if f.strokes]
+            best = choose_strokes([chosen] + [list(f.strokes) for f in forms],
+                                  judge(target, current, floor, rows, cols, gouge), settings.form_margin_mm) if forms else 0
+            if best > 0:
+                chosen, direction = list(forms[best - 1].strokes), None
+                notes += forms[best - 1].notes
         directions.append(direction)
-        strokes += _region_strokes(target, current, floor, rows, cols, direction, stepover, index,
-                                   first_number + len(strokes), gouge, settings)
+        strokes += chosen
     after = carve(current, [s.carving_stroke(gouge) for s in strokes])
     uncovered = needs & (after.depth_mm <= current.depth_mm)
-    return LayoutPass(index, tuple(strokes), tuple(directions), uncovered, after)
+    return LayoutPass(index, tuple(strokes), tuple(directions), uncovered, after, tuple(notes))
+
+
+def choose_strokes(candidates, score, tolerance: float = 0.0) -> int:
+    """Which of several layouts of one region to keep: the index of the first candidate, unless a
+    later one scores lower than every one before it by more than ``tolerance``.
+
+    ``candidates`` is a sequence of lists of strokes, the preferred first; ``score`` maps one
+    such list to a number, lower is better (e.g. :func:`ideal_gouge_score`'s, or a planner's
+    prediction of what the strokes carve).
+
+    Examples
+    --------
+    >>> choose_strokes([["straight"], ["curved"]], lambda strokes: {"straight": 0.30, "curved": 0.29}[strokes[0]], 0.02)
+    0
+    >>> choose_strokes([["straight"], ["curved"]], lambda strokes: {"straight": 0.30, "curved": 0.10}[strokes[0]], 0.02)
+    1
+    """
+    best, best_score = 0, None
+    for k, candidate in enumerate(candidates):
+        value = float(score(candidate))
+        if best_score is None or value < best_score - tolerance:
+            best, best_score = k, value
+    return best
+
+
+def ideal_gouge_score(target, current, floor, rows, cols, gouge):
+    """The judge of a region's layouts: what the ideal gouge carves, against the pass's floor.
+
+    Returns a callable mapping a list of strokes to an RMSE (mm) over the region's pixels: of
+    what their carving strokes leave short of ``floor`` or cut below ``target`` there, with the
+    squares of any cut they add below the target outside the region summed in (a stroke that
+    carves its region well by gouging its neighbour is no better). Removal between the floor
+    and the target is no error: a later pass would take it anyway.
+    """
+    inside = np.zeros(target.shape, dtype=bool)
+    inside[rows, cols] = True
+    short_of = np.where(inside, floor, 0.0)
+    below = np.maximum(target.depth_mm, current.depth_mm)   # what earlier passes overcut is no stroke's doing
+
+    def score(strokes):
+        carved = carve(current, [s.carving_stroke(gouge) for s in strokes]).depth_mm
+        error = np.maximum(short_of - carved, 0.0) + np.maximum(carved - below, 0.0)
+        return float(np.sqrt(np.sum(error**2) / rows.size))
+    return score
 
 
 def _needs(target, current, settings):
@@ -321,36 +349,9 @@ def _line_frames(target, current, floor, rows, cols, heading, stepover, n_lines,
             v_mid = v_low + (m + 0.5 - phase) * line_spacing
             x = u_mid * np.cos(h) - v_mid * np.sin(h)
             y = u_mid * np.sin(h) + v_mid * np.cos(h)
-            needed, limit = _band_depths(target, current, floor, x, y, h, line_spacing, gouge, settings)
+            needed, limit = band_depths(target, current, floor, x, y, h, line_spacing, gouge, settings)
             u_ends = u_low + np.array([run[0], run[-1] + 1.0]) * spacing
-            ends = _band_depths(target, current, floor, u_ends * np.cos(h) - v_mid * np.sin(h),
+            ends = band_depths(target, current, floor, u_ends * np.cos(h) - v_mid * np.sin(h),
                                 u_ends * np.sin(h) + v_mid * np.cos(h), h, line_spacing, gouge, settings)
             out.append((x, y, (np.arange(run.size) + 0.5) * spacing, needed, limit, ends))
     return out
-
-
-def _band_depths(target, current, floor, x, y, heading, band, gouge, settings):
-    """Per frame: the edge depth that reaches every pixel of its band, and the deepest without overcut.
-
-    The pixels on the line across the stroke at each frame are visited; each pixel counts at
-    its own centre's distance from the stroke, so that the gouge's round section is measured
-    against the pixel exactly. ``needed`` runs over the band (half a line spacing either side),
-    ``limit`` over the whole reach of the gouge. Between frames the depth varies linearly.
-    """
-    p = target.pixel_mm
-    reach = gouge.radius_mm
-    across = np.arange(-reach, reach + 0.5 * p, 0.5 * p)
-    normal = np.array([-np.sin(heading), np.cos(heading)])
-    px = x[:, None] + across[None, :] * normal[0]
-    py = y[:, None] + across[None, :] * normal[1]
-    j, i = np.floor(px / p).astype(int), np.floor(py / p).astype(int)
-    inside = (i >= 0) & (i < target.shape[0]) & (j >= 0) & (j < target.shape[1])
-    i, j = np.clip(i, 0, target.shape[0] - 1), np.clip(j, 0, target.shape[1] - 1)
-    offset = ((j + 0.5) * p - x[:, None]) * normal[0] + ((i + 0.5) * p - y[:, None]) * normal[1]
-    sag = reach - np.sqrt(np.maximum(reach**2 - offset**2, 0.0))
-    within_reach = inside & (np.abs(offset) < reach)
-    lacking = within_reach & (np.abs(offset) <= 0.5 * band + 0.5 * p) & (
-        floor[i, j] - current.depth_mm[i, j] > settings.tolerance_mm)
-    needed = np.where(lacking, floor[i, j] + sag, 0.0).max(axis=1)
-    limit = np.where(within_reach, target.depth_mm[i, j] + sag, np.inf).min(axis=1)
-    return needed, limit

@@ -26,8 +26,8 @@ def test_every_pattern_is_covered(layouts, name):
 @pytest.mark.parametrize("name", sorted(PATTERNS))
 def test_no_stroke_is_cut_against_the_grain(layouts, name):
     for stroke in layouts[name].strokes:
-        assert stroke.grain_angle_deg <= 90.0 + 1e-9
-        assert stroke.grain_angle_deg == pytest.approx(layouts[name].target.board.grain_angle_deg(stroke.heading_deg))
+        assert np.all(stroke.grain_angles_deg <= 90.0 + 1e-9)
+        assert stroke.grain_angles_deg == pytest.approx(layouts[name].target.board.grain_angle_deg(stroke.headings_deg))
 
 
 def test_grooves_along_the_grain_are_cut_with_it_one_stroke_each(layouts):
