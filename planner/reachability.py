@@ -61,9 +61,7 @@ class RobotCell:
 
     def check(self, path: "StrokePath", tool_angle_deg, depth_mm):
         """``check_frames`` for the path's frames at the given commands, shape (n,) each."""
-        n = len(path.x_mm)
-        frames = BoardFrames(path.x_mm, path.y_mm, np.broadcast_to(path.heading_deg, (n,)),
-                             np.asarray(tool_angle_deg, float),
+        frames = BoardFrames(path.x_mm, path.y_mm, path.headings_deg, np.asarray(tool_angle_deg, float),
                              np.asarray(path.surface_mm, float) + np.asarray(depth_mm, float))
         return check_frames(frames, self.robot, self.tool, self.workobject)
 
@@ -72,17 +70,30 @@ class RobotCell:
 class StrokePath:
     """Where a stroke's frames lie on the board (arrays of shape (n,), mm and degrees).
 
-    ``surface_mm`` is the surface the stroke meets, below the board's top; a frame's commanded
-    depth is measured from it.
+    ``heading_deg`` is one heading for a straight stroke, or one per frame, shape (n,), for a
+    stroke that follows the form. ``surface_mm`` is the surface the stroke meets, below the
+    board's top; a frame's commanded depth is measured from it.
     """
 
     x_mm: np.ndarray
     y_mm: np.ndarray
-    heading_deg: float
+    heading_deg: float | np.ndarray
     surface_mm: np.ndarray
 
+    def __post_init__(self):
+        n, shape = np.shape(self.x_mm), np.shape(self.heading_deg)
+        if shape not in ((), n):
+            raise PlannerError(f"stroke path heading_deg has shape {shape}; it must be one number or one per "
+                               f"frame, shape {n}")
+
+    @property
+    def headings_deg(self) -> np.ndarray:
+        """The heading at each frame, shape (n,)."""
+        return np.broadcast_to(np.asarray(self.heading_deg, float), np.shape(self.x_mm))
+
     def part(self, frames) -> "StrokePath":
-        return StrokePath(np.asarray(self.x_mm)[frames], np.asarray(self.y_mm)[frames], self.heading_deg,
+        heading = self.heading_deg if np.ndim(self.heading_deg) == 0 else np.asarray(self.heading_deg)[frames]
+        return StrokePath(np.asarray(self.x_mm)[frames], np.asarray(self.y_mm)[frames], heading,
                           np.asarray(self.surface_mm)[frames])
 
 
