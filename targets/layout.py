@@ -61,7 +61,8 @@ class LayoutSettings:
     max_passes : int
     follow_form : bool
         Lay each region out both in straight runs and along its form (``targets.form_strokes``),
-        and keep the one the judge prefers; off, straight runs only.
+        and keep the one the judge prefers; off (the default), straight runs only. Its strokes
+        carry a heading and a grain angle per frame, which a planner must pass on frame by frame.
     min_cut_mm : float
         A form-following stroke split where it turns across the grain leaves pieces; one shorter
         than this is noted.
@@ -78,7 +79,7 @@ class LayoutSettings:
     tolerance_mm: float = 0.2
     sparse_overcut_mm: float = 0.25
     max_passes: int = 20
-    follow_form: bool = True
+    follow_form: bool = False
     min_cut_mm: float = 15.0
     form_margin_mm: float = 0.02
 
@@ -190,8 +191,10 @@ def lay_out_pass(target: Heightfield, current: Heightfield, index: int, gouge: G
         if settings.follow_form:
             forms = [f for f in form_layouts(target, current, floor, rows, cols, stepover, index, number, gouge,
                                              settings) if f.strokes]
-            best = choose_strokes([chosen] + [list(f.strokes) for f in forms],
-                                  judge(target, current, floor, rows, cols, gouge), settings.form_margin_mm) if forms else 0
+            best = 0
+            if forms:
+                best = choose_strokes([chosen] + [list(f.strokes) for f in forms],
+                                      judge(target, current, floor, rows, cols, gouge), settings.form_margin_mm)
             if best > 0:
                 chosen, direction = list(forms[best - 1].strokes), None
                 notes += forms[best - 1].notes

@@ -16,7 +16,7 @@ from robot_model.gouge import DEFAULT_GOUGE
 from targets.board import Board
 from targets.carving import Stroke, carve
 from targets.heightfield import Heightfield
-from targets.layout import lay_out_pass
+from targets.layout import LayoutSettings, lay_out_pass
 
 ROBOT = Robot.load("irb1600-10-1.45")
 
@@ -27,7 +27,7 @@ def curved():
     theta = np.linspace(-0.45 * np.pi, 0.45 * np.pi, 121)
     x, y = 110.0 + 60.0 * np.cos(theta), 100.0 + 60.0 * np.sin(theta)
     target = carve(Heightfield.flat(Board(), 2.0), [Stroke.of_gouge(x, y, np.full(x.size, 2.0), DEFAULT_GOUGE)])
-    laid = lay_out_pass(target, target.with_depth(np.zeros(target.shape)), 0)
+    laid = lay_out_pass(target, target.with_depth(np.zeros(target.shape)), 0, settings=LayoutSettings(follow_form=True))
     stroke = max(laid.strokes, key=lambda s: np.ptp(s.headings_deg) if np.ndim(s.heading_deg) else 0.0)
     assert np.ndim(stroke.heading_deg) == 1 and np.ptp(stroke.headings_deg) > 45.0
     return stroke

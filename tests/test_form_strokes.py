@@ -15,6 +15,7 @@ from targets.layout import LayoutSettings, choose_strokes, lay_out, lay_out_pass
 from targets.patterns import PATTERNS, pattern
 
 STRAIGHT = LayoutSettings(follow_form=False)
+FORM = LayoutSettings(follow_form=True)
 
 
 def groove(path_xy, depth_mm=3.0, ramp_mm=15.0, board=Board(200, 160, 40), pixel_mm=1.0, closed=False):
@@ -43,7 +44,7 @@ def arc_target():
 
 @pytest.fixture(scope="module")
 def arc_layouts(arc_target):
-    return {"straight": lay_out(arc_target, settings=STRAIGHT), "form": lay_out(arc_target)}
+    return {"straight": lay_out(arc_target, settings=STRAIGHT), "form": lay_out(arc_target, settings=FORM)}
 
 
 def region_rmse(layout, target, tolerance_mm=LayoutSettings().tolerance_mm):
@@ -66,7 +67,7 @@ def test_a_pass_laid_along_the_arc_beats_the_straight_runs_over_its_region(arc_t
     floor = np.minimum(arc_target.depth_mm, LayoutSettings().max_cut_mm)
     inside = floor > LayoutSettings().tolerance_mm
     errors = {}
-    for name, settings in (("straight", STRAIGHT), ("form", LayoutSettings())):
+    for name, settings in (("straight", STRAIGHT), ("form", FORM)):
         carved = lay_out_pass(arc_target, current, 0, settings=settings).surface_after.depth_mm
         errors[name] = float(np.sqrt(np.mean(np.maximum(floor - carved, 0.0)[inside] ** 2)))
     assert errors["form"] < 0.5 * errors["straight"]
@@ -74,7 +75,7 @@ def test_a_pass_laid_along_the_arc_beats_the_straight_runs_over_its_region(arc_t
 
 @pytest.mark.parametrize("path", ["arc", "ring"])
 def test_no_frame_is_cut_against_the_grain(arc_layouts, path):
-    layout = arc_layouts["form"] if path == "arc" else lay_out(groove(ring(), closed=True))
+    layout = arc_layouts["form"] if path == "arc" else lay_out(groove(ring(), closed=True), settings=FORM)
     board = layout.target.board
     for stroke in layout.strokes:
         assert np.all(stroke.grain_angles_deg <= 90.0 + 1e-9), stroke.name
@@ -83,7 +84,7 @@ def test_no_frame_is_cut_against_the_grain(arc_layouts, path):
 
 def test_a_ring_is_split_where_it_turns_across_the_grain():
     target = groove(ring(), closed=True)
-    layout = lay_out(target)
+    layout = lay_out(target, settings=FORM)
     first = layout.passes[0]
     assert first.directions_deg == (None,)
     # Each half of the ring runs from across the grain through with it and back to across.
@@ -126,7 +127,7 @@ def test_the_carving_stroke_leaves_along_each_end_frames_own_heading(arc_layouts
 
 def test_straight_patterns_are_laid_out_as_before():
     target = pattern("flutes", pixel_mm=1.0)
-    before, after = lay_out(target, settings=STRAIGHT), lay_out(target)
+    before, after = lay_out(target, settings=STRAIGHT), lay_out(target, settings=FORM)
     assert len(after.strokes) == len(before.strokes) == 6
     for old, new in zip(before.strokes, after.strokes):
         assert new.heading_deg == old.heading_deg == 0.0 and np.ndim(new.heading_deg) == 0
@@ -136,6 +137,7 @@ def test_straight_patterns_are_laid_out_as_before():
 
 
 def test_follow_form_off_lays_straight_runs_only(arc_layouts):
+    assert not LayoutSettings().follow_form
     for laid in arc_layouts["straight"].passes:
         assert None not in laid.directions_deg and laid.notes == ()
         assert all(np.ndim(s.heading_deg) == 0 for s in laid.strokes)
@@ -166,8 +168,8 @@ def test_the_judge_can_be_replaced(arc_target):
     def fewest_frames(target, current, floor, rows, cols, gouge):
         return lambda strokes: -sum(len(s.s_mm) for s in strokes)   # a judge that wants the most frames
 
-    ideal = lay_out_pass(arc_target, current, 0)
-    odd = lay_out_pass(arc_target, current, 0, judge=fewest_frames)
+    ideal = lay_out_pass(arc_target, current, 0, settings=FORM)
+    odd = lay_out_pass(arc_target, current, 0, settings=FORM, judge=fewest_frames)
     assert sum(len(s.s_mm) for s in odd.strokes) > sum(len(s.s_mm) for s in ideal.strokes)
 
 
@@ -192,6 +194,6 @@ def test_a_heading_per_frame_must_match_the_frames():
 @pytest.mark.skipif("groove" not in PATTERNS, reason="pattern:groove is not built in here")
 def test_the_built_in_curved_groove_is_followed():
     target = pattern("groove", pixel_mm=2.0)
-    straight, form = lay_out(target, settings=STRAIGHT), lay_out(target)
+    straight, form = lay_out(target, settings=STRAIGHT), lay_out(target, settings=FORM)
     assert region_rmse(form, target) < 0.6 * region_rmse(straight, target)
     assert all(np.all(s.grain_angles_deg <= 90.0 + 1e-9) for s in form.strokes)
