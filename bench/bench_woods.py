@@ -50,8 +50,12 @@ def bundle_for(species, wood_seed, cache: Path):
     return report.bundle, time.perf_counter() - start
 
 
+BOARD_MM = (240.0, 160.0)
+"""The board of every case (the size an outside probe of the planner used)."""
+
+
 def run_case(species, wood_seed, name, bundle, pixel_mm, workers):
-    board = Board(species=species, wood_seed=wood_seed)
+    board = Board(*BOARD_MM, 40.0, species=species, wood_seed=wood_seed)
     target = pattern(name, pixel_mm=pixel_mm, board=board)
     row = {"species": species, "wood_seed": wood_seed, "pattern": name}
     for planner in ("learned", "boolean", "constant"):
@@ -102,7 +106,8 @@ def main():
     woods = QUICK["woods"] if args.quick else WOODS
     patterns = args.patterns or (QUICK["patterns"] if args.quick else PATTERNS)
     rows = []
-    print(f"simulated: {len(woods)} woods x {len(patterns)} patterns at {args.pixel_mm:g} mm pixels")
+    print(f"simulated: {len(woods)} woods x {len(patterns)} patterns on {BOARD_MM[0]:g} x {BOARD_MM[1]:g} mm boards "
+          f"at {args.pixel_mm:g} mm pixels")
     for species, wood_seed in woods:
         bundle, train_s = bundle_for(species, wood_seed, args.bundles)
         print(f"{species} wood {wood_seed}: bundle trained in {train_s:.0f} s (0 = reused)", flush=True)

@@ -24,6 +24,7 @@ from nets.domain import ExplorationDomain, latin_hypercube_cuts
 from nets.errors import NetsError
 from nets.workshop.commands import CutLayout, FrameCommands
 from nets.workshop.designer_labels import simulated_designer_label
+from nets.workshop.physics import CuttingModel
 from nets.workshop.measurement import ForceSensor, MotionCapture, Photogrammetry
 from nets.workshop.workshop import Workshop
 
@@ -45,7 +46,10 @@ class SkilledCarver:
     keeps the bevel riding: a clearance of a few degrees, raised by ``entry_raise_deg`` to
     enter (settling over ``entry_settle_mm``), lowered by ``exit_lower_deg`` over the last
     ``exit_fraction`` of the cut to lift out, with a tremor of ``tremor_deg`` correlated over
-    ``tremor_correlation_mm`` of travel. Feed swells in the middle of the cut.
+    ``tremor_correlation_mm`` of travel. Feed swells in the middle of the cut. The clearance is
+    counted from where the bevel bears in the wood at hand (its neutral clearance; 3 deg in the
+    nominal woods): a carver feels for the bite on the first cut of a board and holds the handle
+    accordingly, so in a wood whose bevel bears late the carver's cuts are steeper.
 
     A share ``finishing_share`` of the cuts are finishing cuts, as a carver takes them to bring a
     surface to its final form: shallow (``finishing_depth_range_mm``, eased the same way), drawn
@@ -155,7 +159,10 @@ def record_human_session(workshop: Workshop, n_cuts: int, frames_per_cut: int, s
     finishing_rng = np.random.default_rng([seed, 5])
     finishing = finishing_rng.random(n_cuts) < carver.finishing_share
     depth = np.where(finishing, finishing_rng.uniform(*carver.finishing_depth_range_mm, n_cuts) * ease, depth)
-    base_angle = workshop.gouge.bevel_deg + rng.uniform(*carver.clearance_range_deg, n_cuts)
+    # The carver rides the bevel by feel: the clearance range is counted from where the bevel
+    # bears in this wood (its neutral clearance), which a carver finds in the first cut of a board.
+    feel = workshop.model.neutral_clearance_deg - CuttingModel().neutral_clearance_deg
+    base_angle = workshop.gouge.bevel_deg + feel + rng.uniform(*carver.clearance_range_deg, n_cuts)
     feed = rng.uniform(*carver.feed_range_mm_s, n_cuts) * (0.5 + 0.5 * ease)
     length = rng.uniform(*carver.length_range_mm, n_cuts)
 
