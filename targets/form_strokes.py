@@ -84,7 +84,8 @@ def form_layouts(target, current, floor, rows, cols, stepover_mm, index, number,
     -------
     tuple of FormLayout
         The ``"valley"`` layout (one stroke per line, every pixel of the region in its band;
-        only where the region is no wider than the gouge), then the ``"offset"`` one; empty
+        only where nine in ten of its pixels lie within the gouge's half width of a line), then
+        the ``"offset"`` one; empty
         where the region has no valley line ``min_cut_mm`` long
         (a dish, whose deepest band is one point; a leftover a stroke or two long). A judge
         chooses between them (``targets.layout``).
@@ -119,11 +120,11 @@ def form_layouts(target, current, floor, rows, cols, stepover_mm, index, number,
         return ()   # no form to follow: a dish, a leftover a stroke or two long
     centres = [(points, closed) for points, closed, _ in lines]
     tree = cKDTree(np.concatenate([points for points, _ in centres]))
-    pixels = np.column_stack([(cols + 0.5) * p, (rows + 0.5) * p])
-    reach = float(tree.query(pixels)[0].max()) + 0.5 * p
+    distance = tree.query(np.column_stack([(cols + 0.5) * p, (rows + 0.5) * p]))[0]
+    reach = float(distance.max()) + 0.5 * p
     lay = _Laying(target, current, wanted, gouge, settings, index, number)
     layouts = []
-    if 2.0 * reach <= gouge.width_mm:   # wider, one stroke per line cannot reach it all
+    if 2.0 * np.percentile(distance, 90) <= gouge.width_mm:   # wider, one stroke per line reaches too little
         layouts.append(lay.layout("valley", [lay.frames(points, closed, 2.0 * reach) for points, closed in centres]))
     phase = 0.5 * (index % 2)
     n_lines = max(1, int(np.ceil(reach / stepover_mm - 0.5 + phase - 1e-9)))
@@ -233,9 +234,10 @@ def _valley_lines(removal, region, rows, cols, p, radius_mm):
     """The centre lines of the region's deepest band: ``(points (m, 2) mm, closed, length_mm)`` per
     line, the length before the line is carried on past its ends.
 
-    Every traced line is kept but spurs: a line shorter than ``radius_mm`` goes where a longer one
-    runs in the same part of the band. An open line is carried on ``radius_mm`` past its ends, as
-    it curves there (the band stops short of where the removal does).
+    Every traced line is kept but spurs and specks: a line shorter than ``radius_mm`` goes where a
+    longer one runs in the same part of the band, and one that smooths to under two pixels
+    always. An open line is carried on past its ends, as it curves there, as far as the removal
+    goes (the band stops short of where the removal does, and a skeleton forks where it ends).
     """
     half = int(np.ceil(radius_mm / p))
     # All of it on the region's box, a gouge's reach wider: a region is often a small part of the board.
@@ -258,9 +260,9 @@ def _valley_lines(removal, region, rows, cols, p, radius_mm):
     for points, closed, length, label in lines:
         if len(points) >= 2 and (length >= radius_mm or length == longest[label]):
             points = _recentre(_smooth(points, closed, p), closed, removal, p, radius_mm)
-            if len(points) >= 2:
-                length = float(np.hypot(*np.diff(points, axis=0).T).sum())
-                points = points if closed else _extend(points, radius_mm, p / _SAMPLES_PER_PIXEL)
+            length = float(np.hypot(*np.diff(points, axis=0).T).sum()) if len(points) >= 2 else 0.0
+            if length >= 2 * p:
+                points = points if closed else _extend(points, removal, p, radius_mm)
                 out.append((points + origin, closed, length))
     return out
 
@@ -392,23 +394,26 @@ def _recentre(points, closed, removal, p, reach_mm):
     return points
 
 
-def _extend(points, by_mm, step):
-    """An open dense line carried on ``by_mm`` past both ends, each at the curvature it has near
-    that end: a straight line goes on straight, an arc as that arc. ``points`` are ``step``
-    apart, and so are the new ones.
+def _extend(points, removal, p, radius_mm):
+    """An open dense line carried on past both ends, each at the curvature it has near that end
+    (a straight line goes on straight, an arc as that arc), as far as the removal under it goes
+    and half of ``radius_mm`` further, ``4 radius_mm`` at most: frames with nothing to remove are
+    dropped later, but an extension must not run on into another part of the region.
 
-    The last ``by_mm / 2`` at each end is replaced first (a skeleton bends towards the corners
-    where its band ends); the curvature is fitted over the next ``by_mm`` (a third of the line
-    at most). Where the heading there does not turn steadily (the fit is off by more than
-    ``_STEADY_TURN_DEG``), the line goes on straight, so that a line that wiggles is not sent
-    off by its last wiggle; and no extension turns by more than ``_EXTENSION_TURN_DEG``.
+    The last ``radius_mm / 2`` at each end is replaced first (a skeleton bends towards the
+    corners where its band ends); the curvature is fitted over the next ``radius_mm`` (a third
+    of the line at most). Where the heading there does not turn steadily (the fit is off by
+    more than ``_STEADY_TURN_DEG``), the line goes on straight, so that a line that wiggles is
+    not sent off by its last wiggle; and no extension turns by more than ``_EXTENSION_TURN_DEG``.
     """
-    count = int(np.ceil(by_mm / step))
-    trim = min(count // 2, (len(points) - 2) // 3)
+    step = p / _SAMPLES_PER_PIXEL
+    fitted = int(np.ceil(radius_mm / step))
+    trim = min(fitted // 2, (len(points) - 2) // 3)
     points = points[trim:len(points) - trim]
-    count += trim
-    span = max(1, min(count, (len(points) - 1) // 3))
+    count = int(np.ceil(4.0 * radius_mm / step))
+    span = max(1, min(fitted, (len(points) - 1) // 3))
     most = np.deg2rad(_EXTENSION_TURN_DEG) / count
+    beyond = int(np.ceil(0.5 * radius_mm / step))
 
     def onwards(line):
         t = _tangents(line[-span - 1:], False)
@@ -418,7 +423,10 @@ def _extend(points, by_mm, step):
         if np.sqrt(np.mean((heading - start - turn * along) ** 2)) > np.deg2rad(_STEADY_TURN_DEG):
             turn, start = 0.0, float(np.mean(heading))
         angles = start + np.clip(turn, -most, most) * np.arange(1, count + 1)
-        return line[-1] + np.cumsum(step * np.column_stack([np.cos(angles), np.sin(angles)]), axis=0)
+        ahead = line[-1] + np.cumsum(step * np.column_stack([np.cos(angles), np.sin(angles)]), axis=0)
+        under = ndimage.map_coordinates(removal, [ahead[:, 1] / p - 0.5, ahead[:, 0] / p - 0.5], order=1, cval=0.0)
+        gaps = np.flatnonzero(under <= 0.0)
+        return ahead[:int(gaps[0]) + beyond if gaps.size else count]
 
     return np.vstack([onwards(points[::-1])[::-1], points, onwards(points)])
 

@@ -16,7 +16,7 @@ A curved groove, a ring or a valley that turns is carved better by strokes that 
 against the grain). With ``follow_form`` on, each region is laid out both ways and
 :func:`choose_strokes` keeps the straight runs unless the judge (by default
 :func:`ideal_gouge_score`, what the ideal gouge carves) finds the form-following strokes
-better by more than ``form_margin_mm``.
+better by more than ``form_margin_mm`` and ``form_margin_share``.
 
 :func:`lay_out` plans every pass assuming each one carves exactly its frames (the ideal
 gouge); a planner calls :func:`lay_out_pass` on the surface it predicts instead, and may pass
@@ -66,9 +66,12 @@ class LayoutSettings:
     min_cut_mm : float
         A form-following stroke split where it turns across the grain leaves pieces; one shorter
         than this is noted.
-    form_margin_mm : float
+    form_margin_mm, form_margin_share : float
         How much lower (better) a form-following layout's score must be to replace the straight
-        runs: on a tie within this, the straight runs are kept.
+        runs: by ``form_margin_mm`` and by this share of the straight runs' score. The judge
+        sees one pass; a layout only a little better there can leave the later passes worse
+        off (rosette petals, 25 % better in the first pass, end 0.006 mm worse), so a tie within
+        these keeps the straight runs.
     """
 
     max_cut_mm: float = 2.5
@@ -82,10 +85,13 @@ class LayoutSettings:
     follow_form: bool = False
     min_cut_mm: float = 15.0
     form_margin_mm: float = 0.02
+    form_margin_share: float = 0.3
 
     def __post_init__(self):
         if not np.isfinite(self.form_margin_mm) or self.form_margin_mm < 0:
             raise TargetError(f"layout form_margin_mm is {self.form_margin_mm!r}; it must be a finite number >= 0")
+        if not 0 <= self.form_margin_share < 1:
+            raise TargetError(f"layout form_margin_share is {self.form_margin_share!r}; it must be >= 0 and < 1")
         for name in ("max_cut_mm", "stepover_ratio", "frame_spacing_mm", "tolerance_mm", "min_cut_mm"):
             value = getattr(self, name)
             if not np.isfinite(value) or value <= 0:
@@ -194,7 +200,8 @@ def lay_out_pass(target: Heightfield, current: Heightfield, index: int, gouge: G
             best = 0
             if forms:
                 best = choose_strokes([chosen] + [list(f.strokes) for f in forms],
-                                      judge(target, current, floor, rows, cols, gouge), settings.form_margin_mm)
+                                      judge(target, current, floor, rows, cols, gouge), settings.form_margin_mm,
+                                      settings.form_margin_share)
             if best > 0:
                 chosen, direction = list(forms[best - 1].strokes), None
                 notes += forms[best - 1].notes
@@ -205,25 +212,28 @@ def lay_out_pass(target: Heightfield, current: Heightfield, index: int, gouge: G
     return LayoutPass(index, tuple(strokes), tuple(directions), uncovered, after, tuple(notes))
 
 
-def choose_strokes(candidates, score, tolerance: float = 0.0) -> int:
+def choose_strokes(candidates, score, tolerance: float = 0.0, share: float = 0.0) -> int:
     """Which of several layouts of one region to keep: the index of the first candidate, unless a
-    later one scores lower than every one before it by more than ``tolerance``.
+    later one scores lower than every one before it by more than ``tolerance`` and by more than
+    ``share`` of that one's score.
 
     ``candidates`` is a sequence of lists of strokes, the preferred first; ``score`` maps one
-    such list to a number, lower is better (e.g. :func:`ideal_gouge_score`'s, or a planner's
-    prediction of what the strokes carve).
+    such list to a number >= 0, lower is better (e.g. :func:`ideal_gouge_score`'s, or a
+    planner's prediction of what the strokes carve).
 
     Examples
     --------
-    >>> choose_strokes([["straight"], ["curved"]], lambda strokes: {"straight": 0.30, "curved": 0.29}[strokes[0]], 0.02)
-    0
-    >>> choose_strokes([["straight"], ["curved"]], lambda strokes: {"straight": 0.30, "curved": 0.10}[strokes[0]], 0.02)
+    >>> score = lambda strokes: {"straight": 0.30, "closer": 0.25, "curved": 0.10}[strokes[0]]
+    >>> layouts = [["straight"], ["closer"]]
+    >>> choose_strokes(layouts, score, 0.02), choose_strokes(layouts, score, 0.02, 0.3)
+    (1, 0)
+    >>> choose_strokes([["straight"], ["curved"]], score, 0.02, 0.3)
     1
     """
     best, best_score = 0, None
     for k, candidate in enumerate(candidates):
         value = float(score(candidate))
-        if best_score is None or value < best_score - tolerance:
+        if best_score is None or value < best_score * (1.0 - share) - tolerance:
             best, best_score = k, value
     return best
 

@@ -54,7 +54,8 @@ def region_rmse(layout, target, tolerance_mm=LayoutSettings().tolerance_mm):
 
 def test_an_arc_is_carved_closer_by_strokes_that_follow_it(arc_layouts, arc_target):
     straight, form = arc_layouts["straight"], arc_layouts["form"]
-    # Measured: region RMSE 0.160 mm straight, 0.066 mm following the arc (1 mm pixels).
+    # Measured: region RMSE 0.160 mm straight (9 passes, 247 strokes), 0.058 mm following the arc
+    # (1 pass, 2 strokes), 1 mm pixels.
     assert region_rmse(form, arc_target) < 0.6 * region_rmse(straight, arc_target)
     assert form.uncovered.sum() <= straight.uncovered.sum()
     assert form.short.sum() < 0.1 * straight.short.sum()
@@ -174,11 +175,12 @@ def test_the_judge_can_be_replaced(arc_target):
 
 
 def test_choose_strokes_keeps_the_first_on_a_tie():
-    scores = {"a": 0.30, "b": 0.29, "c": 0.10}
+    scores = {"a": 0.30, "b": 0.29, "c": 0.10, "d": 0.22}
     score = lambda strokes: scores[strokes[0]]
     assert choose_strokes([["a"], ["b"]], score, 0.02) == 0
     assert choose_strokes([["a"], ["b"], ["c"]], score, 0.02) == 2
     assert choose_strokes([["a"], ["b"]], score) == 1
+    assert choose_strokes([["a"], ["d"]], score, 0.02) == 1 and choose_strokes([["a"], ["d"]], score, 0.02, 0.3) == 0
 
 
 def test_a_heading_per_frame_must_match_the_frames():
