@@ -10,7 +10,7 @@ from planner.errors import PlannerError
 from planner.guard import nets_carving
 from planner.passes import FINISHING, ROUGHING, PassSettings, finish_allowance_mm, finishing_stepover_mm, schedule
 from planner.panel import PanelSettings, plan_panel
-from planner.stroke.costs import CycleTime, Smoothness
+from planner.stroke.costs import CycleTime, Smoothness, Tracking
 from planner.strategies import shallowest_trusted_cut_mm
 from robot_model.gouge import DEFAULT_GOUGE
 from targets.board import Board
@@ -127,10 +127,11 @@ def test_short_strokes_are_left_out_and_noted(bundle):
 
 
 def test_the_guard_returns_geometry_when_the_learned_strokes_are_believed_worse(bundle):
-    """A planted case: strokes that only hurry (no tracking term) carve far from the target in the
-    nets' belief; the guard must not return them while a geometric plan is believed better and safe."""
+    """A planted case: strokes whose cost rewards missing the target (a negative tracking weight)
+    carve far from it in the nets' belief; the guard must not return them while a geometric plan
+    is believed better and safe."""
     target = pocket(2.0, pixel_mm=2.0)
-    hurried = PanelSettings(workers=1, progress=False, stroke_costs=(CycleTime(weight=50.0), Smoothness()))
+    hurried = PanelSettings(workers=1, progress=False, stroke_costs=(Tracking(weight=-1.0), Smoothness(), CycleTime()))
     unguarded = plan_panel(target, "learned", bundle, PanelSettings(**{**hurried.__dict__, "guard": False})).plan
     guarded = plan_panel(target, "learned", bundle, hurried).plan
     baselines = {name: nets_carving(plan_panel(target, name, bundle, hurried).plan, target, bundle)

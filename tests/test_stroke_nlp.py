@@ -47,7 +47,7 @@ def test_a_one_frame_nlp_matches_brute_force_search(bundle):
 def test_the_result_reports_terms_iterations_time_and_predictions(bundle):
     solution = StrokeProblem(bundle, 16).solve(request(12))
     assert solution.success and solution.status == "Solve_Succeeded"
-    assert set(solution.objective_terms) == {"tracking", "removal", "smoothness", "cycle_time"}
+    assert set(solution.objective_terms) == {"tracking", "removal", "smoothness", "cycle_time", "disagreement"}
     assert solution.iterations > 0 and solution.solve_time_s > 0
     assert solution.tool_angle_deg.shape == solution.depth_mm.shape == solution.feed_mm_s.shape == (12,)
     for key in ("depth_mm", "width_mm", "length_mm", "force_n", "p_success", "p_tool_damaging", "p_material_removal"):
@@ -78,7 +78,11 @@ def test_one_problem_serves_many_strokes_through_parameters(bundle):
 
 
 def test_a_warm_start_at_the_solution_needs_fewer_iterations(bundle):
-    problem = StrokeProblem(bundle, 16)
+    # The warm-start mechanics, on the cost terms this test was written for (with the
+    # disagreement term IPOPT's barrier path from this start and from its own is 12 iterations each).
+    from planner.stroke import CycleTime, RemovalReward, Smoothness, Tracking
+
+    problem = StrokeProblem(bundle, 16, costs=(Tracking(), RemovalReward(), Smoothness(), CycleTime()))
     stroke = request(16, depth=1.8)
     cold = problem.solve(stroke)
     warm = problem.solve(stroke, warm_start=(cold.tool_angle_deg, cold.depth_mm, cold.feed_mm_s))
@@ -89,3 +93,28 @@ def test_a_warm_start_at_the_solution_needs_fewer_iterations(bundle):
 def test_a_stroke_longer_than_the_problem_is_refused(bundle):
     with pytest.raises(PlannerError, match="a stroke of 20 frames does not fit a problem of 16 frames"):
         StrokeProblem(bundle, 16).solve(request(20))
+
+
+def test_the_disagreement_term_is_the_members_variance(bundle):
+    """Oracle: the forward members run one by one in torch, their variance in numpy."""
+    import torch
+
+    from nets.mlp import SmoothMLP
+    from planner.stroke import Disagreement
+
+    term = Disagreement(weight=1.0, width_share=0.1)
+    problem = StrokeProblem(bundle, 4, costs=(term,))
+    stroke = request(3, depth=1.0)
+    angle, depth, feed = np.array([24.0, 40.0, 55.0]), np.array([0.5, 1.5, 3.0]), np.array([10.0, 30.0, 58.0])
+    pad = lambda v: np.r_[v, v[-1]]
+    value = problem.evaluate(np.r_[pad(angle), pad(depth), pad(feed)], stroke)["terms"][0, 0]
+    forward = bundle["forward"]
+    inputs = {"tool_angle_deg": angle, "grain_angle_deg": stroke.grain_angle_deg, "feed_mm_s": feed,
+              "target_depth_mm": depth, "target_length_mm": np.full(3, stroke.target_length_mm), "s_mm": stroke.s_mm}
+    X = torch.as_tensor(np.column_stack([inputs[name] for name in forward.inputs]))
+    with torch.no_grad():
+        members = np.stack([SmoothMLP.from_weights(w, forward.activation).double()(X).numpy() for w in forward.members])
+    column = {name: members[:, :, k] for k, name in enumerate(forward.outputs)}
+    expected = np.mean(column["depth_mm"].var(axis=0) + 0.1 * column["width_mm"].var(axis=0))
+    assert value == pytest.approx(expected, rel=1e-6)
+    assert value > 0

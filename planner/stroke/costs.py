@@ -77,6 +77,31 @@ class CycleTime:
 
 
 @dataclass(frozen=True)
+class Disagreement:
+    """Cuts the nets are unsure of: the spread of the forward ensemble's members, in mm^2.
+
+    Mean over frames of the members' variance of depth plus ``width_share`` times that of
+    width. Where the training data thin out, the members, fitted from different seeds, part
+    ways; an optimiser left free there finds the cuts the nets are wrong about most cheaply
+    (at the edge of the domain, the fastest feed and the flattest angle), and the wood carves
+    something else. In the units of :class:`Tracking`, so that a spread of 0.1 mm weighs as a
+    tracking error of 0.1 mm times the square root of the weight.
+    """
+
+    weight: float = 4.0
+    width_share: float = 0.1
+    name: str = "disagreement"
+
+    def expression(self, c):
+        def variance(members):
+            mean = sum(members) / len(members)
+            return sum((m - mean) ** 2 for m in members) / len(members)
+
+        spread = variance(c.forward_members["depth_mm"]) + self.width_share * variance(c.forward_members["width_mm"])
+        return ca.sum2(c.mask * spread) / c.n_active
+
+
+@dataclass(frozen=True)
 class DesignerLabelPenalty:
     """A designer label's predicted probability, averaged over the frames: to avoid it (the
     default, e.g. ``rough_surface``) or, with ``avoid=False``, one minus it, to want it.
@@ -100,4 +125,4 @@ class DesignerLabelPenalty:
         return ca.sum2(c.mask * share) / c.n_active
 
 
-DEFAULT_COSTS = (Tracking(), RemovalReward(), Smoothness(), CycleTime())
+DEFAULT_COSTS = (Tracking(), RemovalReward(), Smoothness(), CycleTime(), Disagreement())

@@ -97,8 +97,11 @@ class Context:
                   "s_mm": self.s}
         forward = bundle["forward"]
         X = ca.vertcat(*[inputs[name] for name in forward.inputs])
-        mean, _ = _inline(forward.to_casadi(n), X)
+        mean, members = _inline(forward.to_casadi(n), X)
         outputs = {name: mean[k, :] for k, name in enumerate(forward.outputs)}
+        n_outputs = len(forward.outputs)
+        self.forward_members = {name: [members[m * n_outputs + k, :] for m in range(len(forward.members))]
+                                for k, name in enumerate(forward.outputs)}
         self.depth, self.width, self.length, self.force = (outputs[k] for k in ("depth_mm", "width_mm", "length_mm", "force_n"))
         classifier = bundle["classifier"]
         Xc = ca.vertcat(*[inputs[name] for name in classifier.inputs])
