@@ -134,6 +134,7 @@ def _plan_passes(target: Heightfield, planner: str, bundle, settings: PanelSetti
                     break
                 continue
             laid = lay_out_pass(step.aim, current, step.index, gouge, step.layout, first_number=number)
+            notes += [{"stroke": name, "action": reason.split(":")[0], "reason": reason} for name, reason in laid.notes]
             if not laid.strokes:
                 continue
             number += len(laid.strokes)
@@ -143,7 +144,8 @@ def _plan_passes(target: Heightfield, planner: str, bundle, settings: PanelSetti
                     notes.append(_short_note(stroke.name, stroke.target_length_mm, settings.passes.min_cut_mm))
                     continue
                 for part, suffix, note in _split_long(stroke, max_stroke):
-                    path = StrokePath(stroke.x_mm[part], stroke.y_mm[part], stroke.heading_deg, stroke.surface_mm[part])
+                    path = StrokePath(stroke.x_mm[part], stroke.y_mm[part], stroke.headings_deg[part],
+                                      stroke.surface_mm[part])
                     request = _request(target, stroke, part, step.layout, gouge, finishing=step.kind == FINISHING)
                     requests.append((request, path))
                     sources.append((stroke, part, stroke.name + suffix, note))
@@ -219,7 +221,7 @@ def _request(target, stroke, part, layout, gouge, finishing: bool) -> StrokeRequ
         finishing = bool(np.mean(reaches) >= 0.5)
     spacing = layout.frame_spacing_mm
     s = (np.arange(part.size) + 0.5) * spacing
-    return StrokeRequest(grain_angle_deg=np.full(part.size, stroke.grain_angle_deg), s_mm=s,
+    return StrokeRequest(grain_angle_deg=np.array(stroke.grain_angles_deg[part], float), s_mm=s,
                          target_length_mm=part.size * spacing, target_depth_mm=wanted,
                          target_width_mm=gouge.width_at_depth(wanted), limit_depth_mm=limit,
                          step_mm=np.full(part.size, spacing), finishing=finishing)
@@ -235,8 +237,8 @@ def _frames(stroke, frames, piece):
     planned, request = piece.planned, piece.request
     for k, f in enumerate(frames):
         predicted = {key: float(values[k]) for key, values in planned.predicted.items()}
-        yield {"x_mm": float(stroke.x_mm[f]), "y_mm": float(stroke.y_mm[f]), "heading_deg": stroke.heading_deg,
-               "s_mm": float(request.s_mm[k]), "grain_angle_deg": stroke.grain_angle_deg,
+        yield {"x_mm": float(stroke.x_mm[f]), "y_mm": float(stroke.y_mm[f]), "heading_deg": float(stroke.headings_deg[f]),
+               "s_mm": float(request.s_mm[k]), "grain_angle_deg": float(stroke.grain_angles_deg[f]),
                "tool_angle_deg": float(planned.tool_angle_deg[k]), "depth_mm": float(planned.depth_mm[k]),
                "feed_mm_s": float(planned.feed_mm_s[k]), "target_length_mm": float(request.target_length_mm),
                "surface_mm": float(stroke.surface_mm[f]), "predicted": predicted}
@@ -244,8 +246,7 @@ def _frames(stroke, frames, piece):
 
 def _predicted_stroke(stroke, frames, planned, gouge, name) -> Stroke:
     """What the plan expects to carve: the predicted depth and width, from segment end to end."""
-    heading = np.broadcast_to(stroke.heading_deg, np.shape(stroke.s_mm))[frames]   # one, or one per frame
-    return cut_groove(stroke.x_mm[frames], stroke.y_mm[frames], heading, half_segment_mm(stroke.s_mm),
+    return cut_groove(stroke.x_mm[frames], stroke.y_mm[frames], stroke.headings_deg[frames], half_segment_mm(stroke.s_mm),
                       stroke.surface_mm[frames], planned.predicted["depth_mm"], planned.predicted["width_mm"], gouge,
                       name)
 

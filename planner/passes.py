@@ -109,6 +109,7 @@ def schedule(target: Heightfield, layout: LayoutSettings, settings: PassSettings
     [('roughing', 2.15), ('finishing', 2.5), ('finishing', 2.5)]
     """
     allowance = finish_allowance_mm(settings, shallowest_trusted_mm)
+    layout = replace(layout, min_cut_mm=settings.min_cut_mm)   # form-following pieces are held to it too
     rough_depth = target.max_depth_mm - allowance
     layers = math.ceil(rough_depth / layout.max_cut_mm - 1e-9) if rough_depth > layout.tolerance_mm else 0
     passes = []

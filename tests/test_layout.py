@@ -43,9 +43,9 @@ def test_grooves_across_the_grain_are_cut_across_it():
     crossed = Heightfield(flutes.depth_mm, 1.0, Board(200, 300, 40, grain_direction_deg=90.0))
     layout = lay_out(crossed)
     first = layout.passes[0].strokes
-    assert len(first) == 9 and {round(s.grain_angle_deg) for s in first} == {90}
+    assert len(first) == 9 and {round(float(g)) for s in first for g in s.grain_angles_deg} == {90}
     long = [s for s in layout.strokes if s.target_length_mm >= LayoutSettings().min_stroke_mm]
-    assert {round(s.grain_angle_deg) for s in long} == {90}
+    assert {round(float(g)) for s in long for g in s.grain_angles_deg} == {90}
 
 
 def test_frames_carry_spacing_depth_width_and_limit(layouts):
