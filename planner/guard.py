@@ -6,8 +6,8 @@ constant plans of the same layout would carve, frame by frame and pass by pass, 
 predict the learned plan's cuts; the learned plan is returned only when its believed error
 inside the target region is no worse than theirs. Otherwise the better geometric plan is
 returned, with the nets' predictions on its frames and a note that says why, provided the
-classifier believes every one of its frames safe; a plan the classifier distrusts is never
-chosen for its accuracy.
+classifier believes every one of its frames safe and every one lies inside the nets' domain of
+validity; a plan the nets cannot vouch for is never chosen for its believed accuracy.
 
 This is a judgement in belief, not in wood: it cannot see the nets' own errors (the
 evaluation's ``belief_vs_carved`` figure measures those on the workshop).
@@ -42,11 +42,15 @@ class NetsCarving:
         predicted to have left.
     unsafe_frames : int
         Frames the classifier's ensemble mean does not call a success, or calls tool-damaging.
+    outside_domain_frames : int
+        Frames whose chip is at least the shallowest trained cut but which lie outside the nets'
+        domain of validity, where their prediction vouches for nothing.
     """
 
     surface: Heightfield
     predicted: dict = field(repr=False)
     unsafe_frames: int
+    outside_domain_frames: int = 0
 
     def region_rmse_mm(self, target: Heightfield, tolerance_mm: float = REGION_TOLERANCE_MM) -> float:
         """RMSE against ``target`` inside its region (where it is deeper than ``tolerance_mm``)."""
@@ -77,7 +81,8 @@ def nets_carving(plan: Plan, target: Heightfield, bundle) -> NetsCarving:
     forward, classifier = bundle["forward"], bundle["classifier"]
     gouge = Gouge.of_size(float(plan.tool["width_mm"]), float(plan.tool["radius_mm"]), name=str(plan.tool.get("name")))
     current = target.with_depth(np.zeros(target.shape))
-    predicted, unsafe = {}, 0
+    predicted, unsafe, outside = {}, 0, 0
+    shallowest = float(dict(zip(bundle.domain.columns, bundle.domain.low)).get("target_depth_mm", 0.0))
     for index in plan.passes():
         grooves = []
         for cut in (c for c in plan.cuts if c.pass_index == index):
@@ -96,12 +101,16 @@ def nets_carving(plan: Plan, target: Heightfield, bundle) -> NetsCarving:
             for k, label in enumerate(classifier.outputs):
                 frame[f"p_{label}"] = probability[:, k]
             unsafe += int(np.sum(cutting & ((frame["p_success"] < 0.5) | (frame["p_tool_damaging"] > 0.5))))
+            inside = bundle.domain.contains(np.column_stack([inputs[name] for name in bundle.domain.columns]))
+            # A chip thinner than any trained cut is not counted: whatever the nets say of it, it
+            # moves the surface by less than the shallowest cut they know.
+            outside += int(np.sum((chip >= shallowest) & ~np.asarray(inside, bool)))
             predicted[cut.id] = frame
             headings = column("heading_deg")
             grooves.append(cut_groove(x, y, headings, half_segment_mm(column("s_mm")), met, frame["depth_mm"],
                                       frame["width_mm"], gouge, cut.id))
         current = carve(current, grooves)
-    return NetsCarving(current, predicted, unsafe)
+    return NetsCarving(current, predicted, unsafe, outside)
 
 
 def with_predictions(plan: Plan, carving: NetsCarving, planner: str, note: dict) -> Plan:
@@ -120,12 +129,15 @@ def choose(candidates: dict, target: Heightfield) -> tuple:
     """The name of the candidate to return, and the note that says why.
 
     ``candidates`` maps a planner's name to its :class:`NetsCarving`, the learned plan first.
-    The learned plan is kept unless a candidate the classifier believes safe is believed
-    strictly more accurate inside the target region.
+    The learned plan is kept unless a candidate the classifier believes safe, and whose every
+    cutting frame is inside the nets' domain (the learned planner's own standard: where the nets
+    have seen no cut, their belief vouches for nothing), is believed strictly more accurate
+    inside the target region.
     """
     errors = {name: carving.region_rmse_mm(target) for name, carving in candidates.items()}
     learned = next(iter(candidates))
-    safe = [name for name, carving in candidates.items() if name != learned and carving.unsafe_frames == 0]
+    safe = [name for name, carving in candidates.items()
+            if name != learned and carving.unsafe_frames == 0 and carving.outside_domain_frames == 0]
     better = min(safe, key=errors.get, default=None)
     shown = ", ".join(f"{name} {error:.3f} mm" for name, error in errors.items())
     if better is None or errors[better] >= errors[learned]:
@@ -133,4 +145,5 @@ def choose(candidates: dict, target: Heightfield) -> tuple:
                          "reason": f"checked: believed region RMSE {shown}; the learned plan is kept"}
     return better, {"stroke": None, "action": "fallback",
                     "reason": f"fallback: believed region RMSE {shown}; the {better} plan of the same layout is "
-                              f"believed better and every frame of it safe, so its commands are returned"}
+                              f"believed better, and every frame of it safe and inside the nets' domain, so its "
+                              f"commands are returned"}

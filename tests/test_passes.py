@@ -26,11 +26,11 @@ def bundle():
     return load_default_bundle()
 
 
-def pocket(depth_mm: float, pixel_mm: float = 1.0, board: Board = SMALL) -> Heightfield:
-    """A flat-floored pocket along the grain, its walls the gouge's own section."""
+def pocket(depth_mm: float, pixel_mm: float = 1.0, board: Board = SMALL, ramp_mm: float = 10.0) -> Heightfield:
+    """A flat-floored pocket along the grain, its walls the gouge's own section, its ends ramped."""
     flat = Heightfield.flat(board, pixel_mm)
     x = np.linspace(15.0, board.length_mm - 15.0, 41)
-    ramp = np.clip(np.minimum(x - x[0], x[-1] - x) / 10.0, 0.0, 1.0) * depth_mm
+    ramp = np.clip(np.minimum(x - x[0], x[-1] - x) / ramp_mm, 0.0, 1.0) * depth_mm
     strokes = [Stroke.of_gouge(x, np.full_like(x, y), ramp, DEFAULT_GOUGE) for y in (24.0, 30.0, 36.0)]
     return carve(flat, strokes)
 
@@ -130,18 +130,20 @@ def test_the_guard_returns_geometry_when_the_learned_strokes_are_believed_worse(
     """A planted case: strokes whose cost rewards missing the target (a negative tracking weight)
     carve far from it in the nets' belief; the guard must not return them while a geometric plan
     is believed better and safe."""
-    target = pocket(2.0, pixel_mm=2.0)
+    target = pocket(2.0, pixel_mm=2.0, ramp_mm=1.0)   # steep ends: the geometric plans stay inside the domain
     hurried = PanelSettings(workers=1, progress=False, stroke_costs=(Tracking(weight=-1.0), Smoothness(), CycleTime()))
     unguarded = plan_panel(target, "learned", bundle, PanelSettings(**{**hurried.__dict__, "guard": False})).plan
     guarded = plan_panel(target, "learned", bundle, hurried).plan
     baselines = {name: nets_carving(plan_panel(target, name, bundle, hurried).plan, target, bundle)
                  for name in ("boolean", "constant")}
     planted = nets_carving(unguarded, target, bundle).region_rmse_mm(target)
-    best = min((b for b in baselines.values() if b.unsafe_frames == 0), key=lambda b: b.region_rmse_mm(target))
+    eligible = [b for b in baselines.values() if b.unsafe_frames == 0 and b.outside_domain_frames == 0]
+    assert eligible, [(b.unsafe_frames, b.outside_domain_frames) for b in baselines.values()]
+    best = min(eligible, key=lambda b: b.region_rmse_mm(target))
     assert planted > best.region_rmse_mm(target)       # the plant holds: unguarded, learned is believed worse
     returned = nets_carving(guarded, target, bundle)
     assert returned.region_rmse_mm(target) <= best.region_rmse_mm(target) + 1e-9
-    assert returned.unsafe_frames == 0
+    assert returned.unsafe_frames == 0 and returned.outside_domain_frames == 0
     assert guarded.planner == "learned" and any(n["action"] == "fallback" for n in guarded.notes)
     assert all("p_success" in f["predicted"] for c in guarded.cuts for f in c.frames)
 
