@@ -94,6 +94,12 @@ def table(rows):
     return "\n".join(lines)
 
 
+def print_table(paths):
+    """The table of rows that earlier runs wrote with --out, in one."""
+    rows = [row for path in paths for row in json.loads(Path(path).read_text())]
+    print(table(rows))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="two woods and three patterns")
@@ -102,8 +108,15 @@ def main():
     parser.add_argument("--bundles", type=Path, default=Path("/tmp/carve-bench-bundles"))
     parser.add_argument("--out", type=Path, default=None, help="write the rows as JSON too")
     parser.add_argument("--patterns", nargs="*", default=None)
+    parser.add_argument("--woods", nargs="*", default=None, metavar="SPECIES:SEED", help="e.g. pine:3 oak:1")
+    parser.add_argument("--table", nargs="+", type=Path, default=None, metavar="ROWS.json",
+                        help="print the table of rows earlier runs wrote with --out, and run nothing")
     args = parser.parse_args()
+    if args.table:
+        return print_table(args.table)
     woods = QUICK["woods"] if args.quick else WOODS
+    if args.woods:
+        woods = tuple((text.split(":")[0], int(text.split(":")[1])) for text in args.woods)
     patterns = args.patterns or (QUICK["patterns"] if args.quick else PATTERNS)
     rows = []
     print(f"simulated: {len(woods)} woods x {len(patterns)} patterns on {BOARD_MM[0]:g} x {BOARD_MM[1]:g} mm boards "
@@ -113,13 +126,13 @@ def main():
         print(f"{species} wood {wood_seed}: bundle trained in {train_s:.0f} s (0 = reused)", flush=True)
         for name in patterns:
             rows.append(run_case(species, wood_seed, name, bundle, args.pixel_mm, args.workers))
+            if args.out is not None:   # after every case, so that a long run stopped part-way keeps its rows
+                args.out.write_text(json.dumps(rows, indent=1))
             r = rows[-1]
             print(f"  {name}: learned {r['learned']['region_rmse_mm']:.3f} boolean {r['boolean']['region_rmse_mm']:.3f} "
                   f"constant {r['constant']['region_rmse_mm']:.3f} mm, within {100 * r['learned']['within']:.1f} %, "
                   f"damaging {r['learned']['damaging']}, planned in {r['learned']['plan_s']:.0f} s", flush=True)
     print(table(rows))
-    if args.out is not None:
-        args.out.write_text(json.dumps(rows, indent=1))
 
 
 if __name__ == "__main__":
