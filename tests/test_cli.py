@@ -10,9 +10,9 @@ import pytest
 from planner.cli import build_parser
 
 
-def carve(*args, cwd=None):
+def carve(*args, cwd=None, timeout=120):
     return subprocess.run([sys.executable, "-m", "planner.cli", *map(str, args)], capture_output=True,
-                          text=True, cwd=cwd, timeout=120)
+                          text=True, cwd=cwd, timeout=timeout)
 
 
 @pytest.fixture(scope="module")
@@ -75,7 +75,9 @@ def test_missing_file_and_unwritable_output_are_one_line(tmp_path):
 
 @pytest.mark.slow
 def test_demo_runs_the_whole_pipeline(tmp_path):
-    done = carve("demo", "--out", tmp_path / "out")
+    # The whole job on a 300 x 200 mm panel at 0.5 mm: roughing, finishing and clean-up passes, and
+    # the guard's two geometric plans; minutes on two cores.
+    done = carve("demo", "--out", tmp_path / "out", timeout=900)
     assert done.returncode == 0, done.stderr
     assert "simulated" in done.stdout and "check-rapid passed" in done.stdout
     assert "region RMSE" in done.stdout and "of the region within 0.5 mm, coverage" in done.stdout
