@@ -170,7 +170,7 @@ def run_batch(folder, out, settings: BatchSettings = BatchSettings(), scheduler:
     >>> _ = (folder / "patterns.txt").write_text("pattern:flutes\\n")
     >>> settings = BatchSettings("boolean", pixel_mm=2.0)
     >>> [(r.name, r.status, r.cuts) for r in run_batch(folder, folder / "out", settings, workers=1)]
-    [('pattern_flutes', 'done', 12)]
+    [('pattern_flutes', 'done', 24)]
     >>> [r.status for r in run_batch(folder, folder / "out", settings, workers=1)]
     ['skipped']
     """

@@ -7,6 +7,7 @@ import pytest
 
 from nets.bundle import TrainedNet
 from nets.default_bundle import load_default_bundle
+from nets.domain import DomainOfValidity
 from nets.features import COMMANDS, designer_features
 from planner.api import plan_target
 from planner.errors import PlannerError
@@ -38,20 +39,34 @@ def lowest_smooth_angle_deg(grain_deg, offset_deg, margin=1.0):
     return offset_deg + 5 * ((grain_deg - 120) / 20 + np.arctanh(SQUASH * margin) / SQUASH)
 
 
-def with_known_boundary(offsets_deg):
+def with_known_boundary(offsets_deg, even_domain=False):
     """The shipped nets and a designer net with a known boundary, so the NLP's answer has an exact oracle.
-    (Designer nets trained on the workshop are tested in test_designer_labels.py and BENCHMARKS.md.)"""
+    (Designer nets trained on the workshop are tested in test_designer_labels.py and BENCHMARKS.md.)
+
+    With ``even_domain`` the domain is the shipped box filled evenly, so that only the designer
+    margin decides where the angle rests against the grain: the shipped domain's density, thin
+    there at steep angles, would bind first and the oracle would no longer be the answer."""
     features = designer_features(("rough_surface",))
     net = TrainedNet("designer", "classification", COMMANDS, tuple(features.units(COMMANDS)), features.outputs,
                      ("0/1",), "tanh", (len(COMMANDS), 1, 1), "all",
                      tuple(known_boundary_member(offset) for offset in offsets_deg))
     shipped = load_default_bundle()
-    return replace(shipped, nets={**shipped.nets, "designer": net})
+    if not even_domain:
+        return replace(shipped, nets={**shipped.nets, "designer": net})
+    low, high = np.asarray(shipped.domain.low), np.asarray(shipped.domain.high)
+    even = low + (high - low) * np.random.default_rng(0).random((4000, low.size))
+    domain = DomainOfValidity.from_inputs(even, shipped.domain.columns, seed=0)
+    return replace(shipped, nets={**shipped.nets, "designer": net}, domain=domain)
 
 
 @pytest.fixture(scope="module")
 def bundle():
     return with_known_boundary(OFFSETS_DEG)
+
+
+@pytest.fixture(scope="module")
+def even_bundle():
+    return with_known_boundary(OFFSETS_DEG, even_domain=True)
 
 
 def request(n, grain, depth=2.0):
@@ -91,7 +106,8 @@ def test_against_the_grain_the_margin_lowers_the_predicted_roughness(bundle):
     assert np.abs(smooth.predicted["depth_mm"][2:] - 2.0).max() < 0.3
 
 
-def test_where_it_binds_the_stricter_member_sets_the_angle_and_is_reported(bundle):
+def test_where_it_binds_the_stricter_member_sets_the_angle_and_is_reported(even_bundle):
+    bundle = even_bundle
     stroke = request(16, grain=150.0)
     plain = StrokeProblem(bundle, 16).solve(stroke)
     smooth = StrokeProblem(bundle, 16, constraints=DEFAULT_CONSTRAINTS + (DesignerLabelMargin("rough_surface"),)).solve(stroke)
@@ -149,7 +165,8 @@ def test_the_rows_are_the_sigmoid_of_each_members_logit_with_its_sign(bundle):
     assert avoid.name == want.name == "designer_margin:rough_surface"
 
 
-def test_one_problem_serves_every_stroke_with_the_designer_terms(bundle):
+def test_one_problem_serves_every_stroke_with_the_designer_terms(even_bundle):
+    bundle = even_bundle
     problem = StrokeProblem(bundle, 16, constraints=DEFAULT_CONSTRAINTS + (DesignerLabelMargin("rough_surface"),))
     solver = problem._solver
     first, second = problem.solve(request(16, grain=150.0)), problem.solve(request(8, grain=180.0))
@@ -157,7 +174,9 @@ def test_one_problem_serves_every_stroke_with_the_designer_terms(bundle):
     assert second.predicted["p_rough_surface"].shape == (8,)
     # The padding constrains nothing: the same stroke in a problem of its own size has the same answer.
     alone = StrokeProblem(bundle, 8, constraints=problem.constraints).solve(request(8, grain=180.0))
-    np.testing.assert_allclose(second.tool_angle_deg, alone.tool_angle_deg, atol=1e-3)
+    # Against the grain the angle rests on its 60 deg bound, which the interior point approaches to
+    # within a few hundredths of a degree that depend on the problem's size.
+    np.testing.assert_allclose(second.tool_angle_deg, alone.tool_angle_deg, atol=1e-2)
     assert second.active == alone.active
     assert np.all(second.tool_angle_deg >= lowest_smooth_angle_deg(180.0, max(OFFSETS_DEG)) - 1e-3)
 
@@ -192,7 +211,8 @@ def test_a_stroke_that_cannot_keep_to_the_label_is_relaxed_and_says_so(offset_de
     assert np.all(pieces[0].planned.predicted["p_success"] > 0.6)   # the classifier's margin of 1 still holds
 
 
-def test_the_learned_planner_builds_one_problem_per_size_for_the_designer_terms(bundle):
+def test_the_learned_planner_builds_one_problem_per_size_for_the_designer_terms(even_bundle):
+    bundle = even_bundle
     planner = LearnedPlanner(bundle, constraints=margin())
     first, second = planner.plan(request(16, grain=150.0)), planner.plan(request(10, grain=150.0))
     assert all(p.note == "" for p in first + second)

@@ -145,9 +145,10 @@ def pocket():
 
 
 def test_a_stroke_that_runs_out_of_time_is_dropped_with_the_reason(bundle, pocket):
-    whole = plan_panel(pocket, "learned", bundle, PanelSettings(workers=1, progress=False)).plan
+    # The learned strategy's own handling, without the guard (which would return the geometric plan).
+    whole = plan_panel(pocket, "learned", bundle, PanelSettings(workers=1, progress=False, guard=False)).plan
     started = time.monotonic()
-    timed_out = plan_panel(pocket, "learned", bundle, PanelSettings(workers=1, progress=False,
+    timed_out = plan_panel(pocket, "learned", bundle, PanelSettings(workers=1, progress=False, guard=False,
                                                                     stroke_time_limit_s=IMPOSSIBLE_S)).plan
     assert time.monotonic() - started < 10 and whole.cuts and not timed_out.cuts
     dropped = [note for note in timed_out.notes if "time limit" in note["reason"]]
@@ -156,7 +157,7 @@ def test_a_stroke_that_runs_out_of_time_is_dropped_with_the_reason(bundle, pocke
 
 
 def test_one_stroke_that_fails_is_reported_and_the_panel_plans_the_rest(bundle, pocket, monkeypatch):
-    settings = PanelSettings(workers=1, progress=False)
+    settings = PanelSettings(workers=1, progress=False, guard=False)   # the learned strategy's own handling
     whole = plan_panel(pocket, "learned", bundle, settings).plan
     real, seen = planner.panel._worker_plan, []
     impatient = LearnedPlanner(bundle, time_limit_s=IMPOSSIBLE_S)
