@@ -82,7 +82,7 @@ class LayoutSettings:
     tolerance_mm: float = 0.2
     sparse_overcut_mm: float = 0.25
     max_passes: int = 20
-    follow_form: bool = True
+    follow_form: bool = False
     min_cut_mm: float = 15.0
     form_margin_mm: float = 0.02
     form_margin_share: float = 0.3

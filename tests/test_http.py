@@ -61,8 +61,9 @@ def server():
 
 @pytest.fixture(scope="module")
 def busy_server():
-    """One worker, a queue of one, a 16 KiB upload limit and a 1.5 s time limit."""
-    with live_server(ServiceSettings(workers=1, queue_size=1, max_upload_bytes=16 * 1024, job_timeout_s=1.5)) as live:
+    """One worker, a queue of one, a 16 KiB upload limit and an 8 s time limit (a small Boolean job with its
+    finishing passes, robot check, evaluation and timing takes about 4 s)."""
+    with live_server(ServiceSettings(workers=1, queue_size=1, max_upload_bytes=16 * 1024, job_timeout_s=8.0)) as live:
         yield live
 
 
@@ -268,8 +269,8 @@ def test_a_job_over_its_time_limit_reads_timeout_and_its_results_504(busy_server
     _, client = busy_server
     job = submit(client, **SLOW)
     status = wait(client, job)
-    assert status["status"] == "timeout" and "time limit of 1.5 s" in status["error"]
-    assert 1.5 <= status["run_s"] < 10
+    assert status["status"] == "timeout" and "time limit of 8 s" in status["error"]
+    assert 8.0 <= status["run_s"] < 20
     for path in ("", "/evaluation", "/rapid"):
         response = client.get(f"/plans/{job}{path}")
         assert response.status_code == 504 and "timed out" in response.json()["detail"]

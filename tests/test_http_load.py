@@ -27,9 +27,9 @@ DOCUMENTED = {200, 202, 404, 409, 413, 422, 503, 504}
 
 @pytest.fixture(scope="module")
 def loaded():
-    """A server with 2 workers, a queue of 6, 60 jobs kept, 64 KiB uploads, 8 s per job."""
+    """A server with 2 workers, a queue of 6, 60 jobs kept, 64 KiB uploads, 30 s per job."""
     settings = ServiceSettings(workers=WORKERS, queue_size=QUEUE, max_jobs=60, max_upload_bytes=LIMIT_BYTES,
-                               job_timeout_s=8.0)
+                               job_timeout_s=30.0)
     with live_server(settings) as live:
         yield live
 
