@@ -215,13 +215,23 @@ def test_a_groove_longer_than_any_trained_cut_is_split_into_cuts_end_to_end(bund
     assert all(c.frames[-1]["target_length_mm"] <= longest for c in found.plan.cuts)
     starts = [c.frames[0]["x_mm"] for c in found.plan.cuts]
     assert starts == sorted(starts), "the parts are cut one after the other"
-    assert {n["action"] for n in found.plan.notes} == {"split"}
+    # split, and where the inverse net proposed commands outside the nets' box, clipped and reported
+    assert "split" in {n["action"] for n in found.plan.notes}
+    assert all(n["action"] == "split" or "clipped to the nets' domain box" in n["reason"] for n in found.plan.notes)
 
 
 @pytest.fixture(scope="module")
 def workshop_board(bundle):
-    """Three cuts drawn in the bundle's domain, carved on the workshop (simulated)."""
-    carved = carve_on_workshop(random_cuts(DomainDraw(bundle), 3, seed=2), seed=2)
+    """Three cuts drawn in the bundle's domain, carved on the workshop (simulated).
+
+    Drawn no shallower than 0.5 mm: the domain also holds the carver's finishing cuts (from
+    0.26 mm), whose ends a scan with 0.1 mm of noise cannot place (one such cut's length came out
+    32 mm short in the noisy-scan test below)."""
+    columns = list(bundle.domain.columns)
+    low = np.array(bundle.domain.low, float)
+    low[columns.index("target_depth_mm")] = max(low[columns.index("target_depth_mm")], 0.5)
+    resolvable = replace(bundle, domain=replace(bundle.domain, low=low))
+    carved = carve_on_workshop(random_cuts(DomainDraw(resolvable), 3, seed=2), seed=2)
     assert len(carved.commanded.cuts) >= 2
     return carved, reconstruct(carved.heightfield, bundle)
 
