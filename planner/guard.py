@@ -19,12 +19,14 @@ import numpy as np
 
 from planner.grooves import cut_groove, half_segment_mm
 from planner.plan import Cut, Plan
+from planner.stroke.constraints import ForceMargin
 from robot_model.gouge import Gouge
 from targets.carving import carve
 from targets.heightfield import Heightfield
 from targets.metrics import REGION_TOLERANCE_MM
 
 _NO_CHIP_MM = 1e-6
+_FORCE_SHARE = ForceMargin().share
 
 
 @dataclass(frozen=True)
@@ -41,7 +43,8 @@ class NetsCarving:
         ``p_success``), each frame's chip taken against the surface the earlier passes are
         predicted to have left.
     unsafe_frames : int
-        Frames the classifier's ensemble mean does not call a success, or calls tool-damaging.
+        Frames the classifier's ensemble mean does not call a success, or calls tool-damaging, or
+        whose predicted force passes the learned planner's force margin (:class:`ForceMargin`).
     outside_domain_frames : int
         Frames whose chip is at least the shallowest trained cut but which lie outside the nets'
         domain of validity, where their prediction vouches for nothing.
@@ -100,7 +103,8 @@ def nets_carving(plan: Plan, target: Heightfield, bundle) -> NetsCarving:
             probability = 1.0 / (1.0 + np.exp(-np.asarray(logits, float)))
             for k, label in enumerate(classifier.outputs):
                 frame[f"p_{label}"] = probability[:, k]
-            unsafe += int(np.sum(cutting & ((frame["p_success"] < 0.5) | (frame["p_tool_damaging"] > 0.5))))
+            overloaded = frame["force_n"] > _FORCE_SHARE * gouge.force_limit_n
+            unsafe += int(np.sum(cutting & ((frame["p_success"] < 0.5) | (frame["p_tool_damaging"] > 0.5) | overloaded)))
             inside = bundle.domain.contains(np.column_stack([inputs[name] for name in bundle.domain.columns]))
             # A chip thinner than any trained cut is not counted: whatever the nets say of it, it
             # moves the surface by less than the shallowest cut they know.

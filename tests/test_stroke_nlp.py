@@ -5,7 +5,8 @@ import pytest
 
 from nets.default_bundle import load_default_bundle
 from planner.errors import PlannerError
-from planner.stroke import ClassifierMargin, NoOvercut, StrokeProblem, StrokeRequest
+from planner.stroke import ClassifierMargin, ForceMargin, NoOvercut, StrokeProblem, StrokeRequest
+from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 
 
 @pytest.fixture(scope="module")
@@ -118,3 +119,19 @@ def test_the_disagreement_term_is_the_members_variance(bundle):
     expected = np.mean(column["depth_mm"].var(axis=0) + 0.1 * column["width_mm"].var(axis=0))
     assert value == pytest.approx(expected, rel=1e-6)
     assert value > 0
+
+
+def test_the_force_margin_holds_every_members_force_below_its_share_of_the_stall_force(bundle):
+    """A roughing stroke that removes the most leans on the gouge; the margin caps the force it may predict."""
+    stroke = request(8, depth=3.3, limit=3.6, finishing=False)
+    free = [c for c in DEFAULT_CONSTRAINTS if not isinstance(c, ForceMargin)]
+    unbounded = StrokeProblem(bundle, 8, constraints=free).solve(stroke)
+    assert unbounded.success
+    pushed = float(unbounded.predicted["force_n"].max())
+    margin = ForceMargin(share=0.8 * pushed / ForceMargin().force_limit_n)   # a ceiling below what it chose
+    capped = StrokeProblem(bundle, 8, constraints=free + [margin]).solve(stroke)
+    assert capped.success, capped.violated
+    ceiling = margin.share * margin.force_limit_n
+    # Every member under the ceiling, so their mean, which the result reports, is too.
+    assert capped.predicted["force_n"].max() <= ceiling * (1 + 1e-4)
+    assert capped.predicted["depth_mm"].mean() > 0.5    # it still cuts, only less hard

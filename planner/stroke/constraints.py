@@ -10,6 +10,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from robot_model.gouge import DEFAULT_GOUGE
+
 INF = np.inf
 
 
@@ -49,6 +51,28 @@ class ClassifierMargin:
             out.append(Rows(f"{self.name}:damage[{k}]", c.mask * half(-damage - self.margin), np.zeros(c.n),
                             np.full(c.n, INF)))
         return out
+
+
+@dataclass(frozen=True)
+class ForceMargin:
+    """Every forward-net member predicts a cutting force below a share of the gouge's stall force.
+
+    The classifier's margin alone let roughing cuts at 225 N through (P(damage) 0.14, inside a
+    margin of 1 logit) on a wood that dives (lime wood 3, bench/bench_woods.py): the stall force
+    scatters by 5 % from cut to cut and a diving edge adds force the command does not show, so
+    such cuts stalled. The force is a physical quantity the nets predict; a share of the tool's
+    limit below it is the carver's own rule (never lean on a gouge near what breaks it).
+    """
+
+    force_limit_n: float = DEFAULT_GOUGE.force_limit_n
+    share: float = 0.8
+    enabled: bool = True
+    name: str = "force_margin"
+
+    def rows(self, c):
+        ceiling = self.share * self.force_limit_n   # rows in shares of it, so that they are of order one
+        return [Rows(f"{self.name}[{k}]", c.mask * (force / ceiling - 1.0), np.full(c.n, -INF), np.zeros(c.n))
+                for k, force in enumerate(c.forward_members["force_n"])]
 
 
 @dataclass(frozen=True)
@@ -122,4 +146,4 @@ class DesignerLabelMargin:
                 for k, logit in enumerate(c.designer_member_logits(self.label))]
 
 
-DEFAULT_CONSTRAINTS = (ClassifierMargin(), DomainDensity(), NoOvercut(), RateLimits())
+DEFAULT_CONSTRAINTS = (ClassifierMargin(), ForceMargin(), DomainDensity(), NoOvercut(), RateLimits())
