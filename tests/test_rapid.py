@@ -209,3 +209,29 @@ def test_the_command_line_writes_and_checks(hand, tmp_path, capsys):
     assert main(["check-rapid", str(out)]) == 1
     error = capsys.readouterr().err.strip().splitlines()
     assert len(error) == 1 and error[0].startswith("carve check-rapid: speeddata vAir (cli.mod line")
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")   # rapidchecker's calls of pyparsing's old names
+def test_rapidchecker_finds_on_one_line_of_each_form_what_it_finds_on_the_whole_module(tmp_path):
+    """Oracle: rapidchecker on the whole module. Each edit breaks one line of a run of same-form
+    lines (never its first), so only the line's own verdict can tell: the reduced text must be
+    refused exactly when the whole one is, at the same line (rapidchecker takes ~0.1 s a line)."""
+    from planner.rapid.same_form import first_of_each_form
+
+    module = write_rapid(hand_plan(Cut("p0-c0001", 0, frames(60.0, n=5))), tmp_path / "one.mod").modules[0]
+    assert first_of_each_form(module)[1] > 0   # the module has lines to leave out
+    lines = module.split("\n")
+    move = next(k for k, line in enumerate(lines) if line.lstrip().startswith("MoveL c0001_002"))
+    declaration = next(k for k, line in enumerate(lines) if "CONST robtarget c0001_002" in line)
+    edits = [lambda s: " " + s, lambda s: s.replace(",", "", 1), lambda s: s.replace(";", ""),
+             lambda s: s.replace(", ", ", , ", 1), lambda s: s + " x", lambda s: s.replace("0", "", 1),
+             lambda s: s.replace("9E9", "9E", 1), lambda s: s.replace("[", "(", 1)]
+    refused = 0
+    for k, edit in [(move, e) for e in edits[:6]] + [(declaration, e) for e in edits]:
+        broken = list(lines)
+        broken[k] = edit(lines[k])
+        text = "\n".join(broken)
+        whole = [(e.lineno, str(e)) for e in check_format(text)]
+        assert [(e.lineno, str(e)) for e in check_format(first_of_each_form(text)[0])] == whole, broken[k]
+        refused += bool(whole)
+    assert refused >= 8   # most edits break the line, so the test can tell

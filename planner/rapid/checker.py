@@ -28,6 +28,7 @@ from planner.rapid.data import RapidDataError, typed, where
 from planner.rapid.feeds import planned_feed_problems
 from planner.rapid.reach import Move, check_moves
 from planner.rapid.reader import Name, RapidSyntaxError, parse_module, program_paths, read_text
+from planner.rapid.same_form import first_of_each_form
 from planner.rapid.syntax import MAX_NUM, PREDEFINED_ZONES, identifier_problem
 from planner.rapid.writer import DEFAULT_ROBOT, ISO_REDUCED_SPEED_MM_S
 from robot_model import Robot
@@ -156,8 +157,8 @@ def _rapidchecker(text: str, path: Path) -> list:
         from rapidchecker.whitespace_checks import check_whitespace
 
         gc.freeze()   # its parse makes garbage fast: spare the collector rescanning the heap (torch's) each time
-        try:
-            errors = check_format(text) + check_whitespace(text)
+        try:   # the grammar sees one declaration of each form (same_form says why); the whitespace, every line
+            errors = check_format(first_of_each_form(text)[0]) + check_whitespace(text)
         except ParseBaseException as error:   # it lets a file that does not start as a module through
             errors = [error]
         except RecursionError:   # its grammar recurses once per nested bracket

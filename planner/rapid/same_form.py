@@ -1,0 +1,53 @@
+"""One line of each form for rapidchecker: its grammar costs about 0.1 s per robtarget.
+
+rapidchecker parses a module with pyparsing; a robtarget's nested array of 18 numbers takes it
+about 4 000 parser calls, a move a few hundred (profiled: a 2 270-frame plan's three modules,
+600 s of a 609 s ``check-rapid``). Its verdict on a one-line data declaration or move depends
+on the line's form and its place only:
+
+- the grammar reads digits as a class (numbers and identifiers alike are regular expressions
+  over ``[0-9]``, and no reserved word holds a digit), so lines that differ only in their runs
+  of digits are read alike;
+- such a line is a whole declaration or statement (one ``;``, at its end, and no string or
+  comment that could hide another), and stands alone in its section (``ZeroOrMore`` of
+  declarations, of statements), so leaving it out changes nothing around it;
+- inside one unbroken run of such lines nothing changes the indentation the grammar expects.
+
+So within each run rapidchecker sees the first line of each form, and the others are blanked
+(their lines kept, so that every line number it reports is still the file's). Every line is
+still read, in full, by the project's own reader, and the whitespace check sees the file as is.
+"""
+
+import re
+
+_ONE_LINER = re.compile(r"^ *(?:(?:(?:LOCAL|TASK) +)?(?:CONST|VAR|PERS) +\w+ +\w+ *:=|Move(?:L|J|C|AbsJ) )[^;!\"'%]*; *$")
+_DIGITS = re.compile(r"\d+")
+
+
+def first_of_each_form(text: str) -> tuple:
+    """``text`` with every one-line declaration or move blanked whose form an earlier one of its run had,
+    and the count blanked.
+
+    Examples
+    --------
+    >>> lines = ["MODULE m", "  CONST num a1 := 12;", "  CONST num a2 := 345;", "  CONST num b := 1.5;",
+    ...          "  PROC main()", "    CONST num a3 := 6;", "  ENDPROC", "ENDMODULE"]
+    >>> reduced, blanked = first_of_each_form("\\n".join(lines))
+    >>> reduced.split("\\n"), blanked
+    (['MODULE m', '  CONST num a1 := 12;', '', '  CONST num b := 1.5;', '  PROC main()', '    CONST num a3 := 6;', '  ENDPROC', 'ENDMODULE'], 1)
+    """
+    seen, out, blanked = set(), [], 0
+    for line in text.split("\n"):
+        if not _ONE_LINER.match(line):
+            if line.strip():
+                seen = set()   # a run ends at any other line: the place, and so the indentation wanted, may change
+            out.append(line)
+            continue
+        form = _DIGITS.sub("0", line)
+        if form in seen:
+            out.append("")
+            blanked += 1
+        else:
+            seen.add(form)
+            out.append(line)
+    return "\n".join(out), blanked
