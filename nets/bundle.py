@@ -25,7 +25,7 @@ import numpy as np
 from nets.domain import DomainOfValidity
 from nets.errors import NetsError
 from nets.features import DESIGNER
-from nets.mlp import NUMPY_ACTIVATIONS, numpy_forward
+from nets.numpy_mlp import NUMPY_ACTIVATIONS, numpy_forward
 from robot_model.files import atomic_output, file_sha256
 
 BUNDLE_FORMAT = "adaptive-carving/model-bundle"

@@ -12,7 +12,6 @@ inside it, the "finely interpolated" cuts of the paper's second stage.
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import qmc
 
 from nets.dataset import CutDataset
 from nets.errors import NetsError
@@ -110,6 +109,8 @@ def latin_hypercube_cuts(domain: ExplorationDomain, n_cuts: int, seed: int) -> d
     """
     if n_cuts < 1:
         raise NetsError(f"n_cuts is {n_cuts}; an exploration needs at least 1 cut")
+    from scipy.stats import qmc   # here: scipy.stats takes seconds to import, and loading a bundle needs none of it
+
     unit = qmc.LatinHypercube(d=1 + len(CUT_PARAMETERS), seed=np.random.default_rng(seed)).random(n_cuts)
     g_low, g_high = domain.grain_range_deg
     grain = g_low + unit[:, 0] * (g_high - g_low)

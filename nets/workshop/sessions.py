@@ -17,7 +17,6 @@ real recordings fill.
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import qmc
 
 from nets.dataset import CutDataset
 from nets.domain import ExplorationDomain, latin_hypercube_cuts
@@ -200,6 +199,8 @@ def record_robot_only_session(workshop: Workshop, n_cuts: int, frames_per_cut: i
                               instruments: Instruments = Instruments(),
                               designer_labels: tuple = ()) -> CutDataset:
     """The paper's single-stage experiment: a Latin hypercube over arbitrary wide ranges."""
+    from scipy.stats import qmc   # here: scipy.stats takes seconds to import, and only sessions need it
+
     unit = qmc.LatinHypercube(d=6, seed=np.random.default_rng([seed, 3])).random(n_cuts)
     scale = lambda k, bounds: bounds[0] + unit[:, k] * (bounds[1] - bounds[0])
     start = scale(0, ranges.start_angle_deg)

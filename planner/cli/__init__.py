@@ -6,28 +6,33 @@ reported by their message, never by a traceback.
 """
 
 import argparse
+import importlib
 import sys
 
-from planner.cli import batch, check_rapid, dataset, demo, evaluate, import_recording, paper, plan, rapid, reconstruct, serve, target, train, workshop
 from robot_model.errors import CarvingError
 
-SUBCOMMANDS = (demo, workshop, dataset, import_recording, train, paper, target, plan, evaluate, rapid, check_rapid, reconstruct, serve, batch)
+SUBCOMMANDS = ("demo", "workshop", "dataset", "import-recording", "train", "paper", "target", "plan", "evaluate",
+               "rapid", "check-rapid", "reconstruct", "serve", "batch")
+"""Each is the module of this package of the same name (``-`` as ``_``), in the order ``--help`` lists them."""
 EXIT_BAD_INPUT = 1
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser of every subcommand, or of ``only`` (importing one module, not all of them: a
+    subcommand's modules take seconds to import, a refusal of a bad option should not)."""
     parser = argparse.ArgumentParser(
         prog="carve",
         description="Toolpath planning for robotic wood carving with a gouge. Results on the "
                     "virtual workshop are simulated.")
     commands = parser.add_subparsers(dest="command", required=True, metavar="SUBCOMMAND")
-    for module in SUBCOMMANDS:
-        module.add_parser(commands)
+    for name in (only,) if only else SUBCOMMANDS:
+        importlib.import_module(f"planner.cli.{name.replace('-', '_')}").add_parser(commands)
     return parser
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    args = build_parser(argv[0] if argv and argv[0] in SUBCOMMANDS else None).parse_args(argv)
     try:
         return args.run(args) or 0
     except CarvingError as error:
