@@ -61,7 +61,7 @@ class LayoutSettings:
     max_passes : int
     follow_form : bool
         Lay each region out both in straight runs and along its form (``targets.form_strokes``),
-        and keep the one the judge prefers; off (the default), straight runs only. Its strokes
+        and keep the one the judge prefers (the default; off: straight runs only). Its strokes
         carry a heading and a grain angle per frame, which a planner must pass on frame by frame.
     min_cut_mm : float
         A form-following stroke split where it turns across the grain leaves pieces; one shorter
@@ -82,7 +82,7 @@ class LayoutSettings:
     tolerance_mm: float = 0.2
     sparse_overcut_mm: float = 0.25
     max_passes: int = 20
-    follow_form: bool = False
+    follow_form: bool = True
     min_cut_mm: float = 15.0
     form_margin_mm: float = 0.02
     form_margin_share: float = 0.3

@@ -138,7 +138,7 @@ def test_straight_patterns_are_laid_out_as_before():
 
 
 def test_follow_form_off_lays_straight_runs_only(arc_layouts):
-    assert not LayoutSettings().follow_form
+    assert LayoutSettings().follow_form and not STRAIGHT.follow_form
     for laid in arc_layouts["straight"].passes:
         assert None not in laid.directions_deg and laid.notes == ()
         assert all(np.ndim(s.heading_deg) == 0 for s in laid.strokes)
