@@ -121,7 +121,9 @@ def test_train_refuses_a_malformed_csv(human_csv, tmp_path):
 
 @pytest.mark.slow
 def test_paper_writes_its_report(tmp_path):
-    done = carve("paper", "--out", tmp_path / "paper", timeout=900)   # six cross-validations: minutes under load
+    # Three folds, not the default five: the same six cross-validations, in 60 % of the time (the
+    # protocol's five folds are what test_default_bundle retrains and checks).
+    done = carve("paper", "--out", tmp_path / "paper", "--folds", "3", timeout=900)
     assert done.returncode == 0, done.stderr
     for name in ("paper.md", "paper.json", "success_confusion.png", "success_region.png"):
         assert (tmp_path / "paper" / name).stat().st_size > 0
