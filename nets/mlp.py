@@ -15,7 +15,6 @@ import numpy as np
 import torch
 
 from nets.errors import NetsError
-from nets.numpy_mlp import NUMPY_ACTIVATIONS, numpy_forward  # noqa: F401 (re-exported)
 
 ACTIVATIONS = {
     "tanh": torch.tanh,

@@ -19,14 +19,12 @@ import numpy as np
 
 from planner.grooves import cut_groove, half_segment_mm
 from planner.plan import Cut, Plan
-from planner.stroke.constraints import ForceMargin
 from robot_model.gouge import Gouge
 from targets.carving import carve
 from targets.heightfield import Heightfield
 from targets.metrics import REGION_TOLERANCE_MM
 
 _NO_CHIP_MM = 1e-6
-_FORCE_SHARE = ForceMargin().share
 
 
 @dataclass(frozen=True)
@@ -44,7 +42,7 @@ class NetsCarving:
         predicted to have left.
     unsafe_frames : int
         Frames the classifier's ensemble mean does not call a success, or calls tool-damaging, or
-        whose predicted force passes the learned planner's force margin (:class:`ForceMargin`).
+        whose predicted force passes ``force_ceiling_n`` (the learned planner's force margin).
     outside_domain_frames : int
         Frames whose chip is at least the shallowest trained cut but which lie outside the nets'
         domain of validity, where their prediction vouches for nothing.
@@ -63,12 +61,13 @@ class NetsCarving:
         return float(np.sqrt(np.mean((self.surface.depth_mm - target.depth_mm)[region] ** 2)))
 
 
-def nets_carving(plan: Plan, target: Heightfield, bundle) -> NetsCarving:
+def nets_carving(plan: Plan, target: Heightfield, bundle, force_ceiling_n: float = np.inf) -> NetsCarving:
     """Carve ``plan`` over ``target``'s grid with the nets of ``bundle`` instead of the wood.
 
     Each frame's edge goes to its planned depth below the board's top (``surface_mm`` plus
     ``depth_mm``), as the robot guides it; its chip is that depth less the surface the nets
     predict the earlier passes left there, and the forward net predicts the groove of that chip.
+    A frame whose predicted force passes ``force_ceiling_n`` counts as unsafe.
 
     Examples
     --------
@@ -103,7 +102,7 @@ def nets_carving(plan: Plan, target: Heightfield, bundle) -> NetsCarving:
             probability = 1.0 / (1.0 + np.exp(-np.asarray(logits, float)))
             for k, label in enumerate(classifier.outputs):
                 frame[f"p_{label}"] = probability[:, k]
-            overloaded = frame["force_n"] > _FORCE_SHARE * gouge.force_limit_n
+            overloaded = frame["force_n"] > force_ceiling_n
             unsafe += int(np.sum(cutting & ((frame["p_success"] < 0.5) | (frame["p_tool_damaging"] > 0.5) | overloaded)))
             inside = bundle.domain.contains(np.column_stack([inputs[name] for name in bundle.domain.columns]))
             # A chip thinner than any trained cut is not counted: whatever the nets say of it, it

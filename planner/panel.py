@@ -23,7 +23,7 @@ from planner.reachability import RobotAwarePlanner, RobotCell, StrokePath
 from planner.strategies import (BOOLEAN_ANGLE_DEG, BOOLEAN_FEED_MM_S, STROKE_TIME_LIMIT_S, IdealGouge, LearnedPlanner,
                                 human_medians, shallowest_trusted_cut_mm)
 from planner.stroke import StrokeRequest
-from planner.stroke.constraints import DEFAULT_CONSTRAINTS
+from planner.stroke.constraints import DEFAULT_CONSTRAINTS, ForceMargin
 from planner.stroke.costs import DEFAULT_COSTS
 from planner.stroke.designer import DESIGNER_TERMS, check_designer_terms
 from robot_model.gouge import DEFAULT_GOUGE
@@ -103,11 +103,14 @@ def plan_panel(target: Heightfield, planner: str = "learned", bundle=None, setti
     designer = any(isinstance(term, DESIGNER_TERMS) for term in settings.stroke_costs + settings.stroke_constraints)
     if planner != "learned" or not settings.guard or designer:
         return result
-    results, beliefs = {"learned": result}, {"learned": nets_carving(result.plan, target, bundle)}
+    # Baseline frames are held to the learned planner's own force margin, as its NLP holds its frames.
+    ceiling = min((c.share * c.force_limit_n for c in settings.stroke_constraints
+                   if isinstance(c, ForceMargin) and c.enabled), default=np.inf)
+    results, beliefs = {"learned": result}, {"learned": nets_carving(result.plan, target, bundle, ceiling)}
     baselines = ("boolean", "constant") if bundle.training_data.get("session_medians", {}).get("human") else ("boolean",)
     for name in baselines:
         results[name] = _plan_passes(target, name, bundle, replace(settings, progress=False), gouge)
-        beliefs[name] = nets_carving(results[name].plan, target, bundle)
+        beliefs[name] = nets_carving(results[name].plan, target, bundle, ceiling)
     chosen, note = choose(beliefs, target)
     if chosen == "learned":
         return replace(result, plan=replace(result.plan, notes=tuple(result.plan.notes) + (note,)))

@@ -10,7 +10,8 @@ from nets.crossval import cross_validate
 from nets.dataset import CutDataset, cut_groups
 from nets.estimators import EnsembleClassifier, EnsembleRegressor, SmoothMLPClassifier, SmoothMLPRegressor
 from nets.features import CLASSIFIER, FORWARD_PLANNING, INVERSE, column_matrix
-from nets.mlp import SmoothMLP, numpy_forward
+from nets.mlp import SmoothMLP
+from nets.numpy_mlp import numpy_forward
 from nets.workshop import Workshop, record_session
 
 SMALL = dict(hidden_layer_sizes=(16,), max_iter=150)
