@@ -10,8 +10,11 @@ STAMP := $(VENV)/.installed
 demo: $(STAMP)
 	$(BIN)/carve demo
 
+# Two pytest workers, one per core of the 2-core machines the suite is aimed at (tests/conftest.py keeps
+# each to one thread); the tests held to wall-clock limits under load run afterwards, by themselves.
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2 --dist worksteal -m "not alone"
+	$(BIN)/python -m pytest -m alone
 
 setup: $(STAMP)
 

@@ -135,6 +135,7 @@ needs_proc = pytest.mark.skipif(not Path("/proc/self/status").is_file(), reason=
 
 @needs_proc
 @pytest.mark.slow
+@pytest.mark.alone
 def test_fifty_concurrent_plans_keep_to_the_limits_and_memory_stays_bounded(loaded):
     _, client = loaded
     load = Load(str(client.base_url))
@@ -158,6 +159,7 @@ def test_fifty_concurrent_plans_keep_to_the_limits_and_memory_stays_bounded(load
 
 
 @pytest.mark.slow
+@pytest.mark.alone
 def test_a_mixed_load_answers_only_documented_statuses(loaded, tmp_path):
     _, client = loaded
     load = Load(str(client.base_url))
