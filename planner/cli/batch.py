@@ -3,6 +3,7 @@
 from pathlib import Path
 
 from planner.panel import PLANNERS
+from planner.cli import ranges
 
 
 def add_parser(commands):
@@ -24,12 +25,12 @@ def add_parser(commands):
                         help="a Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: a local process pool)")
     parser.add_argument("--planner", choices=PLANNERS, default="learned",
                         help="learned (the NLP with the nets), boolean or constant (the baselines)")
-    parser.add_argument("--pixel-mm", type=float, default=None,
+    parser.add_argument("--pixel-mm", type=ranges.PIXEL_MM, default=None,
                         help="grid pixel size in mm, for every target (patterns default to 0.5)")
-    parser.add_argument("--depth-mm", type=float, default=None,
+    parser.add_argument("--depth-mm", type=ranges.DEPTH_MM, default=None,
                         help="full-scale depth of the PNG targets and the patterns' depth (mm); other formats carry "
                              "their own")
-    parser.add_argument("--workers", type=int, default=None,
+    parser.add_argument("--workers", type=ranges.WORKERS, default=None,
                         help="processes of the local pool (default: all cores); not with --scheduler")
     parser.set_defaults(run=run)
 

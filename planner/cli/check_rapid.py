@@ -5,6 +5,7 @@ from planner.plan import Plan
 from planner.rapid.checker import check_rapid
 from planner.rapid.writer import DEFAULT_ROBOT, ISO_REDUCED_SPEED_MM_S
 from robot_model.irb1600 import VARIANTS
+from planner.cli import ranges
 
 
 def add_parser(commands):
@@ -18,7 +19,7 @@ def add_parser(commands):
                     "first problem. Writes nothing.")
     parser.add_argument("module", metavar="FILE.mod")
     parser.add_argument("--robot", choices=sorted(VARIANTS), default=DEFAULT_ROBOT, help="the IRB 1600 variant")
-    parser.add_argument("--max-speed-mm-s", type=float, default=ISO_REDUCED_SPEED_MM_S,
+    parser.add_argument("--max-speed-mm-s", type=ranges.TOOL_SPEED_MM_S, default=ISO_REDUCED_SPEED_MM_S,
                         help="tool-speed limit (default: ISO 10218-1's reduced speed, 250 mm/s)")
     parser.add_argument("--plan", metavar="PLAN.json", default=None,
                         help="the plan the program was written from: no MoveL may be faster than its frame's feed")

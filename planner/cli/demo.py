@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 from robot_model.files import atomic_output
+from planner.cli import ranges
 
 DEMO_TARGET = "pattern:rosette"
 
@@ -23,7 +24,7 @@ def add_parser(commands):
                     "--out: plan.json, evaluation.json, timing.json, carving.mod, report.html with its figures, "
                     "carved.glb.")
     parser.add_argument("--out", default="carve-out", metavar="DIR", help="output folder (default ./carve-out)")
-    parser.add_argument("--workers", type=int, default=None, help="processes for planning (default: all cores)")
+    parser.add_argument("--workers", type=ranges.WORKERS, default=None, help="processes for planning (default: all cores)")
     parser.set_defaults(run=run)
 
 

@@ -7,6 +7,7 @@ from planner.cli.wood_options import add_wood_seed_option
 from planner.evaluate import evaluate_plan
 from planner.plan import Plan
 from targets.io import load_target
+from planner.cli import ranges
 
 
 def add_parser(commands):
@@ -22,9 +23,9 @@ def add_parser(commands):
                     "tool-damaging and no-removal frames, cutting time. Writes nothing.")
     parser.add_argument("plan", metavar="PLAN.json")
     parser.add_argument("--target", required=True, metavar="TARGET", help="the target the plan was made for")
-    parser.add_argument("--pixel-mm", type=float, default=None, help="grid pixel size in mm (patterns default to 0.5)")
-    parser.add_argument("--depth-mm", type=float, default=None, help="full-scale depth of a PNG, or a pattern's depth (mm)")
-    parser.add_argument("--seed", type=int, default=0, help="fixes the workshop's wood")
+    parser.add_argument("--pixel-mm", type=ranges.PIXEL_MM, default=None, help="grid pixel size in mm (patterns default to 0.5)")
+    parser.add_argument("--depth-mm", type=ranges.DEPTH_MM, default=None, help="full-scale depth of a PNG, or a pattern's depth (mm)")
+    parser.add_argument("--seed", type=ranges.SEED, default=0, help="fixes the workshop's wood")
     add_wood_seed_option(parser, "judge the plan on wood N of its board's species instead of the plan's own "
                                  "(its board's wood_seed, else the nominal wood)")
     parser.set_defaults(run=run)

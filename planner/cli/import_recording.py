@@ -4,6 +4,7 @@ from nets.dataset import save_dataset
 from nets.recordings.board_frame import BoardFrame
 from nets.recordings.cut_detection import CutDetection
 from nets.recordings.importer import ImportSettings, RecordingSetup, import_recording
+from planner.cli import ranges
 
 
 def add_parser(commands):
@@ -24,29 +25,29 @@ def add_parser(commands):
     parser.add_argument("--out", required=True, metavar="FILE.csv", help="where to write the dataset")
     tip = parser.add_mutually_exclusive_group(required=True)
     tip.add_argument("--pivot", metavar="PIVOT.csv", help="a pivot recording of the tool, to calibrate its tip")
-    tip.add_argument("--tip-mm", type=float, nargs=3, metavar=("X", "Y", "Z"),
+    tip.add_argument("--tip-mm", type=ranges.TIP_MM, nargs=3, metavar=("X", "Y", "Z"),
                      help="the tool tip in the tool body's frame (mm), when already calibrated")
     parser.add_argument("--tool-body", default="Tool", help="the tool's rigid body (default Tool)")
     parser.add_argument("--board-body", default="Board", help="the board's rigid body (default Board)")
     parser.add_argument("--board-axes", default="x,y,z",
                         help="the board body's axes that are the board's x, y, z, e.g. x,-z,y (default x,y,z)")
-    parser.add_argument("--board-origin-mm", type=float, nargs=3, default=(0.0, 0.0, 0.0), metavar=("X", "Y", "Z"),
+    parser.add_argument("--board-origin-mm", type=ranges.PLACE_MM, nargs=3, default=(0.0, 0.0, 0.0), metavar=("X", "Y", "Z"),
                         help="the board's corner in the board body's frame (mm; default 0 0 0)")
-    parser.add_argument("--board-length-mm", type=float, default=300.0, help="board size along x (mm; default 300)")
-    parser.add_argument("--board-width-mm", type=float, default=200.0, help="board size along y (mm; default 200)")
-    parser.add_argument("--grain-deg", type=float, default=0.0,
+    parser.add_argument("--board-length-mm", type=ranges.BOARD_MM, default=300.0, help="board size along x (mm; default 300)")
+    parser.add_argument("--board-width-mm", type=ranges.BOARD_MM, default=200.0, help="board size along y (mm; default 200)")
+    parser.add_argument("--grain-deg", type=ranges.ANGLE_DEG, default=0.0,
                         help="heading that cuts with the grain, from the board's x axis (deg; default 0)")
     parser.add_argument("--shaft-axis", default=None,
                         help="the tool body's axis from the edge to the handle, e.g. z (default: tip to body origin)")
-    parser.add_argument("--clock-offset-s", type=float, default=None,
+    parser.add_argument("--clock-offset-s", type=ranges.CLOCK_OFFSET_S, default=None,
                         help="mocap time minus force time (s); default: estimated by cross-correlation")
-    parser.add_argument("--frame-spacing-mm", type=float, default=2.0, help="arc length between frames (mm; default 2)")
-    parser.add_argument("--depth-threshold-mm", type=float, default=CutDetection().depth_threshold_mm,
+    parser.add_argument("--frame-spacing-mm", type=ranges.SPACING_MM, default=2.0, help="arc length between frames (mm; default 2)")
+    parser.add_argument("--depth-threshold-mm", type=ranges.THRESHOLD_MM, default=CutDetection().depth_threshold_mm,
                         help="tip depth below the surface that counts as cutting (mm; default %(default)s)")
-    parser.add_argument("--force-threshold-n", type=float, default=None,
+    parser.add_argument("--force-threshold-n", type=ranges.FORCE_N, default=None,
                         help="a force that counts as cutting whatever the tracked depth (N; default none)")
     parser.add_argument("--session", default="recorded", help="the session column (default recorded)")
-    parser.add_argument("--scan-pixel-mm", type=float, default=0.5, help="pixel of the scan's removal field (mm)")
+    parser.add_argument("--scan-pixel-mm", type=ranges.PIXEL_MM, default=0.5, help="pixel of the scan's removal field (mm)")
     parser.add_argument("--scan-units", default="mm", help="length unit of the scan and its fiducials (default mm)")
     parser.set_defaults(run=run)
 

@@ -1,5 +1,7 @@
 """``carve paper``: the paper's experiments on the virtual workshop, beside the paper's figures."""
 
+from planner.cli import ranges
+
 
 def add_parser(commands):
     parser = commands.add_parser(
@@ -9,8 +11,8 @@ def add_parser(commands):
                     "net) and write paper.md, paper.json, success_confusion.png and success_region.png to "
                     "--out, each simulated figure beside the paper's own. Reads nothing.")
     parser.add_argument("--out", required=True, metavar="DIR", help="folder for the report")
-    parser.add_argument("--seed", type=int, default=0, help="fixes the wood, the sessions and the nets")
-    parser.add_argument("--folds", type=int, default=5, help="cross-validation folds (default 5)")
+    parser.add_argument("--seed", type=ranges.SEED, default=0, help="fixes the wood, the sessions and the nets")
+    parser.add_argument("--folds", type=ranges.FOLDS, default=5, help="cross-validation folds (default 5)")
     parser.set_defaults(run=run)
 
 

@@ -11,6 +11,7 @@ from planner.panel import PLANNERS, PanelSettings, plan_panel
 from planner.passes import PassSettings
 from planner.strategies import STROKE_TIME_LIMIT_S
 from targets.io import load_target
+from planner.cli import ranges
 
 
 def add_parser(commands):
@@ -27,13 +28,13 @@ def add_parser(commands):
     parser.add_argument("--target", required=True, metavar="TARGET", help="a target file or pattern:NAME")
     parser.add_argument("--models", metavar="DIR", help="a model bundle (default: the one shipped with the package)")
     parser.add_argument("--out", required=True, metavar="PLAN.json", help="where to write the plan")
-    parser.add_argument("--pixel-mm", type=float, default=None, help="grid pixel size in mm (patterns default to 0.5)")
-    parser.add_argument("--depth-mm", type=float, default=None, help="full-scale depth of a PNG, or a pattern's depth (mm)")
+    parser.add_argument("--pixel-mm", type=ranges.PIXEL_MM, default=None, help="grid pixel size in mm (patterns default to 0.5)")
+    parser.add_argument("--depth-mm", type=ranges.DEPTH_MM, default=None, help="full-scale depth of a PNG, or a pattern's depth (mm)")
     parser.add_argument("--planner", choices=PLANNERS, default="learned",
                         help="learned (the NLP with the nets), boolean (ideal gouge, constant angle and feed), or "
                              "constant (the human session's median angle and feed)")
-    parser.add_argument("--workers", type=int, default=None, help="processes for the learned planner (default: all cores)")
-    parser.add_argument("--stroke-time-limit-s", type=float, default=STROKE_TIME_LIMIT_S, metavar="S",
+    parser.add_argument("--workers", type=ranges.WORKERS, default=None, help="processes for the learned planner (default: all cores)")
+    parser.add_argument("--stroke-time-limit-s", type=ranges.STROKE_TIME_S, default=STROKE_TIME_LIMIT_S, metavar="S",
                         help="solver time the learned planner may spend on one stroke; a stroke that runs out is "
                              f"dropped and noted in the plan (default {STROKE_TIME_LIMIT_S:g} s)")
     defaults = PassSettings()
@@ -59,7 +60,7 @@ def add_parser(commands):
                         help="designer labels to keep on, e.g. crisp_edge: every ensemble member's logit >= margin")
     parser.add_argument("--label-margin", type=_margin, default=1.0, metavar="M",
                         help="the designer labels' margin in logits (default 1; 'off' for no margin constraint)")
-    parser.add_argument("--label-weight", type=float, default=0.0, metavar="W",
+    parser.add_argument("--label-weight", type=ranges.WEIGHT, default=0.0, metavar="W",
                         help="weight of a cost on each designer label's probability (default 0: none)")
     parser.set_defaults(run=run)
 

@@ -5,6 +5,7 @@ from pathlib import Path
 from planner.plan import Plan
 from planner.rapid.writer import ISO_REDUCED_SPEED_MM_S, RapidSettings, write_rapid
 from planner.cli.robot_options import add_robot_options, robot_cell
+from planner.cli import ranges
 
 
 def add_parser(commands):
@@ -21,9 +22,9 @@ def add_parser(commands):
     parser.add_argument("plan", metavar="PLAN.json")
     parser.add_argument("--out", required=True, metavar="FILE.mod", help="where to write the program")
     add_robot_options(parser, allow_none=False)
-    parser.add_argument("--max-speed-mm-s", type=float, default=ISO_REDUCED_SPEED_MM_S,
+    parser.add_argument("--max-speed-mm-s", type=ranges.TOOL_SPEED_MM_S, default=ISO_REDUCED_SPEED_MM_S,
                         help="tool-speed limit for every move (default: ISO 10218-1's reduced speed, 250 mm/s)")
-    parser.add_argument("--max-lines", type=int, default=RapidSettings.max_lines,
+    parser.add_argument("--max-lines", type=ranges.MODULE_LINES, default=RapidSettings.max_lines,
                         help="longest module written (lines) before the program is split")
     parser.set_defaults(run=run)
 

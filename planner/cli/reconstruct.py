@@ -3,6 +3,7 @@
 from pathlib import Path
 
 from planner.errors import PlannerError
+from planner.cli import ranges
 
 
 def add_parser(commands):
@@ -19,11 +20,11 @@ def add_parser(commands):
     parser.add_argument("source", metavar="SCAN_OR_TARGET", help="a scan or target file, or pattern:NAME")
     parser.add_argument("--models", metavar="DIR", help="a model bundle (default: the one shipped with the package)")
     parser.add_argument("--out", required=True, metavar="PLAN.json", help="where to write the plan")
-    parser.add_argument("--pixel-mm", type=float, default=None,
+    parser.add_argument("--pixel-mm", type=ranges.PIXEL_MM, default=None,
                         help="grid pixel size in mm (needed for .npy and meshes; patterns default to 0.5)")
-    parser.add_argument("--depth-mm", type=float, default=None,
+    parser.add_argument("--depth-mm", type=ranges.DEPTH_MM, default=None,
                         help="full-scale depth of a PNG, or a pattern's depth (mm)")
-    parser.add_argument("--grain-direction-deg", type=float, default=None,
+    parser.add_argument("--grain-direction-deg", type=ranges.ANGLE_DEG, default=None,
                         help="the board's with-the-grain heading from its x axis (default: the source's board, 0 for "
                              "files that carry none)")
     parser.set_defaults(run=run)

@@ -3,6 +3,7 @@
 from planner.reachability import RobotCell
 from robot_model import Robot, WorkObject
 from robot_model.irb1600 import VARIANTS
+from planner.cli import ranges
 
 DEFAULT_VARIANT = "irb1600-10-1.45"
 
@@ -11,10 +12,10 @@ def add_robot_options(parser, *, allow_none: bool) -> None:
     none = " or none (no robot check while planning)" if allow_none else ""
     parser.add_argument("--robot", choices=sorted(VARIANTS) + (["none"] if allow_none else []), default=None,
                         help=f"the IRB 1600 variant{none} (default: the plan's, else {DEFAULT_VARIANT})")
-    parser.add_argument("--board-origin-mm", type=float, nargs=3, metavar=("X", "Y", "Z"), default=None,
+    parser.add_argument("--board-origin-mm", type=ranges.PLACE_MM, nargs=3, metavar=("X", "Y", "Z"), default=None,
                         help="the board's corner in the robot's base frame, mm (default: the plan's, else "
                              f"{' '.join(f'{v:g}' for v in WorkObject.origin_mm)})")
-    parser.add_argument("--board-yaw-deg", type=float, default=None,
+    parser.add_argument("--board-yaw-deg", type=ranges.ANGLE_DEG, default=None,
                         help=f"the board's x axis from the base's x axis, degrees (default: the plan's, else "
                              f"{WorkObject.yaw_deg:g})")
 

@@ -3,6 +3,7 @@
 import importlib.util
 
 from planner.errors import PlannerError
+from planner.cli import ranges
 
 #: What the ``serve`` extra installs: (module, package) for the message when one is missing.
 SERVE_NEEDS = (("fastapi", "fastapi"), ("uvicorn", "uvicorn"), ("python_multipart", "python-multipart"))
@@ -17,14 +18,14 @@ def add_parser(commands):
                     "nothing but uploads, in a private temporary folder, while they are read. Jobs and results "
                     "are kept in memory only. Needs the serve extra: pip install 'adaptive-carving[serve]'.")
     parser.add_argument("--host", default="127.0.0.1", help="address to listen on (default: this machine only)")
-    parser.add_argument("--port", type=int, default=8000, help="TCP port (default 8000)")
-    parser.add_argument("--workers", type=int, default=None,
+    parser.add_argument("--port", type=ranges.PORT, default=8000, help="TCP port (default 8000)")
+    parser.add_argument("--workers", type=ranges.WORKERS, default=None,
                         help="jobs planned at once, one core each (default: all cores)")
-    parser.add_argument("--queue", type=int, default=16, help="jobs that may wait for a worker; more get 503")
-    parser.add_argument("--max-upload-mb", type=float, default=20.0, help="largest target file accepted (MiB)")
-    parser.add_argument("--job-timeout-s", type=float, default=300.0,
+    parser.add_argument("--queue", type=ranges.QUEUE, default=16, help="jobs that may wait for a worker; more get 503")
+    parser.add_argument("--max-upload-mb", type=ranges.UPLOAD_MIB, default=20.0, help="largest target file accepted (MiB)")
+    parser.add_argument("--job-timeout-s", type=ranges.JOB_TIME_S, default=300.0,
                         help="longest a job may plan before it is stopped and reads 'timeout' (s)")
-    parser.add_argument("--max-jobs", type=int, default=100,
+    parser.add_argument("--max-jobs", type=ranges.COUNT, default=100,
                         help="jobs kept in memory with their results; the oldest finished is forgotten first")
     parser.add_argument("--models", metavar="DIR", help="a model bundle (default: the one shipped with the package)")
     parser.set_defaults(run=run)

@@ -1,6 +1,7 @@
 """``carve target``: load a target from any source and write it in any form."""
 
 from targets.io import load_target, save_target
+from planner.cli import ranges
 
 
 def add_parser(commands):
@@ -13,8 +14,8 @@ def add_parser(commands):
                     "(.stl, .ply, .glb, .3dm).")
     parser.add_argument("target", metavar="TARGET", help="a target file or pattern:NAME")
     parser.add_argument("--out", required=True, metavar="FILE", help="where to write it; the suffix picks the format")
-    parser.add_argument("--pixel-mm", type=float, default=None, help="grid pixel size in mm (a pattern defaults to 0.5)")
-    parser.add_argument("--depth-mm", type=float, default=None,
+    parser.add_argument("--pixel-mm", type=ranges.PIXEL_MM, default=None, help="grid pixel size in mm (a pattern defaults to 0.5)")
+    parser.add_argument("--depth-mm", type=ranges.DEPTH_MM, default=None,
                         help="full-scale depth of a PNG (black), or a pattern's depth, in mm")
     parser.add_argument("--invert", action="store_true", help="PNG: black is the surface, white the full depth")
     parser.add_argument("--colour", action="store_true", help="with a .png output: a picture with a colour scale")

@@ -6,6 +6,7 @@ from pathlib import Path
 from nets.dataset import CutDataset, load_dataset
 from nets.errors import NetsError
 from robot_model.files import file_sha256
+from planner.cli import ranges
 
 #: The exit status of a run stopped by Ctrl-C, as a shell reports it.
 EXIT_INTERRUPTED = 130
@@ -25,8 +26,8 @@ def add_parser(commands):
                     "that folder goes once the bundle is written.")
     parser.add_argument("--data", nargs="+", required=True, metavar="FILE.csv", help="cut datasets to train on")
     parser.add_argument("--out", required=True, metavar="DIR", help="the bundle folder to write")
-    parser.add_argument("--folds", type=int, default=5, help="cross-validation folds (default 5, as the paper)")
-    parser.add_argument("--seed", type=int, default=0, help="seeds the folds and the networks")
+    parser.add_argument("--folds", type=ranges.FOLDS, default=5, help="cross-validation folds (default 5, as the paper)")
+    parser.add_argument("--seed", type=ranges.SEED, default=0, help="seeds the folds and the networks")
     parser.add_argument("--labels", nargs="+", default=(), metavar="LABEL",
                         help="extra 0/1 columns of the data to learn as designer labels (every file must hold "
                              "them, with only 0 and 1)")

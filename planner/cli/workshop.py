@@ -10,6 +10,7 @@ from nets.workshop.species import SPECIES
 from nets.workshop.woods import draw_wood
 from nets.workshop.workshop import Workshop
 from planner.cli.wood_options import add_wood_seed_option
+from planner.cli import ranges
 
 
 def add_parser(commands):
@@ -23,11 +24,11 @@ def add_parser(commands):
     parser.add_argument("--session", required=True, choices=SESSIONS,
                         help="human: a skilled carver; robot: exploration inside a human dataset's "
                              "domain; robot-only: an arbitrary wide range")
-    parser.add_argument("--cuts", type=int, default=None,
+    parser.add_argument("--cuts", type=ranges.COUNT, default=None,
                         help="number of cuts (default: " + ", ".join(f"{k} {v}" for k, v in DEFAULT_CUTS.items()) + ")")
-    parser.add_argument("--frames", type=int, default=DEFAULT_FRAMES_PER_CUT,
+    parser.add_argument("--frames", type=ranges.FRAMES, default=DEFAULT_FRAMES_PER_CUT,
                         help=f"target frames per cut (default {DEFAULT_FRAMES_PER_CUT})")
-    parser.add_argument("--seed", type=int, default=0, help="fixes the wood, the choices and the noise")
+    parser.add_argument("--seed", type=ranges.SEED, default=0, help="fixes the wood, the choices and the noise")
     parser.add_argument("--species", default="lime", choices=sorted(SPECIES), help="wood species (default lime)")
     add_wood_seed_option(parser, "record on wood N of the species, its constants drawn from N, and add a wood_seed "
                                  "column (default: the species' nominal wood, no column)")

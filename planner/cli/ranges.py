@@ -1,0 +1,84 @@
+"""Numeric options checked where they are parsed, so that a bad value never reaches the work.
+
+Each option's type is a :func:`number` with its range: argparse then refuses a value outside it
+in one line that names the option, the value and the range, e.g.
+``carve plan: error: argument --workers: -3 is out of range; it must be an integer in [1, 256]``.
+Only plain ASCII decimal numbers are read: Python's ``int`` and ``float`` also take ``1_2`` and
+fullwidth digits, and ``float`` takes ``nan`` and ``inf``, none of which a user means as a number.
+"""
+
+import argparse
+import re
+
+_INTEGER = re.compile(r"[+-]?[0-9]+", re.ASCII)
+_DECIMAL = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?", re.ASCII)
+
+MAX_WORKERS = 256
+"""Processes a command may start: far more than a machine's cores is a typing error, not a plan."""
+MAX_SEED = 2**32 - 1
+"""numpy's seeds are 32-bit."""
+
+
+class number:
+    """An argparse type: an integer or a finite decimal in ``[low, high]``, or ``(low, high]`` if ``above``.
+
+    Examples
+    --------
+    >>> number(int, 1, 8)("3")
+    3
+    >>> number(float, 0, 5, "mm", above=True)("0")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: 0 is out of range; it must be a number of mm in (0, 5]
+    >>> number(int, 0, 9)("1_2")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: '1_2' is not an integer written in decimal digits; it must be an integer in [0, 9]
+    """
+
+    def __init__(self, kind, low, high, unit: str = "", above: bool = False):
+        self.kind, self.low, self.high, self.unit, self.above = kind, low, high, unit, above
+        self.__name__ = "integer" if kind is int else "number"   # what argparse calls it in its own messages
+
+    @property
+    def wanted(self) -> str:
+        what = "an integer" if self.kind is int else f"a number{f' of {self.unit}' if self.unit else ''}"
+        return f"{what} in {'(' if self.above else '['}{self.low:g}, {self.high:g}]"
+
+    def __call__(self, text: str):
+        pattern = _INTEGER if self.kind is int else _DECIMAL
+        if not isinstance(text, str) or not pattern.fullmatch(text.strip()):
+            written = "an integer written in decimal digits" if self.kind is int else "a number written in decimal digits"
+            raise argparse.ArgumentTypeError(f"{text!r} is not {written}; it must be {self.wanted}")
+        value = self.kind(text.strip())
+        too_low = value <= self.low if self.above else value < self.low
+        if too_low or value > self.high:   # also a float too large to be finite (1e999 reads as inf)
+            raise argparse.ArgumentTypeError(f"{text.strip()} is out of range; it must be {self.wanted}")
+        return value
+
+
+WORKERS = number(int, 1, MAX_WORKERS)
+SEED = number(int, 0, MAX_SEED)
+PIXEL_MM = number(float, 0.01, 50.0, "mm")
+"""A grid pixel: finer than 10 um is far below any gouge cut, coarser than 50 mm is no relief."""
+DEPTH_MM = number(float, 0.0, 500.0, "mm", above=True)
+TOOL_SPEED_MM_S = number(float, 0.0, 7000.0, "mm/s", above=True)
+"""Up to RAPID's largest predefined speeddata, v7000."""
+TIP_MM = number(float, -1000.0, 1000.0, "mm")
+PLACE_MM = number(float, -10000.0, 10000.0, "mm")
+BOARD_MM = number(float, 0.0, 5000.0, "mm", above=True)
+ANGLE_DEG = number(float, -360.0, 360.0, "deg")
+CLOCK_OFFSET_S = number(float, -3600.0, 3600.0, "s")
+SPACING_MM = number(float, 0.0, 100.0, "mm", above=True)
+THRESHOLD_MM = number(float, 0.0, 50.0, "mm", above=True)
+FORCE_N = number(float, 0.0, 10000.0, "N", above=True)
+FOLDS = number(int, 2, 50)
+STROKE_TIME_S = number(float, 0.0, 3600.0, "s", above=True)
+WEIGHT = number(float, 0.0, 1e6)
+MODULE_LINES = number(int, 100, 10**8)
+PORT = number(int, 0, 65535)
+QUEUE = number(int, 0, 100000)
+UPLOAD_MIB = number(float, 0.0, 4096.0, "MiB", above=True)
+JOB_TIME_S = number(float, 0.0, 86400.0, "s", above=True)
+COUNT = number(int, 1, 10**6)
+FRAMES = number(int, 1, 10**4)

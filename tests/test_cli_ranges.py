@@ -1,0 +1,61 @@
+"""Every numeric option of every subcommand is range-checked where it is parsed (issue 14)."""
+
+import argparse
+
+import pytest
+
+from planner.cli import SUBCOMMANDS, build_parser, main
+from planner.cli.ranges import number
+
+
+def numeric_options():
+    """(subcommand, option string, its number type) of every option whose value is a number."""
+    found = []
+    for name in SUBCOMMANDS:
+        parser = build_parser(name)
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[name]
+        for action in sub._actions:
+            if action.type in (int, float) or isinstance(action.type, number):
+                found.append((name, action.option_strings[0], action.type, action.nargs))
+    return found
+
+
+OPTIONS = numeric_options()
+
+
+def test_no_numeric_option_reads_a_bare_int_or_float():
+    bare = [(name, option) for name, option, kind, _ in OPTIONS if kind in (int, float)]
+    assert not bare, bare
+    assert len(OPTIONS) >= 30
+
+
+def _outside(kind: number) -> list:
+    values = ["1_2", "\uff11\uff12", "nan", "inf", "-inf", "", "0x10", str(kind.high * 2 + 1)]
+    values.append(str(kind.low) if kind.above else str(kind.low - 1))
+    return values
+
+
+@pytest.mark.parametrize("name, option, kind, nargs", OPTIONS, ids=[f"{n} {o}" for n, o, _, _ in OPTIONS])
+def test_a_value_outside_the_range_is_refused_naming_the_option(name, option, kind, nargs, capsys):
+    for value in _outside(kind):
+        if nargs is None:
+            argv = [name, f"{option}={value}"]
+        elif value.startswith("-") and value != str(kind.low - 1):
+            continue   # argparse reads "-inf" after an option of several values as another option
+        else:
+            argv = [name, option, *[str(kind.low)] * (nargs - 1), value]
+        with pytest.raises(SystemExit) as stopped:
+            build_parser(name).parse_args(argv)
+        assert stopped.value.code == 2
+        last = capsys.readouterr().err.strip().splitlines()[-1]
+        assert last.startswith(f"carve {name}: error: argument {option}") and kind.wanted in last, (value, last)
+    inside = kind.high if kind.kind is int else (kind.low + kind.high) / 2
+    assert kind(str(inside)) == inside
+
+
+def test_carve_plan_refuses_negative_workers_before_reading_anything(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        main(["plan", "--target", str(tmp_path / "missing.png"), "--out", str(tmp_path / "plan.json"), "--workers", "-3"])
+    assert capsys.readouterr().err.strip().splitlines()[-1] == (
+        "carve plan: error: argument --workers: -3 is out of range; it must be an integer in [1, 256]")
+    assert not (tmp_path / "plan.json").exists()
