@@ -26,11 +26,14 @@ from nets.domain import DomainOfValidity
 from nets.errors import NetsError
 from nets.features import DESIGNER
 from nets.numpy_mlp import NUMPY_ACTIVATIONS, numpy_forward
-from robot_model.files import atomic_output, file_sha256
+from robot_model.files import MiB, atomic_output, bounded_input, file_sha256
 
 BUNDLE_FORMAT = "adaptive-carving/model-bundle"
 BUNDLE_VERSION = 1
 MANIFEST = "manifest.json"
+MAX_MANIFEST_BYTES = 16 * MiB
+MAX_WEIGHTS_BYTES = 256 * MiB
+"""The largest manifest and weights file read (the shipped bundle's are kilobytes); checked first."""
 _SCALINGS = ("x_mean", "x_scale", "y_mean", "y_scale")
 
 
@@ -191,6 +194,7 @@ def _read_manifest(directory: Path) -> dict:
     path = directory / MANIFEST
     if not directory.is_dir():
         raise NetsError(f"model bundle {directory} does not exist or is not a folder")
+    bounded_input(path, MAX_MANIFEST_BYTES, "model bundle manifest", NetsError)
     try:
         manifest = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
@@ -241,6 +245,7 @@ def _load_net(directory: Path, name: str, entry) -> TrainedNet:
     n_members = _field(entry, "members", int, where)
     if n_members < 1:
         raise NetsError(f"{where} has {n_members} members; a net needs at least 1")
+    bounded_input(path, MAX_WEIGHTS_BYTES, f"{where}: weights", NetsError)
     try:
         with np.load(path, allow_pickle=False) as stored:
             arrays = {key: stored[key] for key in stored.files}

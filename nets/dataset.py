@@ -26,7 +26,10 @@ from nets.dataset_rules import (COLUMN_RULES, CONTRACT_COLUMNS, INPUT_COLUMNS, L
 from nets.dataset_summary import DatasetSummary
 from nets.csv_errors import refused_as
 from nets.errors import DatasetError
-from robot_model.files import atomic_output
+from robot_model.files import MiB, atomic_output, bounded_input
+
+MAX_DATASET_BYTES = 2048 * MiB
+"""The largest dataset CSV read; a larger file, a device or a pipe is refused before reading."""
 
 __all__ = ["COLUMN_RULES", "CONTRACT_COLUMNS", "INPUT_COLUMNS", "LABEL_COLUMNS", "OUTCOME_COLUMNS",
            "PER_CUT_COLUMNS", "TEXT_COLUMNS", "ColumnRule", "CutDataset", "DatasetSummary",
@@ -258,6 +261,7 @@ def load_dataset(path: str | os.PathLike) -> CutDataset:
     >>> folder.cleanup()
     """
     source = str(path)
+    bounded_input(path, MAX_DATASET_BYTES, "cut dataset", DatasetError)
     with _garbage_collector_paused():
         header, fields, lines = _read_csv(Path(path), source)
     columns = validate_columns(dict(zip(header, fields)), source, np.array(lines))

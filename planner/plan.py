@@ -14,7 +14,7 @@ from pathlib import Path
 
 from nets.workshop.woods import WOOD_SEED_MAX
 from planner.errors import PlannerError
-from robot_model.files import atomic_output
+from robot_model.files import atomic_output, bounded_input
 
 PLAN_VERSION = 1
 UNITS = {"length": "mm", "angle": "deg", "time": "s", "force": "N"}
@@ -131,9 +131,8 @@ class Plan:
     @classmethod
     def load(cls, path) -> "Plan":
         path = Path(path)
+        bounded_input(path, MAX_PLAN_BYTES, "plan", PlannerError)
         try:
-            if path.stat().st_size > MAX_PLAN_BYTES:
-                raise PlannerError(f"plan {path} is {path.stat().st_size} bytes; the limit is {MAX_PLAN_BYTES}")
             data = json.loads(path.read_text(encoding="utf-8"), parse_constant=_refuse_constant)
         except FileNotFoundError:
             raise PlannerError(f"plan {path} does not exist") from None

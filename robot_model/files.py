@@ -10,8 +10,15 @@ import contextlib
 import errno
 import hashlib
 import os
+import stat
 import tempfile
 from pathlib import Path
+
+from robot_model.errors import CarvingError
+
+MiB = 1024 * 1024
+_SPECIAL = ((stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"), (stat.S_ISFIFO, "a pipe"),
+            (stat.S_ISSOCK, "a socket"))
 
 
 @contextlib.contextmanager
@@ -120,3 +127,33 @@ def file_sha256(path) -> str:
         for block in iter(lambda: file.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
+
+
+def bounded_input(path, limit_bytes: int, what: str, error=CarvingError) -> Path:
+    """``path``, unless it is a device, a pipe or a socket, or a file over ``limit_bytes``: then ``error``
+    in one line, before any read. A missing path or a folder is left to the reader's own message.
+
+    Every reader of the project calls this first, so that no input can make it read without
+    end: a device such as ``/dev/zero`` or a pipe has no size to check, and is refused as not a file.
+
+    Examples
+    --------
+    >>> bounded_input("/dev/zero", MiB, "cut dataset")
+    Traceback (most recent call last):
+    ...
+    robot_model.errors.CarvingError: cut dataset /dev/zero is a character device, not a file; only files are read (their size is checked first)
+    """
+    path = Path(path)
+    try:
+        info = path.stat()
+    except OSError:
+        return path   # missing or unreadable: the reader's own open says so, in its words
+    if stat.S_ISDIR(info.st_mode):
+        return path
+    for test, kind in _SPECIAL:
+        if test(info.st_mode):
+            raise error(f"{what} {path} is {kind}, not a file; only files are read (their size is checked first)")
+    if info.st_size > limit_bytes:
+        raise error(f"{what} {path} is {info.st_size} bytes ({info.st_size / MiB:.1f} MiB); the limit is "
+                    f"{limit_bytes} bytes ({limit_bytes / MiB:g} MiB)")
+    return path

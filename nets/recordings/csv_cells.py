@@ -13,6 +13,10 @@ import numpy as np
 
 from nets.csv_errors import refused_as
 from nets.errors import RecordingError
+from robot_model.files import MiB, bounded_input
+
+MAX_RECORDING_BYTES = 2048 * MiB
+"""The largest recording CSV read (motion capture, force log, pivot, fiducials); checked before reading."""
 
 
 def read_csv_rows(path, what: str, first_only: bool = False) -> tuple[list[list[str]], list[int]]:
@@ -48,6 +52,7 @@ def read_csv_rows(path, what: str, first_only: bool = False) -> tuple[list[list[
     ([['time_s', 'fx_n'], ['0.0', '1.5']], [1, 2])
     """
     source = str(path)
+    bounded_input(path, MAX_RECORDING_BYTES, what, RecordingError)
     with refused_as(RecordingError, what, source):
         # utf-8-sig also reads the byte-order mark that spreadsheet programs put first
         with Path(path).open(newline="", encoding="utf-8-sig") as file:

@@ -16,7 +16,10 @@ import trimesh
 from nets.errors import ScanError
 from nets.recordings.removal_field import RemovalField
 from nets.recordings.scan_register import checked_points, checked_rigid_transform
-from robot_model.files import atomic_output
+from robot_model.files import MiB, atomic_output, bounded_input
+
+MAX_SCAN_BYTES = 1024 * MiB
+"""The largest scan mesh read; checked before reading."""
 
 MESH_TYPES = ("stl", "ply", "obj")
 #: Millimetres per unit of each length unit a scan may be written in.
@@ -44,6 +47,7 @@ def read_scan_mesh(path, units: str = "mm") -> tuple:
     path = Path(path)
     file_type = _mesh_type(path)
     scale = _unit_scale(units, path)
+    bounded_input(path, MAX_SCAN_BYTES, "scan", ScanError)
     try:
         # Unprocessed, so that a NaN vertex is seen rather than silently dropped.
         scene = trimesh.load_scene(path, file_type=file_type, process=False)

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from planner.errors import PlannerError
 from planner.rapid.syntax import RESERVED_WORDS, part_path
+from robot_model.files import bounded_input
 
 MAX_MODULE_BYTES = 64 * 1024 * 1024
 #: Deepest list a value may nest: a tooldata nests 3, and each level is a recursive call.
@@ -101,9 +102,8 @@ def read_program(path) -> tuple:
 def read_text(path) -> str:
     """A module's text, refusing what is missing, too big or not text, in one line."""
     path = Path(path)
+    bounded_input(path, MAX_MODULE_BYTES, "RAPID module", RapidSyntaxError)
     try:
-        if path.stat().st_size > MAX_MODULE_BYTES:
-            raise RapidSyntaxError(f"{path} is {path.stat().st_size} bytes; the limit is {MAX_MODULE_BYTES}")
         return path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise RapidSyntaxError(f"RAPID module {path} does not exist") from None

@@ -19,6 +19,10 @@ from pathlib import Path
 from targets.board import Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
+from robot_model.files import MiB, bounded_input
+
+MAX_TARGET_BYTES = 1024 * MiB
+"""The largest target file read (a mesh of tens of millions of triangles); checked before reading."""
 
 #: Suffix -> (module in this package, the library it needs, for the message if it is missing).
 READERS = {".npy": ("npy", "numpy"), ".png": ("png", "Pillow"), ".stl": ("mesh", "trimesh"),
@@ -82,6 +86,7 @@ def load_target(source, pixel_mm: float | None = None, depth_mm: float | None = 
         raise TargetError(f"--depth-mm and invert apply to PNG targets only; {path} ({suffix}) carries its own depths")
     if not path.is_file():
         raise TargetError(f"target file {path} does not exist or is not a file")
+    bounded_input(path, MAX_TARGET_BYTES, "target file", TargetError)
     if suffix == ".png":
         return module.read(path, pixel_mm=pixel_mm, depth_mm=depth_mm, board=board, invert=invert)
     if pixel_mm is None:
