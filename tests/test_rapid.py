@@ -235,3 +235,24 @@ def test_rapidchecker_finds_on_one_line_of_each_form_what_it_finds_on_the_whole_
         assert [(e.lineno, str(e)) for e in check_format(first_of_each_form(text)[0])] == whole, broken[k]
         refused += bool(whole)
     assert refused >= 8   # most edits break the line, so the test can tell
+
+
+@pytest.mark.parametrize("depth, fan_out, expected", [
+    (1000, 1, "PROC p62 calls p63 64 calls deep from main; the checker follows at most 64"),
+    (21, 2, "main runs more than 1000000 moves through its calls"),
+])
+def test_calls_nested_past_the_bound_are_an_issue_not_a_crash(tmp_path, depth, fan_out, expected):
+    """Procedures calling each other a thousand deep (or twice over, 2**20 moves) are followed on
+    the checker's own stack, and only so far (issue 14)."""
+    target = "[[10,10,10],[0,1,0,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]]"
+    lines = ["MODULE Deep", f"  CONST robtarget pHere := {target};", "  CONST speeddata vSlow := [100,500,5000,1000];",
+             "  PERS tooldata tGouge := [TRUE,[[0,0,100],[1,0,0,0]],[1,[0,0,50],[1,0,0,0],0,0,0]];",
+             "  PROC main()", "    p0;", "  ENDPROC"]
+    for k in range(depth):
+        body = [f"    p{k + 1};"] * fan_out if k < depth - 1 else ["    MoveJ pHere, vSlow, fine, tGouge;"]
+        lines += [f"  PROC p{k}()", *body, "  ENDPROC"]
+    path = tmp_path / "Deep.mod"
+    path.write_text("\n".join(lines + ["ENDMODULE", ""]))
+    report = check_rapid(path)
+    assert not report.is_success()
+    assert any(expected in issue.message for issue in report.issues), [i.message for i in report.issues][:3]

@@ -242,24 +242,44 @@ def _move(statement, place: str, data: dict, issues: list) -> Move | None:
     return Move(statement.name, records[0], records[3], records[4] if len(records) > 4 else None, place, records[1])
 
 
+MAX_CALL_DEPTH = 64
+"""Calls deeper than this are refused: the checker follows them on a stack of its own, and no plan's
+program nests more than a few (main, a part, a stroke)."""
+MAX_RUN_MOVES = 1_000_000
+"""Moves followed through the calls: a few procedures calling each other twice over would run
+billions, from a module of a few lines. Past it, no move is checked (a plan's program runs one
+move per frame and a few per cut: a million is a plan near the plan file's size limit)."""
+_END = object()
+
+
 def _run(routines: dict, steps: dict, main_module, issues: list) -> list:
-    """The moves in the order ``main`` runs them; a routine that calls itself is a problem."""
+    """The moves in the order ``main`` runs them; a routine that calls itself is a problem, and so are
+    calls deeper than MAX_CALL_DEPTH or more than MAX_RUN_MOVES moves (then the run stops there)."""
     if "main" not in routines:
         issues.append(RapidIssue("structure", f"{main_module.path.name} has no PROC main"))
         return []
-    moves = []
-
-    def run(key: str, stack: tuple):
-        for step in steps[key]:
-            if isinstance(step, Move):
-                moves.append(step)
-            elif step in stack:
-                issues.append(RapidIssue("structure", f"PROC {routines[key].name} calls {routines[step].name}, "
-                                                      "which is already running: the program would never end"))
-            elif step is not None:
-                run(step, stack + (step,))
-
-    run("main", ("main",))
+    moves, calls = [], [("main", iter(steps["main"]))]   # the call stack, followed by hand, not by recursion
+    while calls:
+        key, remaining = calls[-1]
+        step = next(remaining, _END)
+        if step is _END:
+            calls.pop()
+        elif isinstance(step, Move):
+            moves.append(step)
+            if len(moves) > MAX_RUN_MOVES:
+                issues.append(RapidIssue("structure", f"main runs more than {MAX_RUN_MOVES} moves through its calls; "
+                                                      "the checker follows at most that many, and checks none"))
+                return []
+        elif any(step == running for running, _ in calls):
+            issues.append(RapidIssue("structure", f"PROC {routines[key].name} calls {routines[step].name}, "
+                                                  "which is already running: the program would never end"))
+        elif step is not None:
+            if len(calls) >= MAX_CALL_DEPTH:
+                issues.append(RapidIssue("structure", f"PROC {routines[key].name} calls {routines[step].name} "
+                                                      f"{len(calls)} calls deep from main; the checker follows at "
+                                                      f"most {MAX_CALL_DEPTH}"))
+                return moves
+            calls.append((step, iter(steps[step])))
     return moves
 
 
