@@ -17,6 +17,7 @@ Trained bundles are kept in ``--bundles`` and reused when the wood's data has no
 """
 
 import argparse
+import hashlib
 import json
 import time
 from pathlib import Path
@@ -25,7 +26,7 @@ import numpy as np
 
 from nets.bundle import ModelBundle
 from nets.default_bundle import default_training_data
-from nets.training import dataset_sha256, train_bundle
+from nets.training import BUNDLE_RECIPES, dataset_sha256, train_bundle
 from planner.evaluate import evaluate_plan
 from planner.panel import PanelSettings, plan_panel
 from targets.board import Board
@@ -39,7 +40,8 @@ QUICK = {"woods": (("lime", 3), ("oak", 1)), "patterns": ("flutes", "dish", "gro
 
 def bundle_for(species, wood_seed, cache: Path):
     data = default_training_data(species=species, wood_seed=wood_seed)
-    digest = dataset_sha256(data)[:16]
+    # The recipes are in the key too: a bundle trained by other recipes is not this one.
+    digest = hashlib.sha256((dataset_sha256(data) + repr(BUNDLE_RECIPES)).encode()).hexdigest()[:16]
     folder = cache / f"{species}-{wood_seed}-{digest}"
     if (folder / "manifest.json").exists():
         return ModelBundle.load(folder), 0.0

@@ -76,7 +76,7 @@ class TrainedNet:
         kind = "classification" if hasattr(first, "predict_proba") else "regression"
         return cls(name, kind, tuple(features.inputs), tuple(features.units(features.inputs)),
                    tuple(features.outputs), tuple(features.units(features.outputs)), first.activation,
-                   first.network_.layer_sizes, features.rows, members)
+                   first.network_.layer_sizes, features.rows_text, members)
 
     def predict_members(self, X: np.ndarray) -> np.ndarray:
         """Each member's outputs (logits for a classifier), shape (n_members, n, n_outputs)."""

@@ -99,7 +99,8 @@ def cross_validate(estimator, features: FeatureSet, dataset: CutDataset, n_folds
     rows = features.select(dataset)
     X, Y = features.matrices(rows)
     classification = hasattr(estimator, "predict_proba")
-    score = (lambda p, y: (p == y).mean(axis=0)) if classification else (lambda p, y: np.abs(p - y).mean(axis=0))
+    # An output learned from other frames than the rest is NaN where it is not known: scored where it is.
+    score = (lambda p, y: (p == y).mean(axis=0)) if classification else (lambda p, y: np.nanmean(np.abs(p - y), axis=0))
     X_other, Y_other = features.matrices(features.select(transfer)) if transfer is not None else (None, None)
     folds = grouped_kfold(rows, n_folds, seed)
     per_fold, transferred, predictions = [], [], np.zeros_like(Y)

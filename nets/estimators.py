@@ -8,7 +8,7 @@ them unchanged.
 
 import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, RegressorMixin, clone
-from sklearn.utils.validation import check_is_fitted, validate_data
+from sklearn.utils.validation import check_array, check_is_fitted, validate_data
 
 from nets.mlp import TrainingSettings, fit_network
 
@@ -49,8 +49,19 @@ class SmoothMLPRegressor(RegressorMixin, BaseEstimator):
         self.random_state = random_state
 
     def fit(self, X, y):
-        X, y = validate_data(self, X, y, multi_output=True, y_numeric=True, dtype=np.float64)
+        """Fit on ``X`` (n, n_features) and ``y`` (n,) or (n, n_outputs).
+
+        A NaN in ``y`` is a value not known on that row (an output learned from other frames,
+        :class:`nets.features.FeatureSet`): it is left out of the loss. Every output needs a
+        known value; an infinite one is refused.
+        """
+        X = validate_data(self, X, dtype=np.float64)
+        y = check_array(y, ensure_2d=False, dtype=np.float64, ensure_all_finite="allow-nan", input_name="y")
+        if len(y) != len(X):
+            raise ValueError(f"X has {len(X)} rows and y {len(y)}; they must be the same rows")
         Y = y.reshape(len(y), -1)
+        if np.isinf(Y).any() or np.isnan(Y).all(axis=0).any():
+            raise ValueError("y holds an infinite value or an output with no known value")
         self.n_outputs_ = Y.shape[1]
         self._single_output = y.ndim == 1
         self.network_ = fit_network(X, Y, "mse", _settings(self), self.random_state)

@@ -31,9 +31,15 @@ class FeatureSet:
         ran to their end without damage (a stalled cut's length and later frames describe the
         stall, which the classifiers predict, not the cut); or ``"clean"``, completed cuts that
         removed material at every frame (a groove whose whole length shows in the wood).
+        Or ``"reached"``: every frame the edge reached, up to and including the frame a cut
+        stalled at (its force is the force that stalled it; later frames carved nothing).
     designer_labels : tuple of str
         Outputs that are extra columns of the dataset learned as 0/1 labels; each is checked
         to hold only 0 and 1 when the matrices are built.
+    output_rows : tuple of (str, str)
+        Outputs learned from other frames than ``rows``, as (output, rows) pairs. The net learns
+        from the union; an output's value on a frame outside its own rows is NaN in ``Y``, and
+        the loss and the cross-validation leave it out.
     """
 
     name: str
@@ -41,25 +47,61 @@ class FeatureSet:
     outputs: tuple
     rows: str = "all"
     designer_labels: tuple = ()
+    output_rows: tuple = ()
 
     def units(self, columns) -> list:
         return ["0/1" if c in self.designer_labels else _UNITS[c] for c in columns]
 
-    def select(self, dataset: CutDataset) -> CutDataset:
-        """The frames this net learns from."""
-        if self.rows == "all":
-            return dataset
-        cut = dataset.cut_index
-        keep = np.bincount(cut, weights=dataset["tool_damaging"], minlength=dataset.n_cuts) == 0
-        if self.rows == "clean":
-            keep &= np.bincount(cut, weights=1 - dataset["material_removal"], minlength=dataset.n_cuts) == 0
+    def rows_of(self, output: str) -> str:
+        """Which frames ``output`` is learned from."""
+        return dict(self.output_rows).get(output, self.rows)
+
+    @property
+    def rows_text(self) -> str:
+        """``rows``, and the outputs learned from other frames: e.g. ``"clean; force_n: reached"``."""
+        return "; ".join([self.rows] + [f"{output}: {rows}" for output, rows in self.output_rows])
+
+    def select(self, dataset: CutDataset, outputs=None) -> CutDataset:
+        """The frames this net learns from: those any of ``outputs`` (every output by default) learns from."""
+        kinds = {self.rows_of(output) for output in (self.outputs if outputs is None else outputs)}
+        keep = np.zeros(len(dataset), bool)
+        for kind in kinds:
+            keep |= frame_mask(dataset, kind)
         if not keep.any():
-            raise NetsError(f"{dataset.source} has no {self.rows} cuts for the {self.name} net")
-        return dataset.select(keep[cut])
+            raise NetsError(f"{dataset.source} has no {' or '.join(sorted(kinds))} cuts for the {self.name} net")
+        return dataset if keep.all() else dataset.select(keep)
 
     def matrices(self, dataset: CutDataset):
-        """``X`` of shape (n, n_inputs) and ``Y`` of shape (n, n_outputs), float64."""
-        return column_matrix(dataset, self.inputs), column_matrix(dataset, self.outputs, self.designer_labels)
+        """``X`` of shape (n, n_inputs) and ``Y`` of shape (n, n_outputs), float64.
+
+        Where an output is learned from other frames than another (``output_rows``), its value on
+        a frame outside its own rows is NaN.
+        """
+        X, Y = column_matrix(dataset, self.inputs), column_matrix(dataset, self.outputs, self.designer_labels)
+        if self.output_rows:
+            for k, output in enumerate(self.outputs):
+                Y[~frame_mask(dataset, self.rows_of(output)), k] = np.nan
+        return X, Y
+
+
+def frame_mask(dataset: CutDataset, rows: str) -> np.ndarray:
+    """Which frames of ``dataset`` a kind of rows (:class:`FeatureSet`'s ``rows``) takes, shape (n_rows,)."""
+    damaging = np.asarray(dataset["tool_damaging"], float)
+    if rows == "all":
+        return np.ones(len(dataset), bool)
+    if rows == "reached":
+        # A cut's first damaging frame along it is the stall itself; a frame after it was never reached.
+        s = np.asarray(dataset["s_mm"], float)
+        stall_s = np.full(dataset.n_cuts, np.inf)
+        np.minimum.at(stall_s, dataset.cut_index[damaging == 1], s[damaging == 1])
+        return (damaging == 0) | (s <= stall_s[dataset.cut_index])
+    if rows not in ("completed", "clean"):
+        raise NetsError(f"rows {rows!r} is not one of all, reached, completed, clean")
+    cut = dataset.cut_index
+    keep = np.bincount(cut, weights=damaging, minlength=dataset.n_cuts) == 0
+    if rows == "clean":
+        keep &= np.bincount(cut, weights=1 - dataset["material_removal"], minlength=dataset.n_cuts) == 0
+    return keep[cut]
 
 
 def column_matrix(dataset: CutDataset, columns, labels=()) -> np.ndarray:
@@ -79,8 +121,20 @@ def column_matrix(dataset: CutDataset, columns, labels=()) -> np.ndarray:
 COMMANDS = ("tool_angle_deg", "grain_angle_deg", "feed_mm_s", "target_depth_mm", "target_length_mm", "s_mm")
 LABELS = ("tool_damaging", "material_removal", "success")
 
-FORWARD_PLANNING = FeatureSet("forward", COMMANDS, ("depth_mm", "width_mm", "length_mm", "force_n"), "clean")
-"""What the planner uses: commands in, the carved geometry and the force out."""
+FORWARD_PLANNING = FeatureSet("forward", COMMANDS, ("depth_mm", "width_mm", "length_mm", "force_n"), "clean",
+                              output_rows=(("depth_mm", "completed"), ("width_mm", "completed"),
+                                           ("force_n", "reached")))
+"""What the planner uses: commands in, the carved geometry and the force out.
+
+Each output is learned from every frame on which it is what the wood did: the length from clean
+cuts (a groove whose whole length shows), the depth and width from every completed cut (a frame
+that carved less than the removal tolerance carved that little), the force from every frame the
+edge reached, stalls included. Learned from clean cuts only, each was learned from the cuts that
+happened to survive: near the stall the force was too low (pine wood 3: 152-171 N predicted where
+the wood took 231-258 N, at 3 mm chips and 34-39 mm/s, where 120 of 266 training frames were in
+stalled cuts, and the plans' cuts stalled), and a shallow cut's depth too deep (oak wood 5: 0.79 mm
+predicted, 0.55 mm carved, a quarter of the finishing frames carving nothing); simulated,
+bench/bench_woods.py."""
 
 FORWARD_PAPER = FeatureSet("forward-with-force", COMMANDS + ("force_n",), ("depth_mm", "width_mm", "length_mm"),
                            "clean")

@@ -111,19 +111,23 @@ def fit_network(X: np.ndarray, Y: np.ndarray, loss: str, settings: TrainingSetti
     """Train a network on inputs (n, n_in) and targets (n, n_out).
 
     ``loss`` is ``"mse"`` on standardised targets (regression) or ``"logistic"`` on 0/1
-    targets (one logit per column; classification).
+    targets (one logit per column; classification). A NaN target (regression only) is a value
+    not known on that row: it is left out of the loss, and each output's mean squared error is
+    taken over its own known rows.
     """
     X = np.asarray(X, dtype=np.float64)
     Y = np.asarray(Y, dtype=np.float64)
+    known = ~np.isnan(Y)
     x_mean, x_scale = X.mean(axis=0), _nonzero(X.std(axis=0))
     if loss == "mse":
-        y_mean, y_scale = Y.mean(axis=0), _nonzero(Y.std(axis=0))
+        y_mean, y_scale = np.nanmean(Y, axis=0), _nonzero(np.nanstd(Y, axis=0))
     else:
         y_mean, y_scale = np.zeros(Y.shape[1]), np.ones(Y.shape[1])
     torch.manual_seed(seed)
     net = SmoothMLP((X.shape[1], *settings.hidden, Y.shape[1]), settings.activation, x_mean, x_scale, y_mean, y_scale)
     x = torch.as_tensor(X, dtype=torch.float32)
-    target = torch.as_tensor((Y - y_mean) / y_scale, dtype=torch.float32)
+    target = torch.as_tensor(np.where(known, (Y - y_mean) / y_scale, 0.0), dtype=torch.float32)
+    weight = None if known.all() else torch.as_tensor(known / known.sum(axis=0) * len(Y), dtype=torch.float32)
     weights = [layer.weight for layer in net.layers]
     n_weights = sum(w.numel() for w in weights)
     optimiser = torch.optim.LBFGS(net.parameters(), lr=1.0, max_iter=settings.max_iter, history_size=20,
@@ -132,8 +136,10 @@ def fit_network(X: np.ndarray, Y: np.ndarray, loss: str, settings: TrainingSetti
     def closure():
         optimiser.zero_grad()
         z = (net(x) - net.y_mean) / net.y_scale
-        if loss == "mse":
+        if loss == "mse" and weight is None:
             data_loss = torch.mean((z - target) ** 2)
+        elif loss == "mse":
+            data_loss = torch.mean(weight * (z - target) ** 2)
         else:
             data_loss = torch.nn.functional.binary_cross_entropy_with_logits(z, target)
         penalty = settings.l2 * sum(torch.sum(w * w) for w in weights) / n_weights

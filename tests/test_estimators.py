@@ -139,12 +139,43 @@ def test_cross_validation_scores_transfer_to_another_domain(robot_only):
     assert scores.transfer_mean[0] > scores.mean[0]
 
 
+def test_each_forward_output_is_learned_from_every_frame_it_describes(robot_only):
+    rows = FORWARD_PLANNING.select(robot_only)
+    _, Y = FORWARD_PLANNING.matrices(rows)
+    known = {name: ~np.isnan(Y[:, k]) for k, name in enumerate(FORWARD_PLANNING.outputs)}
+    assert known["force_n"].all()                                          # up to each stall
+    # the length from clean cuts only, the depth and width also from cuts with frames that carved nothing
+    assert np.all(rows["tool_damaging"][known["length_mm"]] == 0) and np.all(rows["material_removal"][known["length_mm"]] == 1)
+    assert known["length_mm"].sum() == len(INVERSE.select(robot_only)) < known["depth_mm"].sum() < len(rows)
+    assert np.array_equal(known["depth_mm"], known["width_mm"]) and np.all(rows["tool_damaging"][known["depth_mm"]] == 0)
+    assert (rows["material_removal"][known["depth_mm"]] == 0).any()
+    stalled = rows["tool_damaging"] == 1
+    assert stalled.any() and np.bincount(rows.cut_index[stalled]).max() == 1   # the stall frame, none after it
+    for cut in np.unique(rows.cut_index[stalled]):
+        in_cut = rows.cut_index == cut
+        assert rows["s_mm"][in_cut & stalled].max() == rows["s_mm"][in_cut].max()
+    # every frame before the stall is kept
+    assert stalled.sum() + (rows["tool_damaging"] == 0).sum() == len(rows)
+    assert (robot_only["tool_damaging"] == 0).sum() == (rows["tool_damaging"] == 0).sum()
+
+
+def test_an_unknown_target_is_left_out_of_the_loss():
+    X, Y = smooth_data()
+    partial = Y.copy()
+    partial[X[:, 0] > 0, 1] = np.nan   # the second output known on half the rows only
+    model = SmoothMLPRegressor(hidden_layer_sizes=(16, 16), max_iter=300).fit(X, partial)
+    error = np.abs(model.predict(X) - Y)
+    assert error[:, 0].mean() < 0.05 and error[X[:, 0] <= 0, 1].mean() < 0.1
+    with pytest.raises(ValueError, match="infinite value or an output with no known value"):
+        SmoothMLPRegressor(**SMALL).fit(X, np.where(X[:, :2] > 2, 0.0, np.nan))
+
+
 def test_feature_rows_select_whole_cuts(robot_only):
     clean = INVERSE.select(robot_only)
     assert clean.n_cuts < robot_only.n_cuts
     assert np.all(clean["material_removal"] == 1) and np.all(clean["tool_damaging"] == 0)
-    completed_rows = FORWARD_PLANNING.select(robot_only)
-    assert np.all(completed_rows["tool_damaging"] == 0)
+    geometry_rows = FORWARD_PLANNING.select(robot_only, outputs=("depth_mm", "width_mm", "length_mm"))
+    assert np.all(geometry_rows["tool_damaging"] == 0)
     assert CLASSIFIER.select(robot_only) is robot_only
     with pytest.raises(Exception, match="no clean cuts"):
         INVERSE.select(robot_only.select(robot_only["tool_damaging"] == 1))

@@ -90,9 +90,11 @@ def test_evaluation_is_seeded(plans, target):
 def test_long_strokes_are_split_and_say_so(bundle):
     long_flutes = pattern("flutes", pixel_mm=1.0, board=Board(300, 60, 40))
     plan = plan_panel(long_flutes, "boolean", bundle, PanelSettings(workers=1, progress=False)).plan
+    trained = dict(zip(bundle.domain.columns, bundle.domain.high))["target_length_mm"]   # the longest cut they know
+    assert 150.0 < trained < 290.0   # shorter than the board's strokes, so they are split
     splits = [n for n in plan.notes if n["action"] == "split"]
-    assert splits and "longer than the 195 mm the nets were trained on" in splits[0]["reason"]
-    assert max(c.frames[0]["target_length_mm"] for c in plan.cuts) <= 195.0
+    assert splits and f"longer than the {trained:.0f} mm the nets were trained on" in splits[0]["reason"]
+    assert max(c.frames[0]["target_length_mm"] for c in plan.cuts) <= trained
 
 
 @pytest.mark.parametrize("change, message", [

@@ -143,10 +143,10 @@ def _assert_speeds_keep_the_plan(plan: Plan, text: str):
         assert speeds[speed] <= feed + SPEED_TOLERANCE_MM_S, (cut_number, frame, speeds[speed], feed)
 
 
-def assert_margin_holds(plan: Plan, bundle: ModelBundle, margin: float):
-    """Every frame of every cut: each classifier member's success logit >= margin and damage logit <=
-    -margin (0 for a relaxed stroke), recomputed from the frame's commands; the plan's p_success is the
-    sigmoid of the members' mean logit."""
+def assert_margin_holds(plan: Plan, bundle: ModelBundle, margin: float, damage_margin: float):
+    """Every frame of every cut: each classifier member's success logit >= margin (0 for a relaxed
+    stroke) and damage logit <= -damage_margin (relaxed or not), recomputed from the frame's commands;
+    the plan's p_success is the sigmoid of the members' mean logit."""
     classifier = bundle["classifier"]
     relaxed = {note["stroke"] for note in plan.notes if "classifier margin to 0" in note["reason"]}
     success, damage = classifier.outputs.index("success"), classifier.outputs.index("tool_damaging")
@@ -156,7 +156,7 @@ def assert_margin_holds(plan: Plan, bundle: ModelBundle, margin: float):
         logits = classifier.predict_members(X)
         floor = (0.0 if cut.id in relaxed else margin) - LOGIT_TOLERANCE
         assert logits[:, :, success].min() >= floor, (cut.id, logits[:, :, success].min())
-        assert logits[:, :, damage].max() <= -floor, (cut.id, logits[:, :, damage].max())
+        assert logits[:, :, damage].max() <= LOGIT_TOLERANCE - damage_margin, (cut.id, logits[:, :, damage].max())
         p_success = 1.0 / (1.0 + np.exp(-logits[:, :, success].mean(axis=0)))
         np.testing.assert_allclose([f["predicted"]["p_success"] for f in cut.frames], p_success, atol=1e-6)
 
@@ -177,7 +177,7 @@ def test_learned_plans_of_random_targets_and_bundles_keep_the_margin_and_the_rob
     plan = plan_panel(random_target(seed + 10), "learned", bundle,
                       PanelSettings(workers=1, progress=False, robot=CELL)).plan
     assert plan.cuts
-    assert_margin_holds(plan, bundle, ClassifierMargin().margin)
+    assert_margin_holds(plan, bundle, ClassifierMargin().margin, ClassifierMargin().damage_margin)
     assert_program_is_safe(plan, tmp_path)
 
 

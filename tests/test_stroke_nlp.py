@@ -60,9 +60,9 @@ def test_the_result_reports_terms_iterations_time_and_predictions(bundle):
 
 def test_an_impossible_stroke_names_its_violated_constraints(bundle):
     problem = StrokeProblem(bundle, 8, constraints=(ClassifierMargin(margin=1.0), NoOvercut(tolerance_mm=0.0)))
-    # Asked for 3 mm but allowed no deeper than 0.1 mm: the no-overcut limit cannot hold with a real cut,
-    # and a 0.1 mm cut is predicted to remove nothing.
-    solution = problem.solve(request(8, depth=3.0, limit=0.1))
+    # Asked for 3 mm but allowed no deeper than 1 mm above the surface: no cut the nets predict can
+    # hold the no-overcut limit and remove material too.
+    solution = problem.solve(request(8, depth=3.0, limit=-1.0))
     assert not solution.success
     assert solution.violated and all(name.startswith(("no_overcut", "classifier_margin")) for name in solution.violated)
     assert isinstance(solution.status, str)
@@ -78,17 +78,21 @@ def test_one_problem_serves_many_strokes_through_parameters(bundle):
     assert deep.depth_mm.shape == (10,)
 
 
-def test_a_warm_start_at_the_solution_needs_fewer_iterations(bundle):
-    # The warm-start mechanics, on the cost terms this test was written for (with the
-    # disagreement term IPOPT's barrier path from this start and from its own is 12 iterations each).
+def test_a_warm_start_is_taken_inside_the_bounds_and_reaches_the_same_solution(bundle):
+    # Iteration counts are not compared: the start is primal only, so IPOPT restarts its barrier
+    # from it, and where constraints are active at the solution (the damage margin here) the path
+    # back from the solution took 15 iterations against 10 cold.
     from planner.stroke import CycleTime, RemovalReward, Smoothness, Tracking
 
     problem = StrokeProblem(bundle, 16, costs=(Tracking(), RemovalReward(), Smoothness(), CycleTime()))
     stroke = request(16, depth=1.8)
     cold = problem.solve(stroke)
     warm = problem.solve(stroke, warm_start=(cold.tool_angle_deg, cold.depth_mm, cold.feed_mm_s))
-    assert warm.success and warm.iterations < cold.iterations
+    assert cold.success and warm.success
     assert warm.objective == pytest.approx(cold.objective, rel=1e-3, abs=1e-4)
+    np.testing.assert_allclose(warm.depth_mm, cold.depth_mm, atol=0.02)
+    outside = problem.solve(stroke, warm_start=(np.full(16, 200.0), np.full(16, -5.0), np.full(16, 1e4)))
+    assert outside.success and outside.objective == pytest.approx(cold.objective, rel=1e-3, abs=1e-4)
 
 
 def test_a_stroke_longer_than_the_problem_is_refused(bundle):
@@ -135,3 +139,24 @@ def test_the_force_margin_holds_every_members_force_below_its_share_of_the_stall
     # Every member under the ceiling, so their mean, which the result reports, is too.
     assert capped.predicted["force_n"].max() <= ceiling * (1 + 1e-4)
     assert capped.predicted["depth_mm"].mean() > 0.5    # it still cuts, only less hard
+
+
+def test_the_damage_margin_holds_every_members_damage_logit_below_its_own_margin(bundle):
+    """The damage margin is wider than the success margin (a stall risk per cut, not a frame's)."""
+    stroke = request(8, depth=3.3, limit=3.6, finishing=False)
+    classifier = bundle["classifier"]
+    damage = classifier.outputs.index("tool_damaging")
+    worst = {}
+    for damage_margin in (1.0, 3.0):
+        constraints = [ClassifierMargin(damage_margin=damage_margin) if isinstance(c, ClassifierMargin) else c
+                       for c in DEFAULT_CONSTRAINTS]
+        solution = StrokeProblem(bundle, 8, constraints=constraints).solve(stroke)
+        assert solution.success, solution.violated
+        inputs = {"tool_angle_deg": solution.tool_angle_deg, "grain_angle_deg": stroke.grain_angle_deg,
+                  "feed_mm_s": solution.feed_mm_s, "target_depth_mm": solution.depth_mm,
+                  "target_length_mm": np.full(8, stroke.target_length_mm), "s_mm": stroke.s_mm}
+        logits = classifier.predict_members(np.column_stack([inputs[name] for name in classifier.inputs]))
+        worst[damage_margin] = float(logits[:, :, damage].max())
+        assert worst[damage_margin] <= -damage_margin + 1e-3
+    # On this roughing stroke the wider margin binds: with 1 logit the plan leans closer to a stall.
+    assert worst[1.0] > -3.0 and ClassifierMargin().damage_margin == 3.0

@@ -29,14 +29,19 @@ class Rows:
 class ClassifierMargin:
     """Every ensemble member predicts success with a margin and tool damage against it.
 
-    ``success logit >= margin`` and ``damage logit <= -margin`` at every frame, for each member:
-    a cut is planned only where all members agree it is safe. They are posed as
+    ``success logit >= margin`` and ``damage logit <= -damage_margin`` at every frame, for each
+    member: a cut is planned only where all members agree it is safe. The damage label marks every
+    frame from a stall on, so its probability at a frame is the chance that the cut has stalled by
+    then: a risk per cut, of a broken edge. A margin of 1 logit let cuts through at 21 % (pine wood
+    3, simulated: the cut stalled), so the damage margin is 3 logits, a risk of at most 4.7 % per
+    member; relaxing a stroke (``margin`` to 0) lowers only the success margin. They are posed as
     ``sigmoid(logit - margin) >= 1/2``, which holds exactly when the logit form does: trained
     classifiers give logits of tens far from their boundary, and in the logit form those steep,
     inactive rows alone kept IPOPT from converging (150 iterations against 9; bench/).
     """
 
     margin: float = 1.0
+    damage_margin: float = 3.0
     enabled: bool = True
     name: str = "classifier_margin"
 
@@ -48,7 +53,7 @@ class ClassifierMargin:
             damage = c.classifier_members[3 * k + c.labels.index("tool_damaging"), :]
             out.append(Rows(f"{self.name}:success[{k}]", c.mask * half(success - self.margin), np.zeros(c.n),
                             np.full(c.n, INF)))
-            out.append(Rows(f"{self.name}:damage[{k}]", c.mask * half(-damage - self.margin), np.zeros(c.n),
+            out.append(Rows(f"{self.name}:damage[{k}]", c.mask * half(-damage - self.damage_margin), np.zeros(c.n),
                             np.full(c.n, INF)))
         return out
 
