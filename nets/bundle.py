@@ -27,6 +27,7 @@ from nets.errors import NetsError
 from nets.features import DESIGNER
 from nets.numpy_mlp import NUMPY_ACTIVATIONS, numpy_forward
 from robot_model.files import MiB, atomic_output, bounded_input, file_sha256
+from robot_model.json_input import load_json
 
 BUNDLE_FORMAT = "adaptive-carving/model-bundle"
 BUNDLE_VERSION = 1
@@ -196,7 +197,10 @@ def _read_manifest(directory: Path) -> dict:
         raise NetsError(f"model bundle {directory} does not exist or is not a folder")
     bounded_input(path, MAX_MANIFEST_BYTES, "model bundle manifest", NetsError)
     try:
-        manifest = json.loads(path.read_text(encoding="utf-8"))
+        # NaN is read: every value of the manifest is checked where it is used, naming its field.
+        manifest = load_json(path.read_text(encoding="utf-8"), str(path), NetsError, allow_nan=True)
+    except NetsError:
+        raise
     except FileNotFoundError:
         raise NetsError(f"model bundle {directory} has no {MANIFEST}") from None
     # ValueError: also a number of more than 4300 digits, which Python will not read as an int

@@ -15,6 +15,7 @@ from pathlib import Path
 from nets.workshop.woods import WOOD_SEED_MAX
 from planner.errors import PlannerError
 from robot_model.files import atomic_output, bounded_input
+from robot_model.json_input import load_json
 
 PLAN_VERSION = 1
 UNITS = {"length": "mm", "angle": "deg", "time": "s", "force": "N"}
@@ -133,7 +134,9 @@ class Plan:
         path = Path(path)
         bounded_input(path, MAX_PLAN_BYTES, "plan", PlannerError)
         try:
-            data = json.loads(path.read_text(encoding="utf-8"), parse_constant=_refuse_constant)
+            data = load_json(path.read_text(encoding="utf-8"), f"plan {path}", PlannerError)
+        except PlannerError:
+            raise
         except FileNotFoundError:
             raise PlannerError(f"plan {path} does not exist") from None
         except IsADirectoryError:
@@ -208,7 +211,3 @@ def _finite(value) -> bool:
         return math.isfinite(value)
     except OverflowError:   # an int too big for a float
         return False
-
-
-def _refuse_constant(name: str):
-    raise PlannerError(f"the plan holds {name}, which is not JSON; every number must be finite")

@@ -372,3 +372,12 @@ def test_only_the_most_recent_jobs_are_kept(monkeypatch):
         runner.close()
     assert [runner.get(job.id) for job in jobs] == [None, jobs[1], jobs[2]]
     assert runner.counts()["done"] == 2
+
+
+def test_a_board_field_nested_thousands_deep_is_422_not_500(server, tmp_path):
+    """A multipart board field of 3000 nested arrays once answered HTTP 500 (issue 14)."""
+    _, client = server
+    response = client.post("/plans", files={"file": ("relief.png", png_bytes(tmp_path))},
+                           data={"pixel_mm": "1", "board": "[" * 3000 + "]" * 3000})
+    assert response.status_code == 422
+    assert "nests arrays and objects deeper than 64 levels" in response.json()["detail"]

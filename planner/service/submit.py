@@ -5,7 +5,6 @@ options as fields. The target is loaded here, before the job is queued, so that 
 is refused at once with 422 and its reason; only the planning waits in the queue.
 """
 
-import json
 import logging
 import struct
 
@@ -20,6 +19,7 @@ from planner.service.jobs import QueueFull
 from planner.service.schemas import JobAccepted, PatternRequest, UploadOptions, error_responses, validation_message
 from planner.service.uploads import upload_suffix
 from robot_model.errors import CarvingError
+from robot_model.json_input import load_json
 from targets.board import Board
 from targets.io import load_target
 from targets.patterns import DEFAULT_PIXEL_MM
@@ -75,11 +75,14 @@ async def _from_form(request: Request, state):
             raise HTTPException(422, "a multipart POST /plans needs a 'file' part holding the target file")
         fields = {name: value for name, value in form.multi_items() if name != "file"}
         if "board" in fields:
-            try:
-                fields["board"] = json.loads(fields["board"])
-            except (TypeError, ValueError):
+            if not isinstance(fields["board"], str):
                 raise HTTPException(422, "board: the form field must hold a JSON object, e.g. "
-                                         '{"length_mm": 300, "width_mm": 200}') from None
+                                         '{"length_mm": 300, "width_mm": 200}')
+            try:
+                fields["board"] = load_json(fields["board"], "the field", ValueError)
+            except ValueError as error:
+                raise HTTPException(422, "board: the form field must hold a JSON object, e.g. "
+                                         f'{{"length_mm": 300, "width_mm": 200}} ({error})') from None
         options = _validated(UploadOptions, fields)
         try:
             suffix = upload_suffix(upload.filename)

@@ -150,7 +150,7 @@ def test_grids_beyond_the_cell_limit_and_odd_options(tmp_path):
 @pytest.mark.parametrize("text, reason", [
     (json.dumps(PLAN).replace('"length_mm": 300', '"length_mm": 1' + "0" * 400), "is 1000000000000000000000"),
     (json.dumps(PLAN).replace('"length_mm": 300', '"length_mm": 1' + "0" * 5000), "Exceeds the limit"),
-    ("[" * 100_000, "nests its JSON deeper than Python's parser reads"),
+    ("[" * 100_000, "nests arrays and objects deeper than 64 levels"),
     (json.dumps(PLAN).replace('"x_mm": 10', '"x_mm": NaN'), "holds NaN, which is not JSON"),
 ])
 def test_plan_files_with_numbers_or_nesting_json_allows_and_python_cannot_hold(tmp_path, text, reason):
@@ -212,7 +212,7 @@ def test_a_manifest_nested_deep_or_with_a_huge_number(tmp_path):
     folder = _bundle_with(tmp_path, lambda m: None)
     text = (folder / MANIFEST).read_text()
     (folder / MANIFEST).write_text(text.replace('"cv": {', '"cv": ' + "[" * 50_000 + "]" * 50_000 + ', "x": {', 1))
-    with pytest.raises(NetsError, match="nests its JSON deeper"):
+    with pytest.raises(NetsError, match="nests arrays and objects deeper than 64 levels"):
         ModelBundle.load(folder)
     (folder / MANIFEST).write_text(text.replace('"members": 3', '"members": 1' + "0" * 5000, 1))
     with pytest.raises(NetsError, match="is not valid JSON: Exceeds the limit"):
