@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from nets.workshop.species import SPECIES
 from nets.workshop.woods import WOOD_SEED_MAX
 from planner.errors import PlannerError
 from robot_model.files import atomic_output, bounded_input
@@ -22,6 +23,11 @@ UNITS = {"length": "mm", "angle": "deg", "time": "s", "force": "N"}
 FRAME_FIELDS = ("x_mm", "y_mm", "heading_deg", "s_mm", "grain_angle_deg", "tool_angle_deg", "depth_mm",
                 "feed_mm_s", "target_length_mm")
 MAX_PLAN_BYTES = 256 * 1024 * 1024
+MAX_BOARD_MM = 5000.0
+MAX_THICKNESS_MM = 1000.0
+MAX_TOOL_MM = 100.0
+BOARD_FLOOR_MM = 2.0
+"""Board a cut must leave under it: a plan that cuts deeper (or through) is refused as it is read."""
 
 
 @dataclass(frozen=True)
@@ -93,13 +99,24 @@ class Plan:
         """Read a plan from parsed JSON, refusing anything that breaks contract 2."""
         if not isinstance(data, dict):
             raise PlannerError("a plan must be a JSON object")
-        if data.get("version") != PLAN_VERSION:
-            raise PlannerError(f"plan version is {data.get('version')!r}; this release reads version {PLAN_VERSION}")
+        version = data.get("version")
+        if isinstance(version, bool) or version != PLAN_VERSION:   # true == 1 in Python, not in a plan
+            raise PlannerError(f"plan version is {_shown(version)}; this release reads version {PLAN_VERSION}")
         board = _section(data, "board", ("length_mm", "width_mm", "thickness_mm", "grain_direction_deg"))
+        for key, high in (("length_mm", MAX_BOARD_MM), ("width_mm", MAX_BOARD_MM), ("thickness_mm", MAX_THICKNESS_MM)):
+            if not 0 < board[key] <= high:
+                raise PlannerError(f"{key} in plan board is {board[key]!r}; it must be > 0 and <= {high:g} mm")
         if not isinstance(board.get("species"), str):
             raise PlannerError("plan board has no 'species' name")
+        if board["species"] not in SPECIES:
+            raise PlannerError(f"species in plan board is {_shown(board['species'])}; it must be one of "
+                               f"{', '.join(sorted(SPECIES))}")
         _check_wood_seed(board.get("wood_seed"))
         tool = _section(data, "tool", ("width_mm", "radius_mm"))
+        for key in ("width_mm", "radius_mm"):
+            if not 0 < tool[key] <= MAX_TOOL_MM:
+                raise PlannerError(f"{key} in plan tool is {tool[key]!r}; it must be > 0 and <= {MAX_TOOL_MM:g} mm")
+        deepest = board["thickness_mm"] - BOARD_FLOOR_MM
         cuts = data.get("cuts")
         if not isinstance(cuts, list):
             raise PlannerError("plan has no 'cuts' list")
@@ -117,7 +134,16 @@ class Plan:
             if not isinstance(frames, list) or not frames:
                 raise PlannerError(f"cut {cut['id']!r} has no frames")
             for f, frame in enumerate(frames):
-                _check_frame(frame, f"frame {f} of cut {cut['id']!r}")
+                where = f"frame {f} of cut {cut['id']!r}"
+                _check_frame(frame, where)
+                edge = frame.get("surface_mm", 0.0) + frame["depth_mm"]
+                if edge > deepest:
+                    raise PlannerError(f"{where} cuts {edge:g} mm below the board's top; the board is "
+                                       f"{board['thickness_mm']:g} mm thick and a cut must leave {BOARD_FLOOR_MM:g} mm "
+                                       "under it")
+                if f and frame["s_mm"] <= frames[f - 1]["s_mm"]:
+                    raise PlannerError(f"s_mm in {where} is {frame['s_mm']!r}, not past frame {f - 1}'s "
+                                       f"{frames[f - 1]['s_mm']!r}; a cut's frames run forward along it")
             parsed.append(Cut(cut["id"], pass_index, tuple(frames)))
         notes = data.get("notes", [])
         robot = data.get("robot")
@@ -182,6 +208,10 @@ def _check_frame(frame, where):
         raise PlannerError(f"feed_mm_s in {where} is {frame['feed_mm_s']!r}; it must be > 0 mm/s")
     if "surface_mm" in frame:
         _number(frame, "surface_mm", where)
+
+
+def _shown(value) -> str:
+    return repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
 
 
 def _number(mapping, key, where):

@@ -78,7 +78,7 @@ def execute_plan(plan: Mapping, seed: int = 0) -> PlanExecution:
         For a plan that breaks contract 2, naming the cut, the frame and the field.
     """
     version = plan.get("version") if isinstance(plan, Mapping) else None
-    if version != PLAN_VERSION:
+    if isinstance(version, bool) or version != PLAN_VERSION:   # true == 1 in Python, not in a plan
         raise NetsError(f"plan version is {version!r}; this workshop executes version {PLAN_VERSION}")
     board = _section(plan, "board", ("grain_direction_deg", "species"))
     gouge = _gouge(_section(plan, "tool", ("width_mm", "radius_mm")))
