@@ -439,3 +439,20 @@ def test_a_failed_3dm_write_leaves_nothing(carved, tmp_path, monkeypatch, raises
     with pytest.raises(expected, match="could not write|disk full"):
         save_target(carved, tmp_path / "t.3dm")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf")])
+def test_a_mesh_triangle_with_a_nan_or_infinite_corner_is_refused_not_dropped(tmp_path, bad):
+    """Loading with trimesh's processing once dropped such triangles and wrote the target without them (issue 14)."""
+    import warnings
+
+    import trimesh
+
+    vertices = np.array([[0, 0, 0], [100, 0, 0], [100, 100, 0], [0, 100, 0], [50, 50, bad]], float)
+    path = tmp_path / "relief.stl"
+    with np.errstate(invalid="ignore"):   # the writer's face normals of the bad triangle
+        trimesh.Trimesh(vertices, np.array([[0, 1, 2], [0, 2, 3], [0, 1, 4]]), process=False).export(path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")   # nothing leaks to the terminal either
+        with pytest.raises(TargetError, match=r"triangle 2 of .*relief.stl has a corner at \[50.0, 50.0, (nan|inf)\]"):
+            load_target(path, pixel_mm=1.0)

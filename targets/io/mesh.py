@@ -8,6 +8,8 @@ with +Y up, converted by a rotation of +90 degrees about x (glTF X, Y, Z = x, z,
 `sample` and `solid` are pure array functions; `read` and `write` are the file edges.
 """
 
+import warnings
+
 import numpy as np
 import trimesh
 
@@ -135,7 +137,12 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
     try:
         # Placing the geometries by the scene graph is part of the reading: a damaged file can parse
         # into geometry that cannot be placed (an OBJ vertex of one coordinate, say).
-        mesh = trimesh.load_scene(path, file_type=file_type).to_mesh()
+        # Unprocessed: processing drops a NaN or infinite vertex, and the target would be written as if
+        # its triangles were not there.
+        # Placing a non-finite corner warns in numpy; it is refused by name below, not shown as a warning.
+        with np.errstate(invalid="ignore", over="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            mesh = trimesh.load_scene(path, file_type=file_type, process=False).to_mesh()
     # trimesh's parsers raise many kinds of error on a damaged file; each means the same here.
     except Exception as error:
         first = _first_error(error)
