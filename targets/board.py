@@ -8,6 +8,10 @@ import numpy as np
 from targets.errors import TargetError
 
 WOOD_SEED_MAX = 2**31 - 1
+SPECIES_NAMES = ("lime", "oak", "pine")
+"""The species a board may be of: those the workshop knows (``nets.workshop.species.SPECIES``; a test
+holds the two equal, as this package does not import ``nets``). Any other name, from a PNG's text
+fields or a plan, is refused where the board is made, as the service's JSON route refuses it."""
 """Largest wood seed a board carries (the workshop's ``nets.workshop.woods.WOOD_SEED_MAX``)."""
 
 
@@ -51,8 +55,9 @@ class Board:
         if not np.isfinite(self.grain_direction_deg):
             raise TargetError(f"board grain_direction_deg is {self.grain_direction_deg!r}; it must be finite")
         object.__setattr__(self, "grain_direction_deg", float(np.mod(self.grain_direction_deg, 360.0)))
-        if not isinstance(self.species, str) or not self.species:
-            raise TargetError(f"board species is {self.species!r}; it must be a name such as 'lime'")
+        if not isinstance(self.species, str) or self.species not in SPECIES_NAMES:
+            shown = repr(self.species) if len(repr(self.species)) <= 40 else repr(self.species)[:37] + "..."
+            raise TargetError(f"board species is {shown}; it must be one of {', '.join(SPECIES_NAMES)}")
         seed = self.wood_seed
         if seed is not None:
             if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= WOOD_SEED_MAX:

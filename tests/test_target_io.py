@@ -29,7 +29,7 @@ ANALYTIC_MM = 1e-9
 @pytest.fixture
 def carved():
     """A smooth bump and a groove across a 60 x 40 mm board, 25 mm thick, at 0.5 mm."""
-    board = Board(60.0, 40.0, 25.0, grain_direction_deg=30.0, species="walnut")
+    board = Board(60.0, 40.0, 25.0, grain_direction_deg=30.0, species="oak")
     grid = Heightfield.flat(board, PIXEL_MM)
     x, y = np.meshgrid(grid.x_mm, grid.y_mm)
     bump = 4.0 * np.exp(-((x - 20.0) ** 2 + (y - 18.0) ** 2) / 60.0)
@@ -456,3 +456,19 @@ def test_a_mesh_triangle_with_a_nan_or_infinite_corner_is_refused_not_dropped(tm
         warnings.simplefilter("error")   # nothing leaks to the terminal either
         with pytest.raises(TargetError, match=r"triangle 2 of .*relief.stl has a corner at \[50.0, 50.0, (nan|inf)\]"):
             load_target(path, pixel_mm=1.0)
+
+
+@pytest.mark.parametrize("species", ["unobtainium", "lime\\n  MoveJ p, v5000, fine, tool0;"])
+def test_a_png_naming_a_species_the_workshop_does_not_know_is_refused(tmp_path, species):
+    from PIL import PngImagePlugin
+
+    from targets.io.png import KEY
+
+    info = PngImagePlugin.PngInfo()
+    for name, value in (("pixel_mm", "1.0"), ("full_scale_depth_mm", "3.0"), ("species", species)):
+        info.add_text(KEY + name, value)
+    path = tmp_path / "relief.png"
+    Image.fromarray(np.full((20, 30), 200, np.uint8), mode="L").save(path, pnginfo=info)
+    with pytest.raises(TargetError, match=f"the text field {KEY}species of .*relief.png is .*; it must be one of lime, "
+                                          "oak, pine"):
+        load_target(path)

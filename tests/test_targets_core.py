@@ -96,3 +96,13 @@ def test_metrics_need_one_grid():
     b = Heightfield(np.zeros((4, 4)), 0.5, Board(2, 2, 10))
     with pytest.raises(TargetError, match="must share one grid"):
         surface_error(a, b)
+
+
+def test_a_board_is_of_a_species_the_workshop_knows():
+    from nets.workshop.species import SPECIES
+    from targets.board import SPECIES_NAMES
+
+    assert set(SPECIES_NAMES) == set(SPECIES)
+    for name in ("unobtainium", "lime\nMoveJ", "", None):
+        with pytest.raises(TargetError, match="board species is .*; it must be one of lime, oak, pine"):
+            Board(species=name)

@@ -14,7 +14,7 @@ import numpy as np
 from PIL import Image, PngImagePlugin, UnidentifiedImageError
 
 from robot_model.files import atomic_output
-from targets.board import Board
+from targets.board import SPECIES_NAMES, Board
 from targets.errors import TargetError
 from targets.heightfield import MAX_CELLS, Heightfield
 
@@ -63,6 +63,10 @@ def read(path, pixel_mm: float | None = None, depth_mm: float | None = None, boa
         stored = {name: _field(fields, name, path) for name in ("thickness_mm", "grain_direction_deg")}
         stored = {name: value for name, value in stored.items() if value is not None}
         if "species" in fields:
+            if fields["species"] not in SPECIES_NAMES:
+                shown = repr(fields["species"])[:40]
+                raise TargetError(f"the text field {KEY}species of {path} is {shown}; it must be one of "
+                                  f"{', '.join(SPECIES_NAMES)}")
             stored["species"] = fields["species"]
         board = Board(depth.shape[1] * pixel_mm, depth.shape[0] * pixel_mm, **stored)
     return Heightfield(depth, pixel_mm, board)
