@@ -15,6 +15,7 @@ from pathlib import Path
 from nets.workshop.species import SPECIES
 from nets.workshop.woods import WOOD_SEED_MAX
 from planner.errors import PlannerError
+from targets.board import BOARD_FLOOR_MM
 from robot_model.files import atomic_output, bounded_input
 from robot_model.json_input import load_json
 
@@ -26,8 +27,6 @@ MAX_PLAN_BYTES = 256 * 1024 * 1024
 MAX_BOARD_MM = 5000.0
 MAX_THICKNESS_MM = 1000.0
 MAX_TOOL_MM = 100.0
-BOARD_FLOOR_MM = 2.0
-"""Board a cut must leave under it: a plan that cuts deeper (or through) is refused as it is read."""
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,8 @@ import numpy as np
 from targets.errors import TargetError
 
 WOOD_SEED_MAX = 2**31 - 1
+BOARD_FLOOR_MM = 2.0
+"""Board a target or a plan must leave under its deepest point; deeper is refused where it is read."""
 SPECIES_NAMES = ("lime", "oak", "pine")
 """The species a board may be of: those the workshop knows (``nets.workshop.species.SPECIES``; a test
 holds the two equal, as this package does not import ``nets``). Any other name, from a PNG's text

@@ -4,10 +4,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from targets.board import Board
+from targets.board import BOARD_FLOOR_MM, Board
 from targets.errors import TargetError
 
 MAX_CELLS = 25_000_000
+MIN_PIXEL_MM, MAX_PIXEL_MM = 0.01, 50.0
+"""A pixel finer than 10 um is far below any gouge cut (a PNG saying 1e-300 made a board of 6e-299 mm);
+one coarser than 50 mm holds no relief."""
 """Largest grid made from a board and a pixel size (rows x columns), a 2.5 x 2.5 m board at 0.5 mm:
 a mesh or a pattern at a tiny pixel size would otherwise ask for more memory than a machine has
 before anything could refuse it."""
@@ -57,11 +60,12 @@ class Heightfield:
             i, j = np.argwhere(negative)[0]
             raise TargetError(f"depth at pixel [{i}, {j}] is {depth[i, j]:g} mm; removal depth must be >= 0 mm "
                               "(the board cannot grow)")
-        too_deep = depth >= self.board.thickness_mm
+        too_deep = depth > self.board.thickness_mm - BOARD_FLOOR_MM
         if too_deep.any():
             i, j = np.unravel_index(np.argmax(depth), depth.shape)
-            raise TargetError(f"the target is {depth[i, j]:g} mm deep at pixel [{i}, {j}]; it must be shallower than "
-                              f"the board's thickness, {self.board.thickness_mm:g} mm")
+            raise TargetError(f"the target is {depth[i, j]:g} mm deep at pixel [{i}, {j}]; on a "
+                              f"{self.board.thickness_mm:g} mm board it may be at most {self.board.thickness_mm - BOARD_FLOOR_MM:g} mm "
+                              f"deep (a cut leaves {BOARD_FLOOR_MM:g} mm of board under it)")
         for size, count, name in ((self.board.length_mm, depth.shape[1], "length"), (self.board.width_mm, depth.shape[0], "width")):
             if abs(size - count * pixel) > 1e-3 * pixel:
                 raise TargetError(f"board {name} is {size:g} mm but the grid has {count} pixels of {pixel:g} mm = "
@@ -120,5 +124,6 @@ class Heightfield:
 
 def _check_pixel(pixel) -> None:
     if isinstance(pixel, bool) or not isinstance(pixel, (int, float, np.floating)) or not np.isfinite(pixel) \
-            or pixel <= 0:
-        raise TargetError(f"pixel size is {pixel!r}; it must be a finite number > 0 mm")
+            or not MIN_PIXEL_MM <= pixel <= MAX_PIXEL_MM:
+        raise TargetError(f"pixel size is {pixel!r}; it must be a finite number from {MIN_PIXEL_MM:g} to "
+                          f"{MAX_PIXEL_MM:g} mm")

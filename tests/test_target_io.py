@@ -319,9 +319,9 @@ def test_bad_npy_contents(tmp_path):
 
 def test_target_deeper_than_the_board(tmp_path):
     np.save(tmp_path / "deep.npy", np.array([[0.0, 6.0]]))
-    _refused("6 mm deep at pixel \\[0, 1\\]; it must be shallower than the board's thickness, 5 mm",
+    _refused("6 mm deep at pixel \\[0, 1\\]; on a 5 mm board it may be at most 3 mm deep",
              tmp_path / "deep.npy", pixel_mm=1.0, board=Board(2.0, 1.0, 5.0))
-    _refused("45 mm deep .* shallower than the board's thickness, 40 mm",
+    _refused("45 mm deep .* on a 40 mm board it may be at most 38 mm deep",
              _plane_obj(tmp_path / "deep.obj", lambda x, y: -45.0), pixel_mm=PIXEL_MM)
 
 

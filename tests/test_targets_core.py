@@ -31,7 +31,7 @@ def test_pattern_options_scale_it():
     (dict(name="waves", depth_mm=-1.0), "pattern depth is -1.0; it must be a finite number > 0 mm"),
     (dict(name="waves", pixel_mm=0.0), "pixel size 0.0 mm must be > 0"),
     (dict(name="waves", pixel_mm=0.7), "must be > 0 and divide the board's length (300 mm)"),
-    (dict(name="waves", depth_mm=45.0), "shallower than the board's thickness, 40 mm"),
+    (dict(name="waves", depth_mm=45.0), "on a 40 mm board it may be at most 38 mm deep"),
 ])
 def test_bad_pattern_options_are_refused(kwargs, message):
     with pytest.raises(TargetError) as error:
@@ -42,7 +42,7 @@ def test_bad_pattern_options_are_refused(kwargs, message):
 @pytest.mark.parametrize("depth, message", [
     (np.array([[0.0, np.nan]]), "depth at pixel [0, 1] (x 1.5 mm, y 0.5 mm) is nan; every depth must be a finite number"),
     (np.array([[0.0, -0.5]]), "depth at pixel [0, 1] is -0.5 mm; removal depth must be >= 0 mm"),
-    (np.array([[50.0, 0.0]]), "the target is 50 mm deep at pixel [0, 0]; it must be shallower than the board's thickness, 40 mm"),
+    (np.array([[50.0, 0.0]]), "the target is 50 mm deep at pixel [0, 0]; on a 40 mm board it may be at most 38 mm deep"),
     (np.zeros((0, 2)), "a heightfield needs a non-empty 2-D array"),
 ])
 def test_bad_heightfields_are_refused(depth, message):
@@ -53,7 +53,7 @@ def test_bad_heightfields_are_refused(depth, message):
 
 @pytest.mark.parametrize("pixel", [0.0, -1.0, float("nan")])
 def test_a_zero_or_negative_pixel_size_is_refused(pixel):
-    with pytest.raises(TargetError, match="pixel size is .*; it must be a finite number > 0 mm"):
+    with pytest.raises(TargetError, match="pixel size is .*; it must be a finite number from 0.01 to 50 mm"):
         Heightfield(np.zeros((2, 2)), pixel, Board(2, 2, 40))
 
 
