@@ -252,10 +252,31 @@ def _sequence(name: str, values, source: str):
     return array
 
 
+def plain_decimal_text(texts) -> bool:
+    """Whether text cells hold only what a decimal number is written with: ASCII, no ``_``.
+
+    Python's ``float`` also reads ``1_2`` as 12 and fullwidth or Arabic-Indic digits as theirs;
+    a CSV cell holding them is a typing or encoding slip, not a number. Checked once over the
+    whole column (one join), so that a clean file pays almost nothing.
+    """
+    joined = "".join(texts)
+    return joined.isascii() and "_" not in joined
+
+
+def _decimal(value) -> float:
+    """``float(value)`` for a number or plain decimal text; ValueError for other text."""
+    if isinstance(value, str) and not plain_decimal_text((value,)):
+        raise ValueError(f"{value!r} is not written in plain decimal digits")
+    return float(value)
+
+
 def _floats(raw) -> np.ndarray | None:
     """Every value as float64, or None where any of them is not a number."""
     if isinstance(raw, np.ndarray) and raw.dtype.kind in "biuf":
         return raw.astype(np.float64)
+    texts = [value for value in raw if isinstance(value, str)]
+    if not plain_decimal_text(texts):
+        return None
     try:
         return np.fromiter(map(float, raw), np.float64, count=len(raw))
     except (TypeError, ValueError):
@@ -267,7 +288,7 @@ def _floats_or_nan(raw) -> tuple[np.ndarray, np.ndarray]:
     values, parsed = np.full(len(raw), np.nan), np.zeros(len(raw), bool)
     for row, value in enumerate(raw):
         with contextlib.suppress(TypeError, ValueError):
-            values[row] = float(value)
+            values[row] = _decimal(value)
             parsed[row] = True
     return values, parsed
 

@@ -266,6 +266,11 @@ def test_save_refuses_a_directory_as_target(small, tmp_path):
 REFUSALS = {  # case: (changes, message with {src} for the file)
     "non-numeric force": ({(3, "force_n"): "abc"},
                           "force_n in row 3 (line 4 of {src}) is 'abc'; it must be a number (N)"),
+    # Python's float reads both as 12; a CSV cell holding them is a slip, not a number
+    "underscored feed": ({(3, "feed_mm_s"): "1_2"},
+                         "feed_mm_s in row 3 (line 4 of {src}) is '1_2'; it must be a number (mm/s)"),
+    "fullwidth feed": ({(3, "feed_mm_s"): "\uff11\uff12"},
+                       "feed_mm_s in row 3 (line 4 of {src}) is '\uff11\uff12'; it must be a number (mm/s)"),
     "nan depth": ({(2, "depth_mm"): "nan"},
                   "depth_mm in row 2 (line 3 of {src}) is nan; it must be a finite number (mm)"),
     "inf width": ({(5, "width_mm"): "inf"},

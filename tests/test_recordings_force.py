@@ -92,3 +92,12 @@ def test_a_stall_is_force_above_its_limit_while_the_tip_stops():
     assert rule.first_stall_s(tip, ForceLog(t, np.full(t.size, 90.0)), 0.0, 3.0) is None
     with pytest.raises(RecordingError, match="stall force_n is -1.0; it must be > 0 N"):
         StallRule(force_n=-1.0)
+
+
+@pytest.mark.parametrize("cell", ["1_2", "\uff11\uff12"])
+def test_a_recording_cell_that_float_would_misread_is_refused(cell):
+    """Python's float reads 1_2 and fullwidth digits as 12 (issue 14)."""
+    from nets.recordings.csv_cells import numeric_cells
+
+    with pytest.raises(RecordingError, match=f"fx_n in line 3, column 2 of log.csv is '{cell}'; it must be a finite"):
+        numeric_cells(["0.5", cell], "fx_n", 1, [2, 3], "log.csv", allow_empty=False)

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from nets.csv_errors import refused_as
+from nets.dataset_rules import plain_decimal_text
 from nets.errors import RecordingError
 from robot_model.files import MiB, bounded_input
 
@@ -99,6 +100,8 @@ def numeric_cells(cells: list[str], name: str, column: int, lines: list[int], so
     empty = text == ""
     values = np.full(text.shape[0], np.nan)
     try:
+        if not plain_decimal_text(text[~empty].tolist()):
+            raise ValueError("not plain decimal text")   # float() would read 1_2 as 12
         values[~empty] = np.asarray(text[~empty], dtype=float)
     except ValueError:
         # Only a column that is refused pays for reading its cells one by one.
@@ -113,6 +116,8 @@ def numeric_cells(cells: list[str], name: str, column: int, lines: list[int], so
 
 
 def _number_or_nan(cell: str) -> float:
+    if not plain_decimal_text((cell,)):
+        return np.nan
     try:
         return float(cell)
     except ValueError:
