@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
@@ -184,6 +185,11 @@ def _converted(rule: ColumnRule, raw, where: _Where) -> np.ndarray:
         text = np.array([str(value) for value in raw], dtype=object)
         blank = np.fromiter((not value.strip() for value in text), bool, len(text))
         refuse_unless(~blank, lambda row: repr(text[row]), rule.requirement)
+        # NUL, line breaks and terminal escapes would be echoed raw into messages and reports, and
+        # split one cut across what look like two sessions.
+        control = np.fromiter((_CONTROL.search(value) is not None for value in text), bool, len(text))
+        refuse_unless(~control, lambda row: repr(text[row]), "text without control characters (NUL, line "
+                                                             "breaks, tabs, escapes)")
         return text
     values = _floats(raw)
     parsed = np.ones(len(raw), bool)
@@ -250,6 +256,9 @@ def _sequence(name: str, values, source: str):
         raise DatasetError(f"column {name!r} of {source} has shape {array.shape}; it must be "
                            "one-dimensional, one value per row")
     return array
+
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
 
 
 def plain_decimal_text(texts) -> bool:

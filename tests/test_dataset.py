@@ -267,6 +267,10 @@ REFUSALS = {  # case: (changes, message with {src} for the file)
     "non-numeric force": ({(3, "force_n"): "abc"},
                           "force_n in row 3 (line 4 of {src}) is 'abc'; it must be a number (N)"),
     # Python's float reads both as 12; a CSV cell holding them is a slip, not a number
+    "NUL in a session": ({(3, "session"): "robot\x00"},
+                         "session in row 3 (line 4 of {src}) is 'robot\\x00'; it must be text without control"),
+    "ANSI escape in a session": ({(2, "session"): "\x1b[31mrobot"},
+                                 "session in row 2 (line 3 of {src}) is '\\x1b[31mrobot'; it must be text without"),
     "underscored feed": ({(3, "feed_mm_s"): "1_2"},
                          "feed_mm_s in row 3 (line 4 of {src}) is '1_2'; it must be a number (mm/s)"),
     "fullwidth feed": ({(3, "feed_mm_s"): "\uff11\uff12"},
