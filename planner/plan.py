@@ -16,7 +16,7 @@ from nets.workshop.species import SPECIES
 from nets.workshop.woods import WOOD_SEED_MAX
 from planner.errors import PlannerError
 from targets.board import BOARD_FLOOR_MM
-from robot_model.files import atomic_output, bounded_input
+from robot_model.files import atomic_output, bounded_input, missing_folder
 from robot_model.json_input import load_json
 
 PLAN_VERSION = 1
@@ -88,7 +88,7 @@ class Plan:
         """Write the plan as JSON, whole or not at all."""
         path = Path(path)
         if not path.parent.is_dir():
-            raise PlannerError(f"cannot write plan {path}: folder {path.parent} does not exist")
+            raise PlannerError(f"cannot write plan {path}: {missing_folder(path)}")
         with atomic_output(path, encoding="utf-8") as file:
             json.dump(self.to_dict(), file, indent=1, allow_nan=False)
         return path

@@ -129,6 +129,20 @@ def file_sha256(path) -> str:
     return digest.hexdigest()
 
 
+def missing_folder(path) -> str:
+    """Why ``path``'s folder cannot hold it, e.g. "folder out does not exist" or "out is a file, not a folder".
+
+    Examples
+    --------
+    >>> missing_folder("/etc/hostname/plan.json")
+    '/etc/hostname is a file, not a folder'
+    """
+    for parent in Path(path).parents:
+        if parent.is_file():
+            return f"{parent} is a file, not a folder"
+    return f"folder {Path(path).parent} does not exist"
+
+
 def bounded_input(path, limit_bytes: int, what: str, error=CarvingError) -> Path:
     """``path``, unless it is a device, a pipe or a socket, or a file over ``limit_bytes``: then ``error``
     in one line, before any read. A missing path or a folder is left to the reader's own message.

@@ -59,3 +59,13 @@ def test_carve_plan_refuses_negative_workers_before_reading_anything(tmp_path, c
     assert capsys.readouterr().err.strip().splitlines()[-1] == (
         "carve plan: error: argument --workers: -3 is out of range; it must be an integer in [1, 256]")
     assert not (tmp_path / "plan.json").exists()
+
+
+@pytest.mark.parametrize("argv", [["target", "pattern:flutes", "--pixel-mm", "2"],
+                                  ["plan", "--target", "pattern:flutes", "--planner", "boolean", "--pixel-mm", "2"]])
+def test_an_output_under_a_file_names_the_file_not_a_missing_folder(tmp_path, capsys, argv):
+    (tmp_path / "taken").write_text("")
+    out = tmp_path / "taken" / ("p.npy" if argv[0] == "target" else "p.json")
+    assert main(argv + ["--out", str(out)]) == 1
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert last.endswith(f"{tmp_path / 'taken'} is a file, not a folder"), last

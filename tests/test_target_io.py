@@ -472,3 +472,12 @@ def test_a_png_naming_a_species_the_workshop_does_not_know_is_refused(tmp_path, 
     with pytest.raises(TargetError, match=f"the text field {KEY}species of .*relief.png is .*; it must be one of lime, "
                                           "oak, pine"):
         load_target(path)
+
+
+def test_an_ascii_stl_with_a_word_for_a_number_is_named_as_ascii_with_its_line(tmp_path):
+    """trimesh fell back to its binary reader and reported a binary STL of the wrong length (issue 14)."""
+    path = tmp_path / "bad.stl"
+    path.write_text("solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 10 0 x\nvertex 0 10 0\n"
+                    "endloop\nendfacet\nendsolid t\n")
+    with pytest.raises(TargetError, match=r"as an ASCII STL mesh: line 5 \('vertex 10 0 x'\) must hold three numbers"):
+        load_target(path, pixel_mm=1.0)

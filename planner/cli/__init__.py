@@ -6,8 +6,10 @@ reported by their message, never by a traceback.
 """
 
 import argparse
+import errno
 import importlib
 import sys
+from pathlib import Path
 
 from robot_model.errors import CarvingError
 
@@ -39,10 +41,19 @@ def main(argv=None) -> int:
         print(f"carve {args.command}: {error}", file=sys.stderr)
     except OSError as error:
         target = f" {error.filename!r}" if error.filename else ""
-        print(f"carve {args.command}: cannot use{target}: {error.strerror or error}", file=sys.stderr)
+        print(f"carve {args.command}: cannot use{target}: {_cause(error)}", file=sys.stderr)
     except KeyboardInterrupt:
         print(f"carve {args.command}: interrupted", file=sys.stderr)
     return EXIT_BAD_INPUT
+
+
+def _cause(error: OSError) -> str:
+    """The file system's reason, and for "Not a directory" the part of the path that is a file."""
+    if error.errno == errno.ENOTDIR and error.filename:
+        for parent in Path(error.filename).parents:
+            if parent.is_file():
+                return f"{parent} is a file, not a folder"
+    return error.strerror or str(error)
 
 
 if __name__ == "__main__":

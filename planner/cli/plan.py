@@ -12,6 +12,7 @@ from planner.passes import PassSettings
 from planner.strategies import STROKE_TIME_LIMIT_S
 from targets.io import load_target
 from planner.cli import ranges
+from robot_model.files import missing_folder
 
 
 def add_parser(commands):
@@ -72,7 +73,7 @@ def run(args):
     if not Path(args.out).parent.is_dir():
         from planner.errors import PlannerError
 
-        raise PlannerError(f"cannot write plan {args.out}: folder {Path(args.out).parent} does not exist")
+        raise PlannerError(f"cannot write plan {args.out}: {missing_folder(args.out)}")
     target = with_wood_seed(load_target(args.target, pixel_mm=args.pixel_mm, depth_mm=args.depth_mm), args.wood_seed)
     from planner.stroke.constraints import DEFAULT_CONSTRAINTS
     from planner.stroke.costs import DEFAULT_COSTS

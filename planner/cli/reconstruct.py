@@ -4,6 +4,7 @@ from pathlib import Path
 
 from planner.errors import PlannerError
 from planner.cli import ranges
+from robot_model.files import missing_folder
 
 
 def add_parser(commands):
@@ -36,7 +37,7 @@ def run(args):
     from targets.io import load_target
 
     if not Path(args.out).parent.is_dir():
-        raise PlannerError(f"cannot write plan {args.out}: folder {Path(args.out).parent} does not exist")
+        raise PlannerError(f"cannot write plan {args.out}: {missing_folder(args.out)}")
     carved = load_target(args.source, pixel_mm=args.pixel_mm, depth_mm=args.depth_mm)
     if args.grain_direction_deg is not None:
         from targets.board import Board

@@ -5,7 +5,7 @@ from pathlib import Path
 
 from nets.dataset import CutDataset, load_dataset
 from nets.errors import NetsError
-from robot_model.files import file_sha256
+from robot_model.files import file_sha256, missing_folder
 from planner.cli import ranges
 
 #: The exit status of a run stopped by Ctrl-C, as a shell reports it.
@@ -47,7 +47,7 @@ def run(args):
     data = CutDataset.concat(datasets)
     files = [(str(path), file_sha256(path)) for path in args.data]
     if not Path(args.out).parent.is_dir():
-        raise NetsError(f"cannot write bundle {args.out}: folder {Path(args.out).parent} does not exist")
+        raise NetsError(f"cannot write bundle {args.out}: {missing_folder(args.out)}")
     checkpoints = TrainingCheckpoints(staging_folder(args.out)).open()   # an unwritable place fails before training
     try:
         report = train_bundle(data, recipes, n_folds=args.folds, seed=args.seed, files=files, checkpoints=checkpoints)

@@ -8,6 +8,7 @@ with +Y up, converted by a rotation of +90 degrees about x (glTF X, Y, Z = x, z,
 `sample` and `solid` are pure array functions; `read` and `write` are the file edges.
 """
 
+import math
 import warnings
 
 import numpy as np
@@ -145,6 +146,11 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
             mesh = trimesh.load_scene(path, file_type=file_type, process=False).to_mesh()
     # trimesh's parsers raise many kinds of error on a damaged file; each means the same here.
     except Exception as error:
+        # trimesh tries an STL as text, then as binary, and tells only the binary reader's complaint:
+        # for a file that opens as text, say what is wrong with the text.
+        problem = _ascii_stl_problem(path) if file_type == "stl" else None
+        if problem:
+            raise TargetError(f"cannot read {path} as an ASCII STL mesh: {problem}") from error
         first = _first_error(error)
         raise TargetError(f"cannot read {path} as a {file_type.upper()} mesh "
                           f"({type(first).__name__}: {' '.join(str(first).split())})") from error
@@ -169,6 +175,32 @@ def _first_error(error: BaseException) -> BaseException:
     while error.__context__ is not None:
         error = error.__context__
     return error
+
+
+def _ascii_stl_problem(path) -> str | None:
+    """The first line of an ASCII STL that is not one, or None for a file that is not ASCII STL."""
+    with open(path, "rb") as file:
+        if not file.read(5).lower() == b"solid":
+            return None
+        file.seek(0)
+        for number, raw in enumerate(file, start=1):
+            try:
+                words = raw.decode("ascii").split()
+            except UnicodeDecodeError:
+                return None   # not text after all: a binary STL whose header starts with "solid"
+            if words[:1] == ["vertex"] or words[:2] == ["facet", "normal"]:
+                values = words[1:] if words[0] == "vertex" else words[2:]
+                if len(values) != 3 or not all(_is_number(v) for v in values):
+                    shown = " ".join(words)[:60]
+                    return f"line {number} ({shown!r}) must hold three numbers"
+    return None
+
+
+def _is_number(text: str) -> bool:
+    try:
+        return math.isfinite(float(text))
+    except ValueError:
+        return False
 
 
 def _check_triangles(vertices: np.ndarray, faces: np.ndarray, source: str) -> None:
