@@ -138,6 +138,12 @@ def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, pla
         if not 0.0 < record.v_tcp_mm_s <= max_speed_mm_s:
             issues.append(RapidIssue("speed", f"{record.source}: v_tcp is {record.v_tcp_mm_s:g} mm/s; it must be "
                                               f"> 0 and <= {max_speed_mm_s:g} mm/s, the tool-speed limit"))
+        for field, value, high, unit in (("v_ori", record.v_ori_deg_s, MAX_V_ORI_DEG_S, "deg/s"),
+                                         ("v_leax", record.v_leax_mm_s, MAX_V_LEAX_MM_S, "mm/s"),
+                                         ("v_reax", record.v_reax_deg_s, MAX_V_REAX_DEG_S, "deg/s")):
+            if not 0.0 < value <= high:
+                issues.append(RapidIssue("speed", f"{record.source}: {field} is {value:g} {unit}; it must be > 0 and "
+                                                  f"<= {high:g} {unit}, as in every speeddata ABB predefines"))
     moves = _run(routines, steps, modules[0], issues)
     if plan is not None:
         issues += [RapidIssue(check, message) for check, message in planned_feed_problems(moves, plan)]
@@ -242,6 +248,9 @@ def _move(statement, place: str, data: dict, issues: list) -> Move | None:
     return Move(statement.name, records[0], records[3], records[4] if len(records) > 4 else None, place, records[1])
 
 
+MAX_V_ORI_DEG_S, MAX_V_LEAX_MM_S, MAX_V_REAX_DEG_S = 500.0, 5000.0, 1000.0
+"""The reorientation and external-axis speeds of every predefined speeddata, v5 to vmax (ABB, RAPID
+Instructions, Functions and Data types: speeddata): a module asking more is not one this planner wrote."""
 MAX_CALL_DEPTH = 64
 """Calls deeper than this are refused: the checker follows them on a stack of its own, and no plan's
 program nests more than a few (main, a part, a stroke)."""
