@@ -121,8 +121,10 @@ def train_bundle(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: int = 5, 
             nets[recipe.name] = TrainedNet.from_ensemble(recipe.name, recipe.features, recipe.ensemble(seed).fit(X, Y))
             if kept is not None:
                 kept.save_net(nets[recipe.name])
-    # The domain is where the carved geometry was learned (clean cuts), not where only the force was.
-    forward_rows = FORWARD_PLANNING.select(dataset, outputs=("depth_mm", "width_mm", "length_mm"))
+    # The domain is where whole grooves were learned (clean cuts), not where only a depth or a force
+    # was: completed cuts include a session's exploring cuts at 1-10 deg that carve nothing, and a
+    # cut drawn there is no cut at all.
+    forward_rows = FORWARD_PLANNING.select(dataset, outputs=("length_mm",))
     domain = DomainOfValidity.from_inputs(FORWARD_PLANNING.matrices(forward_rows)[0], FORWARD_PLANNING.inputs,
                                           seed=seed)
     bundle = ModelBundle(nets, domain, contract_cv(scores, n_folds), cv_details(scores),

@@ -139,17 +139,22 @@ def test_a_wanted_label_is_held_on(bundle):
 
 
 def test_the_penalty_is_reported_and_trades_roughness_for_the_other_terms(bundle):
+    # Against the grain at 27 deg the label's probability is 0.98, on the flat of its sigmoid: a
+    # weight of 1 moved the angle 0.5 deg and the roughness by 0.001 (a local optimum; the smooth
+    # side is past 52 deg). A weight of 10 outweighs the other terms there and leaves the rough side.
+    weight = 10.0
     stroke = request(8, grain=170.0)
     plain = StrokeProblem(bundle, 8).solve(stroke)
-    penalised = StrokeProblem(bundle, 8, costs=DEFAULT_COSTS + (DesignerLabelPenalty("rough_surface", weight=1.0),)).solve(stroke)
+    penalised = StrokeProblem(bundle, 8, costs=DEFAULT_COSTS + (DesignerLabelPenalty("rough_surface", weight=weight),)
+                              ).solve(stroke)
     assert penalised.success
     term = penalised.objective_terms["designer:rough_surface"]
-    assert term == pytest.approx(penalised.predicted["p_rough_surface"].mean(), rel=1e-6)
+    assert term == pytest.approx(weight * penalised.predicted["p_rough_surface"].mean(), rel=1e-6)
     assert penalised.predicted["p_rough_surface"].mean() < plain.predicted["p_rough_surface"].mean() - 0.1
     # The optimum pays in the other terms what it saves in roughness, never more.
     others = lambda s: sum(v for k, v in s.objective_terms.items() if k != "designer:rough_surface")
     assert others(penalised) >= others(plain) - 1e-6
-    assert others(penalised) + term <= others(plain) + plain.predicted["p_rough_surface"].mean() + 1e-6
+    assert others(penalised) + term <= others(plain) + weight * plain.predicted["p_rough_surface"].mean() + 1e-6
 
 
 def test_the_rows_are_the_sigmoid_of_each_members_logit_with_its_sign(bundle):
