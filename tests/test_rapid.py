@@ -258,3 +258,19 @@ def test_calls_nested_past_the_bound_are_an_issue_not_a_crash(tmp_path, depth, f
     report = check_rapid(path)
     assert not report.is_success()
     assert any(expected in issue.message for issue in report.issues), [i.message for i in report.issues][:3]
+
+
+def test_a_target_below_the_boards_floor_is_an_issue_given_the_plan(hand, tmp_path):
+    """A robtarget 300 mm below the board's top passed check-rapid (issue 14); with the plan it was
+    written from, the board's thickness less its floor bounds every target."""
+    plan, program, _ = hand
+    text = program.modules[0]
+    old = "c0001_001 := [[50, 60, -2]"
+    assert old in text
+    path = tmp_path / "hand.mod"
+    path.write_text(text.replace(old, "c0001_001 := [[50, 60, -300]", 1))
+    lowest = -(plan.board["thickness_mm"] - 2.0)
+    report = check_rapid(path, plan=plan)
+    assert any(f"z is -300 mm in the work object, below {lowest:g} mm" in i.message for i in report.issues), \
+        report.summary()
+    assert not any("work object, below" in i.message for i in check_rapid(hand[2], plan=plan).issues)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from planner.rapid.data import RapidDataError, typed, where
-from planner.rapid.feeds import planned_feed_problems
+from planner.rapid.feeds import floor_problems, planned_feed_problems
 from planner.rapid.reach import Move, check_moves
 from planner.rapid.reader import Name, RapidSyntaxError, parse_module, program_paths, read_text
 from planner.rapid.same_form import first_of_each_form
@@ -147,6 +147,7 @@ def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, pla
     moves = _run(routines, steps, modules[0], issues)
     if plan is not None:
         issues += [RapidIssue(check, message) for check, message in planned_feed_problems(moves, plan)]
+        issues += [RapidIssue(check, message) for check, message in floor_problems(moves, plan)]
     issues += [RapidIssue(check, message) for check, message in check_moves(robot, moves, margin_deg)]
     n_targets = sum(kind == "robtarget" for kind, _, _ in data.values())
     return n_targets, len(moves), tuple(record.v_tcp_mm_s for record in speeds)

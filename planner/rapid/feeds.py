@@ -10,6 +10,8 @@ air target is held to the tool-speed limit alone.
 
 import re
 
+from targets.board import BOARD_FLOOR_MM
+
 SPEED_TOLERANCE_MM_S = 1e-6
 """How far a written speed may exceed its feed: the writer's rounding down spares float noise this much."""
 AIR_TARGETS = ("app", "lift", "via", "over")
@@ -56,4 +58,22 @@ def planned_feed_problems(moves: list, plan) -> list:
         if move.speed.v_tcp_mm_s > feed + SPEED_TOLERANCE_MM_S:
             problems.append(("speed", f"{move.label()}: {move.speed.name} is {move.speed.v_tcp_mm_s:g} mm/s, faster "
                                       f"than the {feed:g} mm/s planned for frame {index} of plan cut {cut.id!r}"))
+    return problems
+
+
+def floor_problems(moves: list, plan) -> list:
+    """``("plan", message)`` for every move to a target below the plan's board less its floor.
+
+    The work object's origin is the board's top corner, so a target's z is minus its depth below
+    the top; one deeper than the board's thickness less ``BOARD_FLOOR_MM`` would cut the board
+    through, or the bench under it.
+    """
+    lowest = -(float(plan.board["thickness_mm"]) - BOARD_FLOOR_MM)
+    problems = []
+    for move in moves:
+        z = float(move.target.trans_mm[2])
+        if z < lowest - 1e-3:
+            problems.append(("plan", f"{move.label()}: z is {z:g} mm in the work object, below {lowest:g} mm: the "
+                                     f"plan's board is {float(plan.board['thickness_mm']):g} mm thick and a cut leaves "
+                                     f"{BOARD_FLOOR_MM:g} mm under it"))
     return problems
