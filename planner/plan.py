@@ -17,7 +17,7 @@ from nets.workshop.woods import WOOD_SEED_MAX
 from planner.errors import PlannerError
 from targets.board import BOARD_FLOOR_MM
 from robot_model.files import atomic_output, bounded_input, missing_folder
-from robot_model.json_input import load_json
+from robot_model.json_input import MAX_JSON_DEPTH, load_json
 
 PLAN_VERSION = 1
 UNITS = {"length": "mm", "angle": "deg", "time": "s", "force": "N"}
@@ -222,17 +222,21 @@ def _number(mapping, key, where):
 
 
 def _check_finite(value, where: str):
-    """Refuse a NaN or infinite float anywhere inside ``value``, naming its path (e.g. ``cuts[0].frames[2]``)."""
-    stack = [(value, where)]
+    """Refuse a NaN or infinite float anywhere inside ``value``, naming its path (e.g. ``cuts[0].frames[2]``),
+    and nesting deeper than a plan file may (so that what is read here also loads back from its file)."""
+    stack = [(value, where, 2)]   # a part of the plan is inside the plan's own object: level 2
     while stack:   # a loop, not a recursion: an object built in memory may nest deeper than Python recurses
-        item, path = stack.pop()
+        item, path, level = stack.pop()
         if isinstance(item, float) and not math.isfinite(item):
             raise PlannerError(f"plan {path} is {item!r}; every number in a plan must be finite")
+        if isinstance(item, (dict, list, tuple)) and level > MAX_JSON_DEPTH:
+            shown = path if len(path) <= 80 else path[:77] + "..."
+            raise PlannerError(f"plan {shown} nests arrays and objects deeper than {MAX_JSON_DEPTH} levels")
         if isinstance(item, dict):
-            stack.extend((child, f"{path}.{key if str(key).isidentifier() else repr(key)}")
+            stack.extend((child, f"{path}.{key if str(key).isidentifier() else repr(key)}", level + 1)
                          for key, child in item.items())
         elif isinstance(item, (list, tuple)):
-            stack.extend((child, f"{path}[{k}]") for k, child in enumerate(item))
+            stack.extend((child, f"{path}[{k}]", level + 1) for k, child in enumerate(item))
 
 
 def _finite(value) -> bool:

@@ -177,12 +177,22 @@ def test_one_problem_serves_every_stroke_with_the_designer_terms(even_bundle):
     first, second = problem.solve(request(16, grain=150.0)), problem.solve(request(8, grain=180.0))
     assert problem._solver is solver and first.success and second.success
     assert second.predicted["p_rough_surface"].shape == (8,)
-    # The padding constrains nothing: the same stroke in a problem of its own size has the same answer.
-    alone = StrokeProblem(bundle, 8, constraints=problem.constraints).solve(request(8, grain=180.0))
-    # Against the grain the angle rests on its 60 deg bound, which the interior point approaches to
-    # within a few hundredths of a degree that depend on the problem's size.
-    np.testing.assert_allclose(second.tool_angle_deg, alone.tool_angle_deg, atol=1e-2)
-    assert second.active == alone.active
+    # The padding constrains nothing: each problem's answer is feasible in the other, at the same
+    # objective. (Compared by evaluation, not by answer: from their own starts IPOPT may end in
+    # different local optima; with the damage margin it did, 0.75 padded against 0.48 alone.)
+    small = StrokeProblem(bundle, 8, constraints=problem.constraints)
+    stroke = request(8, grain=180.0)
+    alone = small.solve(stroke)
+    assert alone.success
+
+    def commands(solution, n):
+        return np.concatenate([np.r_[v, np.full(n - len(v), v[-1])]
+                               for v in (solution.tool_angle_deg, solution.depth_mm, solution.feed_mm_s)])
+
+    in_padded, in_small = problem.evaluate(commands(alone, 16), stroke), small.evaluate(commands(second, 8), stroke)
+    assert in_padded["feasible"][0] and in_small["feasible"][0]
+    assert in_padded["objective"][0] == pytest.approx(alone.objective, rel=1e-9, abs=1e-12)
+    assert in_small["objective"][0] == pytest.approx(second.objective, rel=1e-9, abs=1e-12)
     assert np.all(second.tool_angle_deg >= lowest_smooth_angle_deg(180.0, max(OFFSETS_DEG)) - 1e-3)
 
 

@@ -137,7 +137,9 @@ def test_a_damaged_stl_is_refused_for_its_first_error(tmp_path):
 
 
 def test_grids_beyond_the_cell_limit_and_odd_options(tmp_path):
-    with pytest.raises(TargetError, match="is a grid of 6e\\+10 cells; the limit is 25000000"):
+    with pytest.raises(TargetError, match="is a grid of 6e\\+08 cells; the limit is 25000000"):
+        Heightfield.flat(Board(), 0.01)
+    with pytest.raises(TargetError, match="pixel size is 0.001; it must be a finite number from 0.01 to 50 mm"):
         Heightfield.flat(Board(), 0.001)
     with pytest.raises(TargetError, match="depth \\(--depth-mm\\) is '3'; it must be a number of mm"):
         load_target("pattern:flutes", depth_mm="3")   # once TypeError from np.isfinite
