@@ -68,6 +68,8 @@ def floor_problems(moves: list, plan) -> list:
     the top; one deeper than the board's thickness less ``BOARD_FLOOR_MM`` would cut the board
     through, or the bench under it.
     """
+    if "thickness_mm" not in plan.board:
+        return []   # a plan made in memory without its board: nothing to hold the targets to
     lowest = -(float(plan.board["thickness_mm"]) - BOARD_FLOOR_MM)
     problems = []
     for move in moves:
