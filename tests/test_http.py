@@ -381,3 +381,37 @@ def test_a_board_field_nested_thousands_deep_is_422_not_500(server, tmp_path):
                            data={"pixel_mm": "1", "board": "[" * 3000 + "]" * 3000})
     assert response.status_code == 422
     assert "nests arrays and objects deeper than 64 levels" in response.json()["detail"]
+
+
+KEY = "k3y-for-the-loopback-test-0123456789"
+
+
+@pytest.fixture(scope="module")
+def keyed_server():
+    with live_server(ServiceSettings(workers=1, queue_size=2, api_key=KEY)) as live:
+        yield live
+
+
+def test_a_keyed_server_answers_only_clients_with_the_key(keyed_server, tmp_path):
+    """Issue 14: a service bound beyond loopback needs a key; checked here on a real loopback server."""
+    _, client = keyed_server
+    assert client.get("/health").status_code == 200                       # open: is-it-up checks
+    for headers in ({}, {"X-API-Key": "wrong"}, {"Authorization": f"Basic {KEY}"}, {"X-API-Key": KEY[:-1]}):
+        refused = client.get("/jobs/0123456789abcdef0123456789abcdef", headers=headers)
+        assert refused.status_code == 401 and "X-API-Key" in refused.json()["detail"]
+        assert refused.headers["www-authenticate"].startswith("Bearer")
+        upload = client.post("/plans", files={"file": ("relief.png", png_bytes(tmp_path))}, data={"pixel_mm": "1"},
+                             headers=headers)
+        assert upload.status_code == 401                                    # no body read without the key
+    for headers in ({"X-API-Key": KEY}, {"Authorization": f"Bearer {KEY}"}):
+        assert client.get("/jobs/0123456789abcdef0123456789abcdef", headers=headers).status_code == 404
+
+
+def test_carve_serve_beyond_loopback_without_a_key_is_refused(tmp_path, capsys):
+    from planner.cli import main
+
+    assert main(["serve", "--host", "0.0.0.0", "--port", "0"]) == 1
+    assert "--host 0.0.0.0 serves beyond this machine: give --api-key-file FILE" in capsys.readouterr().err
+    (tmp_path / "key").write_text("short\n")
+    assert main(["serve", "--host", "0.0.0.0", "--api-key-file", str(tmp_path / "key")]) == 1
+    assert "api_key must be at least 16 printable ASCII characters" in capsys.readouterr().err

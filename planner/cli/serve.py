@@ -28,7 +28,29 @@ def add_parser(commands):
     parser.add_argument("--max-jobs", type=ranges.COUNT, default=100,
                         help="jobs kept in memory with their results; the oldest finished is forgotten first")
     parser.add_argument("--models", metavar="DIR", help="a model bundle (default: the one shipped with the package)")
+    parser.add_argument("--api-key-file", metavar="FILE", default=None,
+                        help="a file holding the key every route but /health needs (X-API-Key: KEY); required "
+                             "with a --host beyond this machine (docs/http.md, 'The key')")
     parser.set_defaults(run=run)
+
+
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
+
+
+def read_api_key(path) -> str:
+    """The key in ``path``: its one line, stripped (PlannerError for a missing, empty or oversized file)."""
+    from pathlib import Path
+
+    from robot_model.files import bounded_input
+
+    path = bounded_input(path, 4096, "API key file", PlannerError)
+    try:
+        key = Path(path).read_text(encoding="utf-8").strip()
+    except (OSError, UnicodeDecodeError) as error:
+        raise PlannerError(f"cannot read the API key file {path}: {getattr(error, 'strerror', None) or error}") from None
+    if not key or "\n" in key:
+        raise PlannerError(f"the API key file {path} must hold the key on one line")
+    return key
 
 
 def run(args):
@@ -36,10 +58,10 @@ def run(args):
     if missing:
         raise PlannerError(f"the HTTP service needs {', '.join(missing)}, not installed; install the serve extra "
                            "with pip install 'adaptive-carving[serve]'")
-    if not 0 <= args.port <= 65535:
-        raise PlannerError(f"--port is {args.port}; it must be from 0 to 65535")
-    if not args.max_upload_mb > 0:
-        raise PlannerError(f"--max-upload-mb is {args.max_upload_mb}; it must be > 0 MiB")
+    key = read_api_key(args.api_key_file) if args.api_key_file else None
+    if key is None and args.host not in LOOPBACK:
+        raise PlannerError(f"--host {args.host} serves beyond this machine: give --api-key-file FILE, so that only "
+                           "clients with the key are served (docs/http.md, 'The key')")
     import uvicorn
 
     from planner.service import ServiceSettings, create_app
@@ -47,5 +69,5 @@ def run(args):
     workers = {} if args.workers is None else {"workers": args.workers}
     settings = ServiceSettings(queue_size=args.queue, max_upload_bytes=round(args.max_upload_mb * 2 ** 20),
                                job_timeout_s=args.job_timeout_s, max_jobs=args.max_jobs, models=args.models,
-                               **workers)
+                               api_key=key, **workers)
     uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level="info")

@@ -20,6 +20,7 @@ from planner.service import results, submit
 from planner.service.jobs import JobRunner
 from planner.service.schemas import Health, PatternRequest, UploadOptions, validation_message
 from planner.service.settings import ServiceSettings
+from planner.service.api_key import ApiKey
 from planner.service.uploads import FORM_OVERHEAD_BYTES, BodyLimit, UploadArea, UploadTooLarge, too_large_message
 
 DESCRIPTION = ("Plans robotic gouge carving: POST a pattern or a target file to /plans, poll /jobs/{id}, then "
@@ -74,6 +75,8 @@ def create_app(settings: ServiceSettings | None = None) -> FastAPI:
     app.state.settings, app.state.runner = settings, JobRunner(settings)
     app.add_middleware(BodyLimit, max_bytes=settings.max_upload_bytes + FORM_OVERHEAD_BYTES,
                        message=too_large_message(settings.max_upload_bytes))
+    if settings.api_key is not None:   # added last, so it runs first: no body is read without the key
+        app.add_middleware(ApiKey, key=settings.api_key)
     app.add_exception_handler(RequestValidationError, _invalid_request)
     app.add_exception_handler(UploadTooLarge, _too_large)
     app.include_router(submit.router)

@@ -9,6 +9,9 @@ from planner.errors import PlannerError
 MIB = 1024 * 1024
 
 
+MIN_KEY_CHARACTERS = 16
+
+
 @dataclass(frozen=True)
 class ServiceSettings:
     """Limits and resources of ``carve serve``.
@@ -32,6 +35,10 @@ class ServiceSettings:
         Largest target grid planned (rows x columns).
     models : str or None
         A model bundle folder (contract 4); None for the one shipped with the package.
+    api_key : str or None
+        When set, every route but ``/health`` needs it, as ``X-API-Key: KEY`` or
+        ``Authorization: Bearer KEY`` (401 otherwise); at least 16 characters, no spaces or
+        control characters. ``carve serve`` requires one when bound beyond loopback.
 
     Examples
     --------
@@ -46,8 +53,15 @@ class ServiceSettings:
     max_jobs: int = 100
     max_grid_cells: int = 4_000_000
     models: str | None = None
+    api_key: str | None = field(default=None, repr=False)   # never printed with the settings
 
     def __post_init__(self):
+        if self.api_key is not None and (not isinstance(self.api_key, str) or len(self.api_key) < MIN_KEY_CHARACTERS
+                                         or not self.api_key.isascii() or not self.api_key.isprintable()
+                                         or " " in self.api_key):
+            raise PlannerError(f"service setting api_key must be at least {MIN_KEY_CHARACTERS} printable ASCII "
+                               "characters without spaces (e.g. from: python -c \"import secrets; "
+                               "print(secrets.token_urlsafe(32))\")")
         for name in ("workers", "queue_size", "max_upload_bytes", "max_jobs", "max_grid_cells"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
