@@ -206,8 +206,6 @@ def _read_manifest(directory: Path) -> dict:
     # ValueError: also a number of more than 4300 digits, which Python will not read as an int
     except (UnicodeDecodeError, ValueError) as error:
         raise NetsError(f"{path} is not valid JSON: {error}") from None
-    except RecursionError:
-        raise NetsError(f"{path} nests its JSON deeper than Python's parser reads (about a thousand levels)") from None
     if not isinstance(manifest, dict) or manifest.get("format") != BUNDLE_FORMAT:
         raise NetsError(f"{path} is not a model bundle manifest (format must be {BUNDLE_FORMAT!r})")
     if manifest.get("version") != BUNDLE_VERSION:

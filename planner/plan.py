@@ -169,9 +169,6 @@ class Plan:
         # ValueError: also a number of more than 4300 digits, which Python will not read as an int
         except (UnicodeDecodeError, ValueError) as error:
             raise PlannerError(f"plan {path} is not valid JSON: {error}") from None
-        except RecursionError:
-            raise PlannerError(f"plan {path} nests its JSON deeper than Python's parser reads (about a thousand "
-                               "levels)") from None
         return cls.from_dict(data)
 
 
@@ -187,7 +184,7 @@ def _section(data, name, required):
 def _check_wood_seed(value):
     """A board's optional ``wood_seed``: which wood of its species judges the plan (None: the nominal one)."""
     if value is not None and (isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= WOOD_SEED_MAX):
-        shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
+        shown = _shown(value)
         raise PlannerError(f"wood_seed in plan board is {shown}; it must be an integer in [0, {WOOD_SEED_MAX}] or "
                            "absent (the species' nominal wood)")
 
@@ -216,8 +213,7 @@ def _shown(value) -> str:
 def _number(mapping, key, where):
     value = mapping.get(key)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
-        shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
-        raise PlannerError(f"{key} in {where} is {shown}; it must be a finite number")
+        raise PlannerError(f"{key} in {where} is {_shown(value)}; it must be a finite number")
     return value
 
 

@@ -129,6 +129,11 @@ def file_sha256(path) -> str:
     return digest.hexdigest()
 
 
+def file_in_the_way(path) -> Path | None:
+    """The first folder of ``path`` that is a file, if one is (why "Not a directory")."""
+    return next((parent for parent in Path(path).parents if parent.is_file()), None)
+
+
 def missing_folder(path) -> str:
     """Why ``path``'s folder cannot hold it, e.g. "folder out does not exist" or "out is a file, not a folder".
 
@@ -137,10 +142,8 @@ def missing_folder(path) -> str:
     >>> missing_folder("/etc/hostname/plan.json")
     '/etc/hostname is a file, not a folder'
     """
-    for parent in Path(path).parents:
-        if parent.is_file():
-            return f"{parent} is a file, not a folder"
-    return f"folder {Path(path).parent} does not exist"
+    blocking = file_in_the_way(path)
+    return f"{blocking} is a file, not a folder" if blocking else f"folder {Path(path).parent} does not exist"
 
 
 def bounded_input(path, limit_bytes: int, what: str, error=CarvingError) -> Path:

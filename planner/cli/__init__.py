@@ -9,9 +9,9 @@ import argparse
 import errno
 import importlib
 import sys
-from pathlib import Path
 
 from robot_model.errors import CarvingError
+from robot_model.files import file_in_the_way
 
 SUBCOMMANDS = ("demo", "workshop", "dataset", "import-recording", "train", "paper", "target", "plan", "evaluate",
                "rapid", "check-rapid", "reconstruct", "serve", "batch")
@@ -49,11 +49,8 @@ def main(argv=None) -> int:
 
 def _cause(error: OSError) -> str:
     """The file system's reason, and for "Not a directory" the part of the path that is a file."""
-    if error.errno == errno.ENOTDIR and error.filename:
-        for parent in Path(error.filename).parents:
-            if parent.is_file():
-                return f"{parent} is a file, not a folder"
-    return error.strerror or str(error)
+    blocking = file_in_the_way(error.filename) if error.errno == errno.ENOTDIR and error.filename else None
+    return f"{blocking} is a file, not a folder" if blocking else error.strerror or str(error)
 
 
 if __name__ == "__main__":
