@@ -199,7 +199,7 @@ def _cuts(cuts, board) -> list:
     # Every frame's own fields first, then each cut's frames together: a fault in one frame is named
     # as such, not hidden behind a rule between frames of an earlier cut.
     for cut in parsed:
-        check_cut(list(cut.frames), cut.id, board["grain_direction_deg"])
+        check_cut(list(cut.frames), cut.id, board)
     return parsed
 
 

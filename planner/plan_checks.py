@@ -40,6 +40,12 @@ S_BEHIND_CHORD_MM = 0.01
 between its frames. A path is never shorter than its chord, so only rounding is allowed; measured on the
 plans above, the worst shortfall is 4.3e-14 mm (planners space frames by chord, so steps and chords
 agree to float rounding; on curves the arc is the longer)."""
+RUN_PAST_END_FRAMES_STEPS = 1.0
+"""How far a cut may run before its first frame (``s_mm`` from 0) and past its last (to ``target_length_mm``),
+in the cut's longest step between frames. Frames sample the whole cut: the planners, the workshop's sessions
+and ``carve reconstruct`` lay them at the middles of equal parts of it, half a step from each end (measured on
+the learned, Boolean and reconstructed plans of ``pattern:rosette``, ``groove`` and ``flutes``: at most 0.512
+of the longest step). A length of 2000 mm over frames that end at 20 mm is no cut the frames describe."""
 PROBABILITIES = ("p_success", "p_tool_damaging", "p_material_removal")
 PREDICTED_SIZES = ("depth_mm", "width_mm", "length_mm")
 PREDICTION_UNDERSHOOT_MM = 1.0
@@ -132,24 +138,27 @@ def check_frame(frame, where, board):
     _check_predicted(frame.get("predicted"), where)
 
 
-def check_cut(frames, cut_id, grain_direction_deg):
+def check_cut(frames, cut_id, board):
     """Rules between a cut's frames: a path of at least ``MIN_CUT_FRAMES``, one target length, positions
-    ``s_mm`` that keep up with the x, y travel and stay within that length, headings that lead the cut's
-    travel, and grain angles that agree with the headings (the rule evaluate's executor holds plans to).
-    ``frames`` have passed :func:`check_frame`.
+    ``s_mm`` that keep up with the x, y travel and stay within that length, ends no farther from the end
+    frames than ``RUN_PAST_END_FRAMES_STEPS``, headings that lead the cut's travel, and grain angles that
+    agree with the headings on ``board`` (the rule evaluate's executor holds plans to). ``frames`` have
+    passed :func:`check_frame`.
 
     ``s_mm`` is held to the path from below (a step no shorter than the chord, less
     ``S_BEHIND_CHORD_MM``) and from above by the cut's length: no frame past ``target_length_mm``
     (measured: the last frame of every plan above lies 1.65 mm or more before it). A per-step bound from
     above is not applied: reconstructed plans hold the frames past the carved groove's end at that end
     while ``s_mm`` runs on to the recovered commanded length (steps of 3.6 mm over a chord of 0 in the
-    rosette's).
+    rosette's). What such held travel may add up to is bounded instead: ``s_mm`` may run past the x, y
+    path of the frames by no more than the board's diagonal (measured: 10 mm in the reconstructed
+    rosette, 0 in the planners' plans), so inflated positions, and a length built on them, are refused.
 
     Examples
     --------
     >>> frames = [{"x_mm": x, "y_mm": 50.0, "heading_deg": 180.0, "s_mm": x - 7.5, "grain_angle_deg": 180.0,
     ...            "target_length_mm": 20.0} for x in (10.0, 15.0)]
-    >>> check_cut(frames, "c1", 0.0)
+    >>> check_cut(frames, "c1", {"grain_direction_deg": 0.0, "length_mm": 240.0, "width_mm": 160.0})
     Traceback (most recent call last):
     ...
     planner.errors.PlannerError: heading_deg in frame 0 of cut 'c1' is 180.0, 180.0 deg off the cut's travel ...
@@ -183,6 +192,8 @@ def check_cut(frames, cut_id, grain_direction_deg):
                 raise PlannerError(f"heading_deg in frame {k} of cut {cut_id!r} is {frames[k]['heading_deg']!r}, "
                                    f"{off:.1f} deg off the cut's travel from frame {f - 1} to {f} ({travel:.1f} deg); "
                                    f"it must be within {MAX_HEADING_OFF_TRAVEL_DEG:g} deg, the gouge driven edge first")
+    _check_ends(frames, cut_id, board)
+    grain_direction_deg = board["grain_direction_deg"]
     expected = grain_angle_deg([frame["heading_deg"] for frame in frames], grain_direction_deg)
     for f, frame in enumerate(frames):
         if abs(expected[f] - frame["grain_angle_deg"]) > GRAIN_CONSISTENCY_DEG:
@@ -190,6 +201,29 @@ def check_cut(frames, cut_id, grain_direction_deg):
                                f"its heading {frame['heading_deg']!r} deg on a board with grain at "
                                f"{grain_direction_deg!r} deg gives {float(expected[f]):.2f}; they must agree within "
                                f"{GRAIN_CONSISTENCY_DEG} deg")
+
+
+def _check_ends(frames, cut_id, board):
+    """The cut's length and positions against what its frames show: ends within one longest step of the
+    end frames, and no more travel along ``s_mm`` than the x, y path plus the board's diagonal."""
+    s = [frame["s_mm"] for frame in frames]
+    longest = max(b - a for a, b in zip(s, s[1:]))
+    reach = RUN_PAST_END_FRAMES_STEPS * longest
+    length = frames[0]["target_length_mm"]
+    if s[0] > reach:
+        raise PlannerError(f"s_mm in frame 0 of cut {cut_id!r} is {s[0]!r}: the cut's first {s[0]:.6g} mm have no frame; "
+                           f"the first frame must lie within {reach:.6g} mm of the cut's start (its longest step "
+                           "between frames)")
+    if length - s[-1] > reach:
+        raise PlannerError(f"target_length_mm of cut {cut_id!r} is {length!r}, {length - s[-1]:.6g} mm past its last "
+                           f"frame (s_mm {s[-1]!r}); the cut may run on past its last frame by at most its longest "
+                           f"step between frames, {reach:.6g} mm")
+    path = sum(math.hypot(b["x_mm"] - a["x_mm"], b["y_mm"] - a["y_mm"]) for a, b in zip(frames, frames[1:]))
+    diagonal = math.hypot(board["length_mm"], board["width_mm"])
+    if s[-1] - s[0] - path > diagonal:
+        raise PlannerError(f"s_mm in cut {cut_id!r} runs {s[-1] - s[0]:.6g} mm from frame 0 to frame {len(s) - 1} while "
+                           f"x, y move {path:.6g} mm; travel the frames do not show may be at most the board's "
+                           f"diagonal, {diagonal:.6g} mm")
 
 
 def _check_predicted(predicted, where):

@@ -81,6 +81,15 @@ def frame(f):
     # 12: a feed past RAPID's fastest speeddata
     (lambda p: frame(0)(p).update(feed_mm_s=1e6),
      "feed_mm_s in frame 0 of cut 'c1' is 1000000.0; it must be > 0 and <= 7000 mm/s"),
+    # 13: a length or positions the frames do not describe (the third probe's gaps)
+    (every_frame(target_length_mm=2000.0),
+     "target_length_mm of cut 'c1' is 2000.0, 1982.5 mm past its last frame (s_mm 17.5); the cut may run on past its "
+     "last frame by at most its longest step between frames, 5 mm"),
+    (lambda p: [f.update(s_mm=f["s_mm"] + 300.0, target_length_mm=400.0) for f in p["cuts"][0]["frames"]],
+     "s_mm in frame 0 of cut 'c1' is 302.5: the cut's first 302.5 mm have no frame"),
+    (lambda p: [f.update(s_mm=1000.0 * (k + 1), target_length_mm=4500.0) for k, f in enumerate(p["cuts"][0]["frames"])],
+     "s_mm in cut 'c1' runs 3000 mm from frame 0 to frame 3 while x, y move 15 mm; travel the frames do not show may "
+     "be at most the board's diagonal, 360.555 mm"),
     # the misleading messages, now naming what is wrong
     (lambda p: p["board"].update(species=7), "species in plan board is 7, not a name; it must be one of lime, oak, "
                                              "pine"),
@@ -103,6 +112,12 @@ def test_a_plan_within_every_rule_is_read():
     # A curve's frames lead their travel within the limit; a net's prediction of nothing may undershoot 0.
     Plan.from_dict(changed(lambda p: (frame(1)(p).update(heading_deg=44.0, grain_angle_deg=44.0),
                                       frame(0)(p)["predicted"].update(depth_mm=-0.5))))
+    # Frames at the cut's very ends, and frames held at a groove's end while s_mm runs on (as reconstructed
+    # plans hold a gouge lifting out), are within the rules.
+    ends = [{**f, "s_mm": 20.0 * k / 3} for k, f in enumerate(FRAMES)]
+    Plan.from_dict(changed(lambda p: p["cuts"][0].update(frames=ends)))
+    held = [{**f, "x_mm": min(f["x_mm"], 55.0), "s_mm": 2.5 + 5 * k} for k, f in enumerate(FRAMES)]
+    Plan.from_dict(changed(lambda p: p["cuts"][0].update(frames=held)))
 
 
 @pytest.mark.parametrize("text, reason", [
