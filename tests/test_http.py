@@ -318,20 +318,41 @@ def test_carve_serve_answers_on_its_port():
     process = carve("serve", "--port", port, "--workers", 1, "--queue", 2, "--max-upload-mb", 1, "--job-timeout-s", 60)
     try:
         client = httpx.Client(base_url=f"http://127.0.0.1:{port}", timeout=60)
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                assert client.get("/health").json()["status"] == "ok"
-                break
-            except httpx.TransportError:
-                assert process.poll() is None and time.monotonic() < deadline, process.stdout.read()
-                time.sleep(0.1)
+        until_serving(client, process)
         done(client, submit(client, pattern="scallops", **SMALL))
         too_large = client.post("/plans", files={"file": ("big.npy", b"\x93NUMPY" + bytes(2 ** 20))})
         assert too_large.status_code == 413 and f"at most {2 ** 20} bytes" in too_large.json()["detail"]
     finally:
         process.terminate()
         process.wait(30)
+
+
+def test_carve_serve_counts_each_connection_as_its_client_whatever_x_forwarded_for_says():
+    """uvicorn believes X-Forwarded-For from loopback by default; carve serve only from --trust-proxy."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    process = carve("serve", "--port", port, "--workers", 1, "--client-requests-per-minute", 6)   # bursts of 1
+    try:
+        client = httpx.Client(base_url=f"http://127.0.0.1:{port}", timeout=60)
+        until_serving(client, process)
+        first, rotated = (client.get("/jobs/none", headers={"X-Forwarded-For": address})
+                          for address in ("203.0.113.1", "203.0.113.2"))
+        assert first.status_code == 404 and rotated.status_code == 429
+    finally:
+        process.terminate()
+        process.wait(30)
+
+
+def until_serving(client, process, timeout_s=60.0):
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            assert client.get("/health").json()["status"] == "ok"
+            return
+        except httpx.TransportError:
+            assert process.poll() is None and time.monotonic() < deadline, process.stdout.read()
+            time.sleep(0.1)
 
 
 def test_a_call_in_a_process_reports_done_failed_error_and_timeout():

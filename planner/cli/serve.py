@@ -37,7 +37,38 @@ def add_parser(commands):
     parser.add_argument("--client-plans-per-minute", type=ranges.RATE_PER_MINUTE, default=60,
                         help="POST /plans one client address may send, bursts of a sixth of it (default 60; 0: no "
                              "limit)")
+    parser.add_argument("--trust-proxy", metavar="ADDRESSES", type=proxy_addresses, default=None,
+                        help="comma-separated addresses (or networks) of the reverse proxies whose X-Forwarded-For "
+                             "names the client the rate limit counts (default: none; each connection's own address "
+                             "is its client, so no caller can claim another's)")
     parser.set_defaults(run=run)
+
+
+def proxy_addresses(text: str) -> str:
+    """``--trust-proxy``: IP addresses or networks, comma-separated; never ``*``, which would let every caller
+    name itself any client and so step round the rate limit.
+
+    Examples
+    --------
+    >>> proxy_addresses("127.0.0.1, 10.0.0.0/8")
+    '127.0.0.1,10.0.0.0/8'
+    >>> proxy_addresses("*")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: '*' is not an IP address or network; give the proxies' own addresses (a trusted '*' would let any caller claim to be any client)
+    """
+    import argparse
+    import ipaddress
+
+    addresses = [part.strip() for part in text.split(",")]
+    for address in addresses:
+        try:
+            ipaddress.ip_network(address, strict=False)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{address[:40]!r} is not an IP address or network; give the proxies' own addresses (a trusted '*' "
+                "would let any caller claim to be any client)") from None
+    return ",".join(addresses)
 
 
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
@@ -77,4 +108,8 @@ def run(args):
                                job_timeout_s=args.job_timeout_s, max_jobs=args.max_jobs, models=args.models,
                                api_key=key, client_requests=Rate.per_minute_or_none(args.client_requests_per_minute),
                                client_plans=Rate.per_minute_or_none(args.client_plans_per_minute), **workers)
-    uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level="info")
+    # uvicorn believes X-Forwarded-For from 127.0.0.1 unless told otherwise, so any local caller could
+    # rotate the header past the per-client rate limit: it is believed only from the proxies named.
+    proxies = {"proxy_headers": False} if args.trust_proxy is None else \
+        {"proxy_headers": True, "forwarded_allow_ips": args.trust_proxy}
+    uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level="info", **proxies)

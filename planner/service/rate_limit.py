@@ -8,8 +8,8 @@ burst at once, but not flood the service, queue jobs for the whole workshop or g
 
 A client is its address as the ASGI server gives it (``scope["client"]``). Behind a reverse
 proxy every request comes from the proxy's address, unless the server is told to trust the
-proxy's ``X-Forwarded-For`` (uvicorn trusts it from 127.0.0.1 by default, its
-``forwarded_allow_ips``). Past ``MAX_CLIENTS`` buckets, those of clients quiet long enough to be
+proxy's ``X-Forwarded-For``: ``carve serve`` believes it only from ``--trust-proxy`` addresses
+(uvicorn alone would believe it from 127.0.0.1, and a local caller could rotate it). Past ``MAX_CLIENTS`` buckets, those of clients quiet long enough to be
 full again are forgotten (and, were more than half still busy, all but the latest half), so
 memory stays bounded whoever calls; a forgotten client starts again with a full bucket.
 """
