@@ -9,6 +9,7 @@ adds a fourth, the designer net (:func:`designer_recipe`), scored the same way.
 """
 
 import hashlib
+import math
 from dataclasses import dataclass, field
 from importlib import metadata
 
@@ -172,14 +173,53 @@ def dataset_sha256(dataset: CutDataset) -> str:
 
 def training_data_record(dataset: CutDataset, files=()) -> dict:
     """What the manifest says of the training data: its hash, its size, its sessions and their
-    median tool angle and feed (a baseline planner works at a session's medians)."""
+    median tool angle and feed (a baseline planner works at a session's medians), and each number
+    column's mean and standard deviation.
+
+    The hash is of the values' bytes, so data generated again by the workshop on another CPU may
+    not match it: numpy's vectorised sin, exp and log round the last bit differently from one
+    instruction set to another (measured: the default data hashes differently on an AMD EPYC than
+    on the machine that trained the shipped bundle, with every session median equal to 16 digits).
+    The column summary compares such data within rounding (``same_training_data``)."""
     medians = {}
     for session in dataset.sessions:
         rows = dataset["session"] == session
         medians[session] = {name: float(np.median(dataset[name][rows])) for name in ("tool_angle_deg", "feed_mm_s")}
     return {"sha256": dataset_sha256(dataset), "rows": len(dataset), "cuts": dataset.n_cuts,
-            "sessions": list(dataset.sessions), "session_medians": medians,
+            "sessions": list(dataset.sessions), "session_medians": medians, "columns": column_summary(dataset),
             "files": [{"name": n, "sha256": h} for n, h in files]}
+
+
+def column_summary(dataset: CutDataset) -> dict:
+    """``{column: [mean, standard deviation]}`` of every number column."""
+    return {name: [float(np.mean(dataset[name])), float(np.std(dataset[name]))] for name in dataset.column_names
+            if dataset[name].dtype != object}
+
+
+SAME_DATA_RELATIVE = 1e-9
+"""How closely two records' figures must agree to be the same data: float rounding moves a mean of 9600
+rows by about 1e-15 of itself; a changed recording or generator moves it by far more."""
+
+
+def same_training_data(record: dict, other: dict) -> list:
+    """What differs between two ``training_data_record``s beyond float rounding: a list of lines, empty when
+    they describe the same data (the same hash, or the same sizes, sessions, medians and column summary)."""
+    if record.get("sha256") == other.get("sha256"):
+        return []
+    differences = [f"{key}: {record.get(key)!r} against {other.get(key)!r}" for key in ("rows", "cuts", "sessions")
+                   if record.get(key) != other.get(key)]
+    if "columns" not in record or "columns" not in other:
+        return differences + ["the hashes differ and a record has no column summary to compare within rounding"]
+    if set(record["columns"]) != set(other["columns"]):
+        return differences + [f"columns: {sorted(record['columns'])} against {sorted(other['columns'])}"]
+    figures = [(f"{session} median {name}", value, other["session_medians"].get(session, {}).get(name))
+               for session, medians in record["session_medians"].items() for name, value in medians.items()]
+    figures += [(f"{name} {which}", value, other["columns"][name][k]) for name, values in record["columns"].items()
+                for k, (which, value) in enumerate(zip(("mean", "sd"), values))]
+    for label, value, against in figures:
+        if against is None or not math.isclose(value, against, rel_tol=SAME_DATA_RELATIVE, abs_tol=1e-12):
+            differences.append(f"{label}: {value!r} against {against!r}")
+    return differences
 
 
 def library_versions() -> dict:

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from nets.default_bundle import build_default_bundle, default_training_data, load_default_bundle
-from nets.training import dataset_sha256
+from nets.training import same_training_data, training_data_record
 from robot_model.tolerances import TOLERANCES
 
 
@@ -22,7 +22,21 @@ def test_the_shipped_bundle_loads_and_predicts_a_safe_cut():
 
 
 def test_the_shipped_bundle_was_trained_on_the_default_data():
-    assert load_default_bundle().training_data["sha256"] == dataset_sha256(default_training_data())
+    """The same data within float rounding: numpy's vectorised sin and exp round the last bit differently
+    on another CPU, so the bytes' hash alone failed on a clean clone on an AMD EPYC."""
+    shipped, regenerated = load_default_bundle().training_data, training_data_record(default_training_data())
+    assert same_training_data(shipped, regenerated) == []
+
+
+def test_only_float_rounding_passes_for_the_same_training_data():
+    record = training_data_record(default_training_data())
+    rounded, moved = (dict(record, sha256="another CPU's", columns={**record["columns"], "feed_mm_s": [
+        record["columns"]["feed_mm_s"][0] * (1 + change), record["columns"]["feed_mm_s"][1]]}) for change in (1e-15, 1e-6))
+    assert same_training_data(record, rounded) == []
+    assert [line.split(":")[0] for line in same_training_data(record, moved)] == ["feed_mm_s mean"]
+    assert same_training_data(record, dict(record, sha256="x", rows=9599))[0] == "rows: 9600 against 9599"
+    unsummarised = {key: value for key, value in record.items() if key != "columns"} | {"sha256": "older"}
+    assert "no column summary" in same_training_data(record, unsummarised)[-1]
 
 
 @pytest.mark.slow
