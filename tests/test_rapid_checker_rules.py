@@ -235,11 +235,15 @@ def test_given_the_plan_a_frame_left_out_or_out_of_turn_is_refused(old, new, mov
 def test_given_the_plan_two_frames_swapped_or_the_last_left_out_are_refused(tmp_path):
     swapped = edited("MoveL c0001_001, vFeed15_0, z1,", "MoveL c0001_00X, vFeed15_0, z1,").replace(
         "MoveL c0001_002, vFeed15_0, fine,", "MoveL c0001_001, vFeed15_0, fine,").replace("c0001_00X", "c0001_002")
-    assert [i.message.split(": ", 1)[1] for i in report_on(swapped, tmp_path, PLAN).issues] == [
+    issues = report_on(swapped, tmp_path, PLAN).issues
+    assert [i.message.split(": ", 1)[1] for i in issues if i.check == "plan"] == [
         "moves to frame 2 of plan cut 'c1' where frame 1 is next; each of its 3 frames must be moved to once, in order"]
+    assert [i.check for i in issues if i.check != "plan"] == []   # z1 where it turns back: 0.5 mm, within
     short = edited("    MoveL c0001_002,", "    ! MoveL c0001_002,")
-    assert [i.message for i in report_on(short, tmp_path, PLAN).issues] == [
+    issues = report_on(short, tmp_path, PLAN).issues
+    assert [i.message for i in issues if i.check == "plan"] == [
         "frame 2 of plan cut 'c1' (cut 1) is never moved to; each of its 3 frames must be moved to once, in order"]
+    assert [i.check for i in issues if i.check != "plan"] == []
 
 
 def test_two_board_lines_are_refused_as_ambiguous(tmp_path):
@@ -270,3 +274,44 @@ def test_a_move_without_its_work_object_is_named_as_one_in_wobj0(tmp_path):
     assert [(i.check, i.message) for i in report.issues] == [("reference", (
         f"{line_with(text, 'MoveL c0001_001')}: MoveL c0001_001 has no \\WObj, so it runs in wobj0, the robot's base "
         "frame, not the board's; carve rapid writes \\WObj on every move"))], report.issues
+
+
+# ---- zones in the wood, and targets against their plan frames (the third probe's gaps) ------------
+
+@pytest.mark.parametrize("zone, offset", [("z5", "1.77"), ("z10", "1.77"), ("z200", "1.77")])
+def test_a_zone_where_the_gouge_plunges_is_refused_with_how_far_it_rounds(zone, offset, tmp_path):
+    """carve rapid stops (fine) at a cut's first frame: a zone there cuts the corner from the plunge
+    into the cut, r sin(45 deg) / 2 from it, r no more than half the 10 mm to the next frame."""
+    text = edited("MoveL c0001_000, vFeed15_0, fine,", f"MoveL c0001_000, vFeed15_0, {zone},")
+    report = report_on(text, tmp_path)
+    assert [(i.check, i.message) for i in report.issues] == [("zone", (
+        f"robtarget c0001_000 (MoveL, {line_with(text, 'MoveL c0001_000')}): {zone} rounds the path {offset} mm off "
+        "this target, 1 mm in the wood, where the path turns 90 deg; a zone in the wood may round it at most 0.5 mm "
+        "(use fine or a smaller zone)"))], report.issues
+    assert report_on(edited("MoveL c0001_000, vFeed15_0, fine,", "MoveL c0001_000, vFeed15_0, z1,"),
+                     tmp_path).is_success()   # 0.354 mm: within the tolerance plans are judged to
+
+
+def test_a_large_zone_where_a_cut_turns_in_the_wood_is_refused_and_a_small_one_passes(tmp_path):
+    deeper = edited("c0001_001 := [[60, 100, -1]", "c0001_001 := [[60, 100, -5]")   # the path turns 43.6 deg there
+    for zone, refused in (("z1", False), ("z5", True), ("z200", True)):
+        text = edited("MoveL c0001_001, vFeed15_0, z1,", f"MoveL c0001_001, vFeed15_0, {zone},", deeper)
+        zones = [i.message for i in report_on(text, tmp_path).issues if i.check == "zone"]
+        assert bool(zones) == refused, (zone, zones)
+    assert "z200 rounds the path 1 mm off this target, 5 mm in the wood, where the path turns 43.6 deg" in zones[0]
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("c0001_001 := [[60, 100, -1]", "c0001_001 := [[90, 100, -1]",
+     "lies 30 mm from frame 1 of plan cut 'c1', at [60.000, 100.000, -1.000] mm in the work object; a frame's target "
+     "must be within 0.01 mm of it"),
+    ("c0001_002 := [[70, 100, -1]", "c0001_002 := [[70, 100, -1.5]", "lies 0.5 mm from frame 2 of plan cut 'c1'"),
+    (ORIENTATION, ORIENTATION.replace("0, 0.8660254, 0, 0.5", "0, 0.8191520, 0, 0.5735764"),
+     "holds the tool 10 deg off frame 1 of plan cut 'c1' (tool angle 30 deg, heading 0 deg); a frame's target must be "
+     "within 0.01 deg of it"),
+])
+def test_given_the_plan_a_target_moved_or_turned_off_its_frame_is_refused(old, new, message, tmp_path):
+    text = edited(old, new)
+    report = report_on(text, tmp_path, PLAN)
+    plan_issues = [i.message for i in report.issues if i.check == "plan"]
+    assert len(plan_issues) == 1 and message in plan_issues[0], report.issues

@@ -265,8 +265,8 @@ def written(tmp_path_factory):
 
 TARGET_1 = "c0001_001 := [[60, 100, -1], [0, 0.8660254, 0, 0.5], [-1, 0, 0, 0]"
 PLANTED = [
-    ("a target out of reach", TARGET_1, TARGET_1.replace("[60, 100, -1]", "[60, 2500, -1]"),
-     "out of reach: the wrist centre would be"),
+    ("a target moved off its plan frame", TARGET_1, TARGET_1.replace("[60, 100, -1]", "[60, 2500, -1]"),
+     "lies 2400 mm from frame 1 of plan cut 'p0-c0001'"),
     ("joint 1 beyond its range", TARGET_1, TARGET_1.replace("[-1, 0, 0, 0]", "[3, 0, 0, 0]"),
      "robconf quadrant 3 puts joint_1 at 338.7 deg; it must be in [-180.0, 180.0] deg"),
     ("joint 4 beyond its range", TARGET_1, TARGET_1.replace("[-1, 0, 0, 0]", "[-1, 4, 0, 0]"),
@@ -307,6 +307,14 @@ def test_check_rapid_catches_a_planted_fault(written, fault, old, new, reason):
     planted.write_text(text.replace(old, new, 1))
     status, output = _check_rapid_cli(planted, "--plan", folder / "plan.json")
     assert status != 0 and output.count("\n") == 1 and reason in output, output
+
+
+def test_check_rapid_catches_a_target_out_of_reach_without_the_plan(written):
+    folder, text = written
+    planted = folder / "out_of_reach.mod"
+    planted.write_text(text.replace(TARGET_1, TARGET_1.replace("[60, 100, -1]", "[60, 2500, -1]"), 1))
+    status, output = _check_rapid_cli(planted)
+    assert status != 0 and output.count("\n") == 1 and "out of reach: the wrist centre would be" in output, output
 
 
 def test_cuts_joined_through_via_targets_keep_every_invariant(tmp_path):

@@ -20,9 +20,11 @@ the token and column, comes first); then its own rules:
 - speeds: every speeddata's ``v_tcp`` > 0 and at most the tool-speed limit, its ``v_ori``, ``v_leax``
   and ``v_reax`` within ABB's predefined ones; given the plan, every MoveL no faster than its
   frame's planned feed (``feeds``);
-- cuts: no MoveL within a cut turning the tool more than ``cut_order.MAX_CUT_REORIENTATION_DEG``;
-  given the plan, each plan cut's frame targets moved to once each, in order (``cut_order``), and
-  every work object the moves run in the plan's robot workobject (``cell``);
+- cuts: no MoveL within a cut turning the tool more than ``cut_order.MAX_CUT_REORIENTATION_DEG``; no
+  zone rounding the path more than ``zones.MAX_CORNER_OFFSET_MM`` off a target in the wood (``zones``);
+  given the plan, each plan cut's frame targets moved to once each, in order (``cut_order``), each
+  where its plan frame puts the tool, in position and orientation (``plan_poses``), and every work
+  object the moves run in the plan's robot workobject (``cell``);
 - floor: given the board's thickness (the plan's, the caller's, or the program's one ``! Board:``
   header line; two are an issue), every target at most that less ``BOARD_FLOOR_MM`` below the board's top;
 - reach: every move ``main`` runs, solved in its robconf, with a tool and work object the check
@@ -39,6 +41,8 @@ from pathlib import Path
 from planner.rapid.data import RapidDataError, typed, where
 from planner.rapid.cell import workobject_problems
 from planner.rapid.cut_order import frame_order_problems, reorientation_problems
+from planner.rapid.plan_poses import plan_pose_problems
+from planner.rapid.zones import predefined_zone, zone_problems
 from planner.rapid.feeds import board_line_problem, board_thickness_comment, floor_problems, planned_feed_problems
 from planner.rapid.reach import Move, check_moves
 from planner.rapid.reader import Name, RapidSyntaxError, parse_module, program_paths, read_text
@@ -53,7 +57,7 @@ _MOVE_ARGUMENTS = ("robtarget", "speeddata", "zonedata", "tooldata")
 
 @dataclass(frozen=True)
 class RapidIssue:
-    """One problem: ``check`` is syntax, name, data, number, reference, structure, speed, plan, reorientation,
+    """One problem: ``check`` is syntax, name, data, number, reference, structure, speed, plan, reorientation, zone,
     floor, reach, configuration, joint_limit, singularity, wrist_flip or air_move; ``message`` is one line."""
 
     check: str
@@ -107,9 +111,10 @@ class RapidReport:
         speeds = f"{min(self.speeds_mm_s):g} to {max(self.speeds_mm_s):g}" if self.speeds_mm_s else "no"
         return (f"{files}: {self.n_moves} moves to {self.n_robtargets} robtargets on {self.robot}, speeds {speeds} "
                 f"mm/s (limit {self.max_speed_mm_s:g}): syntax (rapidchecker and RAPID rules), names, references, "
-                "numbers, speeds, zones, tool, work object, reach, robconf, joint limits, singularities, wrist "
-                "flips and turns within a cut all pass"
-                + (", and no cut is faster than its planned feed and each plan frame is moved to once, in order"
+                "numbers, speeds, zones (and their rounding in the wood), tool, work object, reach, robconf, joint "
+                "limits, singularities, wrist flips and turns within a cut all pass"
+                + (", and no cut is faster than its planned feed and each plan frame is moved to once, in order, "
+                   "where the plan puts the tool"
                    if self.against_plan else "")
                 + (f"; every target is above the floor of a {self.floor[0]:g} mm board ({self.floor[1]})" if self.floor
                    else "; the floor is not checked: no board thickness (give the plan or the thickness)"))
@@ -187,8 +192,9 @@ def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, pla
     moves = _run(routines, steps, modules[0], issues)
     if plan is not None:
         issues += [RapidIssue(check, message) for check, message in planned_feed_problems(moves, plan)
-                   + frame_order_problems(moves, plan) + workobject_problems(moves, plan)]
-    issues += [RapidIssue(check, message) for check, message in reorientation_problems(moves)]
+                   + frame_order_problems(moves, plan) + plan_pose_problems(moves, plan)
+                   + workobject_problems(moves, plan)]
+    issues += [RapidIssue(check, message) for check, message in reorientation_problems(moves) + zone_problems(moves)]
     if floor is not None:
         issues += [RapidIssue(check, message) for check, message in floor_problems(moves, *floor)]
     issues += [RapidIssue(check, message) for check, message in check_moves(robot, moves, margin_deg)]
@@ -299,7 +305,7 @@ def _move(statement, place: str, data: dict, issues: list) -> Move | None:
         name = getattr(argument, "text", repr(argument))
         entry = data.get(name.lower())
         if kind == "zonedata" and name.lower() in PREDEFINED_ZONES:
-            records.append(None)
+            records.append(predefined_zone(name))
         elif entry is None:
             issues.append(RapidIssue("reference", f"{place}: {kind} {name} in {statement.name} is not declared"))
         elif entry[0] != kind:
@@ -308,7 +314,8 @@ def _move(statement, place: str, data: dict, issues: list) -> Move | None:
             records.append(entry[1])
     if len(records) < len(wanted) or any(r is None for r, (_, k) in zip(records, wanted) if k != "zonedata"):
         return None
-    return Move(statement.name, records[0], records[3], records[4] if len(records) > 4 else None, place, records[1])
+    return Move(statement.name, records[0], records[3], records[4] if len(records) > 4 else None, place, records[1],
+                records[2])
 
 
 MAX_V_ORI_DEG_S, MAX_V_LEAX_MM_S, MAX_V_REAX_DEG_S = 500.0, 5000.0, 1000.0

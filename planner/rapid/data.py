@@ -72,6 +72,16 @@ class SpeedData:
 
 
 @dataclass(frozen=True)
+class ZoneData:
+    """A zone: ``finep`` makes the move a stop point (``fine``); ``pzone_tcp_mm`` is the corner's radius."""
+
+    name: str
+    finep: bool
+    pzone_tcp_mm: float
+    source: str
+
+
+@dataclass(frozen=True)
 class ToolData:
     name: str
     robhold: bool
@@ -98,7 +108,7 @@ def where(declaration: Declaration) -> str:
 
 
 def typed(declaration: Declaration):
-    """The declaration as a Robtarget, SpeedData, ToolData or WobjData (None for a zonedata or another type).
+    """The declaration as a Robtarget, SpeedData, ZoneData, ToolData or WobjData (None for another type).
 
     Raises RapidDataError when the value does not fit the type's layout, a number is not finite,
     a robconf entry is not a whole number, a quaternion is not normalised, or a zonedata's sizes
@@ -128,6 +138,7 @@ def typed(declaration: Declaration):
         return WobjData(declaration.name, value[0], value[1], value[2], _pose(*value[3]) * _pose(*value[4]), at)
     if kind == "zonedata":
         _check_zone(value[1:], at)
+        return ZoneData(declaration.name, value[0], value[1], at)
     return None
 
 

@@ -40,6 +40,8 @@ class Move:
     wobj: object | None
     place: str
     speed: object = None
+    zone: object = None
+    """A ``data.ZoneData``, the declared one or the controller's predefined one it names."""
 
     def label(self) -> str:
         return f"robtarget {self.target.name} ({self.instruction}, {self.place})"
