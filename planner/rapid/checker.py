@@ -116,7 +116,9 @@ class RapidReport:
                 + (", and no cut is faster than its planned feed and each plan frame is moved to once, in order, "
                    "where the plan puts the tool"
                    if self.against_plan else "")
-                + (f"; every target is above the floor of a {self.floor[0]:g} mm board ({self.floor[1]})" if self.floor
+                + (f"; every target is above the floor of a {self.floor[0]:g} mm board ({self.floor[1]}"
+                   + (", which the program says of itself: --plan or --board-thickness-mm confirm it)"
+                      if self.floor[1] == BOARD_LINE_SOURCE else ")") if self.floor
                    else "; the floor is not checked: no board thickness (give the plan or the thickness)"))
 
 
@@ -172,7 +174,10 @@ def _board_thickness(given_mm, plan, main_text: str):
     if plan is not None and "thickness_mm" in plan.board:
         return float(plan.board["thickness_mm"]), "the plan's board"
     named = board_thickness_comment(main_text)
-    return (named, "the program's Board line") if named is not None else None
+    return (named, BOARD_LINE_SOURCE) if named is not None else None
+
+
+BOARD_LINE_SOURCE = "the program's Board line"
 
 
 def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, plan, floor, issues: list) -> tuple:
