@@ -193,7 +193,6 @@ def run_batch(folder, out, settings: BatchSettings = BatchSettings(), scheduler:
         raise PlannerError(f"batch output {out} is the target folder {folder} itself; give another folder, or a "
                            "target a.npy would meet its own output folder a.npy")
     targets = find_targets(folder)
-    out.mkdir(parents=True, exist_ok=True)
     recorded = _fingerprint(settings)
     results, pending = {}, deque()
     for target in targets:
@@ -208,6 +207,7 @@ def run_batch(folder, out, settings: BatchSettings = BatchSettings(), scheduler:
     backend = _Workers(scheduler, workers, len(pending))
     bar = tqdm(total=len(targets), initial=len(results), unit="target", desc="batch", disable=not progress)
     try:
+        out.mkdir(parents=True, exist_ok=True)   # only once the workers are there: a dead scheduler leaves nothing
         _remove_stale_temporaries(out)
         for target in pending:
             _clear(out / target.name)

@@ -60,12 +60,17 @@ def believed_surface(plan: Plan, target: Heightfield) -> Heightfield | None:
 
 
 def check_same_board(plan: Plan, target: Heightfield) -> None:
-    """Refuse a plan made for another board than ``target``'s (length and width, mm)."""
+    """Refuse a plan made for another board than ``target``'s: its size, thickness, grain direction and
+    species (the wood seed may differ: ``carve evaluate --wood-seed`` judges a plan on another wood)."""
     board = target.board
-    for key, value in (("length_mm", board.length_mm), ("width_mm", board.width_mm)):
-        if abs(float(plan.board[key]) - value) > 1e-6:
-            raise PlannerError(f"the plan's board {key} is {plan.board[key]} but the target's is {value:g}; evaluate a "
+    for key, value in (("length_mm", board.length_mm), ("width_mm", board.width_mm),
+                       ("thickness_mm", board.thickness_mm), ("grain_direction_deg", board.grain_direction_deg)):
+        if key in plan.board and abs(float(plan.board[key]) - value) > 1e-6:
+            raise PlannerError(f"the plan's board {key} is {plan.board[key]:g} but the target's is {value:g}; evaluate a "
                                "plan against the target it was planned for")
+    if "species" in plan.board and plan.board["species"] != board.species:
+        raise PlannerError(f"the plan's board species is {plan.board['species']!r} but the target's is "
+                           f"{board.species!r}; evaluate a plan against the target it was planned for")
 
 
 def _has_prediction(frame) -> bool:

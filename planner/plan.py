@@ -123,6 +123,9 @@ class Plan:
         for key in ("width_mm", "radius_mm"):
             if not 0 < tool[key] <= MAX_TOOL_MM:
                 raise PlannerError(f"{key} in plan tool is {tool[key]!r}; it must be > 0 and <= {MAX_TOOL_MM:g} mm")
+        if tool["radius_mm"] < tool["width_mm"] / 2:   # the gouge's own rule (robot_model.gouge), for every command
+            raise PlannerError(f"radius_mm in plan tool is {tool['radius_mm']!r}; it must be >= width_mm / 2 = "
+                               f"{tool['width_mm'] / 2:g} mm (an arc cannot be narrower than a semicircle)")
         if not isinstance(tool.get("name", ""), str):
             raise PlannerError(f"name in plan tool is {shown(tool['name'])}; it must be text")
         check_robot(data.get("robot"))

@@ -24,6 +24,10 @@ MAX_HEADING_DEG = 360.0
 MAX_FEED_MM_S = 7000.0
 """The fastest feed a plan may hold: RAPID's largest predefined speeddata, v7000 (as the CLI's
 ``--max-speed-mm-s``); ``carve rapid`` holds feeds to its own, lower tool-speed limit."""
+MIN_FEED_MM_S = 0.1
+"""The slowest feed a plan may hold: RAPID speeds are written in whole 0.1 mm/s (``carve rapid`` rounds a
+feed down, and refuses one that rounds to 0); the nets' slowest trained feed is 5 mm/s. A feed of
+5e-324 mm/s would make every time computed from it infinite."""
 MAX_HEADING_OFF_TRAVEL_DEG = 45.0
 """How far a frame's heading may turn from the direction its cut travels between it and a
 neighbouring frame. A gouge is driven edge first; past 90 deg it would be dragged heel first. The
@@ -46,6 +50,15 @@ in the cut's longest step between frames. Frames sample the whole cut: the plann
 and ``carve reconstruct`` lay them at the middles of equal parts of it, half a step from each end (measured on
 the learned, Boolean and reconstructed plans of ``pattern:rosette``, ``groove`` and ``flutes``: at most 0.512
 of the longest step). A length of 2000 mm over frames that end at 20 mm is no cut the frames describe."""
+ARC_OVER_CHORD = 1.05
+"""How much longer than the straight x, y distance between two moving frames a step of ``s_mm`` may be: an
+arc over its chord, 1.003 for frames 5 mm apart on a 20 mm radius, 1.05 on a 3.2 mm one, tighter than any
+gouge follows. Measured: at most 0.998 (plus the 0.01 mm of rounding) in the learned, Boolean and
+reconstructed plans of ``pattern:rosette``, ``groove`` and ``flutes``, but for the step where a
+reconstructed cut's frames stop at the carved groove's end (4.35), which is bounded otherwise."""
+HELD_MM = 0.01
+"""Frames closer than this stand in one place: a gouge held there (as reconstructed plans hold the frames
+of a cut that lifted out before its commanded end)."""
 PROBABILITIES = ("p_success", "p_tool_damaging", "p_material_removal")
 PREDICTED_SIZES = ("depth_mm", "width_mm", "length_mm")
 PREDICTION_UNDERSHOOT_MM = 1.0
@@ -130,9 +143,9 @@ def check_frame(frame, where, board):
     if "surface_mm" in frame and number(frame, "surface_mm", where) < 0:   # above the top is no wood
         raise PlannerError(f"surface_mm in {where} is {frame['surface_mm']!r}; it must be >= 0 mm, at or below "
                            "the board's top")
-    if not 0 < frame["feed_mm_s"] <= MAX_FEED_MM_S:
-        raise PlannerError(f"feed_mm_s in {where} is {frame['feed_mm_s']!r}; it must be > 0 and <= "
-                           f"{MAX_FEED_MM_S:g} mm/s")
+    if not MIN_FEED_MM_S <= frame["feed_mm_s"] <= MAX_FEED_MM_S:
+        raise PlannerError(f"feed_mm_s in {where} is {frame['feed_mm_s']!r}; it must be in [{MIN_FEED_MM_S:g}, "
+                           f"{MAX_FEED_MM_S:g}] mm/s")
     if frame["target_length_mm"] <= 0:
         raise PlannerError(f"target_length_mm in {where} is {frame['target_length_mm']!r}; it must be > 0 mm")
     _check_predicted(frame.get("predicted"), where)
@@ -150,9 +163,8 @@ def check_cut(frames, cut_id, board):
     (measured: the last frame of every plan above lies 1.65 mm or more before it). A per-step bound from
     above is not applied: reconstructed plans hold the frames past the carved groove's end at that end
     while ``s_mm`` runs on to the recovered commanded length (steps of 3.6 mm over a chord of 0 in the
-    rosette's). What such held travel may add up to is bounded instead: ``s_mm`` may run past the x, y
-    path of the frames by no more than the board's diagonal (measured: 10 mm in the reconstructed
-    rosette, 0 in the planners' plans), so inflated positions, and a length built on them, are refused.
+    rosette's). Such held steps are bounded instead, with every step between moving frames
+    (:func:`_check_travel`), so inflated positions, and a length built on them, are refused.
 
     Examples
     --------
@@ -192,7 +204,7 @@ def check_cut(frames, cut_id, board):
                 raise PlannerError(f"heading_deg in frame {k} of cut {cut_id!r} is {frames[k]['heading_deg']!r}, "
                                    f"{off:.1f} deg off the cut's travel from frame {f - 1} to {f} ({travel:.1f} deg); "
                                    f"it must be within {MAX_HEADING_OFF_TRAVEL_DEG:g} deg, the gouge driven edge first")
-    _check_ends(frames, cut_id, board)
+    _check_ends(frames, cut_id)
     grain_direction_deg = board["grain_direction_deg"]
     expected = grain_angle_deg([frame["heading_deg"] for frame in frames], grain_direction_deg)
     for f, frame in enumerate(frames):
@@ -203,9 +215,10 @@ def check_cut(frames, cut_id, board):
                                f"{GRAIN_CONSISTENCY_DEG} deg")
 
 
-def _check_ends(frames, cut_id, board):
-    """The cut's length and positions against what its frames show: ends within one longest step of the
-    end frames, and no more travel along ``s_mm`` than the x, y path plus the board's diagonal."""
+def _check_ends(frames, cut_id):
+    """The cut's length and positions against what its frames show: steps of ``s_mm`` as long as the
+    travel they stand for (:func:`_check_travel`), then ends within one longest step of the end frames."""
+    _check_travel(frames, cut_id)
     s = [frame["s_mm"] for frame in frames]
     longest = max(b - a for a, b in zip(s, s[1:]))
     reach = RUN_PAST_END_FRAMES_STEPS * longest
@@ -218,12 +231,35 @@ def _check_ends(frames, cut_id, board):
         raise PlannerError(f"target_length_mm of cut {cut_id!r} is {length!r}, {length - s[-1]:.6g} mm past its last "
                            f"frame (s_mm {s[-1]!r}); the cut may run on past its last frame by at most its longest "
                            f"step between frames, {reach:.6g} mm")
-    path = sum(math.hypot(b["x_mm"] - a["x_mm"], b["y_mm"] - a["y_mm"]) for a, b in zip(frames, frames[1:]))
-    diagonal = math.hypot(board["length_mm"], board["width_mm"])
-    if s[-1] - s[0] - path > diagonal:
-        raise PlannerError(f"s_mm in cut {cut_id!r} runs {s[-1] - s[0]:.6g} mm from frame 0 to frame {len(s) - 1} while "
-                           f"x, y move {path:.6g} mm; travel the frames do not show may be at most the board's "
-                           f"diagonal, {diagonal:.6g} mm")
+
+
+def _check_travel(frames, cut_id):
+    """Steps of ``s_mm`` against the x, y travel they stand for: between frames that move, no longer than
+    ``ARC_OVER_CHORD`` times the chord; the last moving step, and steps over frames held in place, no longer
+    than the cut's longest checked step. A cut whose frames never move is no cut."""
+    s = [frame["s_mm"] for frame in frames]
+    steps = [b - a for a, b in zip(s, s[1:])]
+    chords = [math.hypot(b["x_mm"] - a["x_mm"], b["y_mm"] - a["y_mm"]) for a, b in zip(frames, frames[1:])]
+    moving = [k for k, chord in enumerate(chords) if chord > HELD_MM]
+    if not moving:
+        raise PlannerError(f"cut {cut_id!r}: its {len(frames)} frames stay within {HELD_MM:g} mm of one place; a gouge "
+                           "cut moves along the board (a plunge in place is no cut)")
+    # The step into a run held at the cut's end is part travel, part hold: reconstructed plans lay frames
+    # on the commanded length and stop them where the carved groove ends.
+    checked = moving[:-1] if len(moving) > 1 else moving
+    for k in checked:
+        if steps[k] > ARC_OVER_CHORD * chords[k] + S_BEHIND_CHORD_MM:
+            raise PlannerError(f"s_mm in frame {k + 1} of cut {cut_id!r} is {s[k + 1]!r}, {steps[k]:.6g} mm past frame "
+                               f"{k}'s, but x, y move {chords[k]:.6g} mm between them; between frames that move, a step "
+                               f"along the cut may be at most {ARC_OVER_CHORD:g} times that (a curve's arc over its "
+                               f"chord), plus {S_BEHIND_CHORD_MM:g} mm")
+    longest = max(steps[k] for k in checked)
+    for k in sorted(set(range(len(steps))) - set(checked)):
+        if steps[k] > longest + S_BEHIND_CHORD_MM:
+            raise PlannerError(f"s_mm in frame {k + 1} of cut {cut_id!r} is {s[k + 1]!r}, {steps[k]:.6g} mm past frame "
+                               f"{k}'s over {chords[k]:.6g} mm of x, y travel; a step where the frames stop (a gouge "
+                               f"lifting out at a groove's end) may be at most the cut's longest step between moving "
+                               f"frames, {longest:.6g} mm")
 
 
 def _check_predicted(predicted, where):

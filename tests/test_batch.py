@@ -148,6 +148,7 @@ def test_scheduler_without_dask_names_the_extra(folder, tmp_path, monkeypatch, c
                  "--scheduler", "tcp://127.0.0.1:1"]) == 1
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and "pip install 'adaptive-carving[batch]'" in lines[0]
+    assert not (tmp_path / "out").exists()   # the third probe: a batch that cannot start leaves no folder
 
 
 @pytest.mark.slow

@@ -29,6 +29,29 @@ def test_no_numeric_option_reads_a_bare_int_or_float():
     assert len(OPTIONS) >= 30
 
 
+def other_typed_options():
+    """(subcommand, option) of every option read by a type of its own (a number or a word, a seed, addresses)."""
+    found = []
+    for name in SUBCOMMANDS:
+        parser = build_parser(name)
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[name]
+        found += [(name, action.option_strings[0]) for action in sub._actions
+                  if action.type not in (None, str) and not isinstance(action.type, number)
+                  and getattr(action.type, "__name__", "") != "Path"]
+    return found
+
+
+@pytest.mark.parametrize("name, option", other_typed_options())
+def test_an_option_of_its_own_type_refuses_what_a_number_option_refuses(name, option, capsys):
+    """The third probe's case: --label-margin read inf, --min-cut-mm fullwidth digits, through types that
+    were no range-checked number."""
+    for value in ("1_2", "\uff11\uff12", "inf", "nan", "0x10"):
+        with pytest.raises(SystemExit):
+            build_parser(name).parse_args([name, f"{option}={value}"])
+        last = capsys.readouterr().err.strip().splitlines()[-1]
+        assert last.startswith(f"carve {name}: error: argument {option}"), (value, last)
+
+
 def _outside(kind: number) -> list:
     values = ["1_2", "\uff11\uff12", "nan", "inf", "-inf", "", "0x10", str(kind.high * 2 + 1)]
     values.append(str(kind.low) if kind.above else str(kind.low - 1))

@@ -62,3 +62,22 @@ def test_every_command_refuses_a_plan_100_mm_into_a_40_mm_board(tmp_path, comman
     assert done.returncode == 1 and len(lines) == 1, done.stderr
     assert "cuts 100 mm below the board's top" in lines[0]
     assert (tmp_path / "p.mod").read_text() == "MODULE p\nENDMODULE\n"   # nothing written over it
+
+
+@pytest.mark.parametrize("change, reason", [
+    ({"thickness_mm": 6.0}, "the plan's board thickness_mm is 40 but the target's is 6"),
+    ({"grain_direction_deg": 90.0}, "the plan's board grain_direction_deg is 0 but the target's is 90"),
+    ({"species": "oak"}, "the plan's board species is 'lime' but the target's is 'oak'"),
+])
+def test_evaluate_refuses_a_target_on_another_board_than_the_plans(change, reason):
+    """The third probe's case: a plan for 40 mm lime with the grain along x, judged on 6 mm oak across it."""
+    from dataclasses import replace
+
+    from planner.api import plan_target
+    from planner.evaluate import evaluate_plan
+
+    carving = plan_target("pattern:flutes", pixel_mm=4.0, planner="boolean", workers=1, robot=None)
+    other = replace(carving.target, board=replace(carving.target.board, **change))
+    with pytest.raises(PlannerError, match=reason):
+        evaluate_plan(carving.plan, other)
+    assert evaluate_plan(carving.plan, replace(carving.target, board=replace(carving.target.board, wood_seed=7)))

@@ -80,7 +80,11 @@ def frame(f):
      "grain_direction_deg in plan board is 1e+300; it must be in [-360, 360] deg"),
     # 12: a feed past RAPID's fastest speeddata
     (lambda p: frame(0)(p).update(feed_mm_s=1e6),
-     "feed_mm_s in frame 0 of cut 'c1' is 1000000.0; it must be > 0 and <= 7000 mm/s"),
+     "feed_mm_s in frame 0 of cut 'c1' is 1000000.0; it must be in [0.1, 7000] mm/s"),
+    (lambda p: frame(1)(p).update(feed_mm_s=5e-324),   # a denormal: every time computed from it infinite
+     "feed_mm_s in frame 1 of cut 'c1' is 5e-324; it must be in [0.1, 7000] mm/s"),
+    (lambda p: p["tool"].update(radius_mm=1.0),
+     "radius_mm in plan tool is 1.0; it must be >= width_mm / 2 = 10 mm (an arc cannot be narrower than a semicircle)"),
     # 13: a length or positions the frames do not describe (the third probe's gaps)
     (every_frame(target_length_mm=2000.0),
      "target_length_mm of cut 'c1' is 2000.0, 1982.5 mm past its last frame (s_mm 17.5); the cut may run on past its "
@@ -88,8 +92,15 @@ def frame(f):
     (lambda p: [f.update(s_mm=f["s_mm"] + 300.0, target_length_mm=400.0) for f in p["cuts"][0]["frames"]],
      "s_mm in frame 0 of cut 'c1' is 302.5: the cut's first 302.5 mm have no frame"),
     (lambda p: [f.update(s_mm=1000.0 * (k + 1), target_length_mm=4500.0) for k, f in enumerate(p["cuts"][0]["frames"])],
-     "s_mm in cut 'c1' runs 3000 mm from frame 0 to frame 3 while x, y move 15 mm; travel the frames do not show may "
-     "be at most the board's diagonal, 360.555 mm"),
+     "s_mm in frame 1 of cut 'c1' is 2000.0, 1000 mm past frame 0's, but x, y move 5 mm between them; between frames "
+     "that move, a step along the cut may be at most 1.05 times that"),
+    (lambda p: [f.update(s_mm=f["s_mm"] * 3, target_length_mm=60.0) for f in p["cuts"][0]["frames"]],
+     "s_mm in frame 1 of cut 'c1' is 22.5, 15 mm past frame 0's, but x, y move 5 mm"),
+    (lambda p: [f.update(x_mm=60.0) for f in p["cuts"][0]["frames"]],
+     "cut 'c1': its 4 frames stay within 0.01 mm of one place; a gouge cut moves along the board"),
+    (lambda p: [f.update(x_mm=min(f["x_mm"], 55.0), s_mm=2.5 + 50 * k, target_length_mm=200.0)
+                for k, f in enumerate(p["cuts"][0]["frames"])],
+     "s_mm in frame 1 of cut 'c1' is 52.5, 50 mm past frame 0's, but x, y move 5 mm"),
     # the misleading messages, now naming what is wrong
     (lambda p: p["board"].update(species=7), "species in plan board is 7, not a name; it must be one of lime, oak, "
                                              "pine"),
@@ -114,10 +125,12 @@ def test_a_plan_within_every_rule_is_read():
                                       frame(0)(p)["predicted"].update(depth_mm=-0.5))))
     # Frames at the cut's very ends, and frames held at a groove's end while s_mm runs on (as reconstructed
     # plans hold a gouge lifting out), are within the rules.
-    ends = [{**f, "s_mm": 20.0 * k / 3} for k, f in enumerate(FRAMES)]
+    ends = [{**f, "s_mm": 5.0 * k, "target_length_mm": 15.0} for k, f in enumerate(FRAMES)]
     Plan.from_dict(changed(lambda p: p["cuts"][0].update(frames=ends)))
     held = [{**f, "x_mm": min(f["x_mm"], 55.0), "s_mm": 2.5 + 5 * k} for k, f in enumerate(FRAMES)]
     Plan.from_dict(changed(lambda p: p["cuts"][0].update(frames=held)))
+    stopping = [{**f, "x_mm": min(f["x_mm"], 57.0)} for f in FRAMES]   # the last moving step part travel, part hold
+    Plan.from_dict(changed(lambda p: p["cuts"][0].update(frames=stopping)))
 
 
 @pytest.mark.parametrize("text, reason", [

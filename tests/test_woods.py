@@ -177,5 +177,5 @@ def test_a_bad_wood_seed_option_is_refused_by_the_parser_in_one_reason(command, 
     printed = capsys.readouterr()
     assert printed.out == ""
     # One line that names the option (the usage is left to --help).
-    assert printed.err.splitlines() == [f"carve {command[0]}: error: argument --wood-seed: -4 is out of range; a wood "
-                                        f"seed is an integer in [0, {WOOD_SEED_MAX}] (see carve {command[0]} --help)"]
+    assert printed.err.splitlines() == [f"carve {command[0]}: error: argument --wood-seed: -4 is out of range; it must "
+                                        f"be an integer in [0, {WOOD_SEED_MAX}] (see carve {command[0]} --help)"]

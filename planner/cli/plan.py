@@ -1,7 +1,5 @@
 """``carve plan``: plan a target into a plan (contract 2)."""
 
-import argparse
-import math
 from pathlib import Path
 
 from planner.api import with_wood_seed
@@ -43,14 +41,14 @@ def add_parser(commands):
                         help="the learned planner's stroke solver: ipopt, or sqp (SQP on OSQP, handing over to IPOPT "
                              "where it does not converge; default ipopt)")
     defaults = PassSettings()
-    parser.add_argument("--finish-allowance-mm", type=_positive_mm, default=defaults.finish_allowance_mm, metavar="MM",
+    parser.add_argument("--finish-allowance-mm", type=ranges.FINISH_ALLOWANCE_MM, default=defaults.finish_allowance_mm, metavar="MM",
                         help="stock the roughing passes leave for the finishing pass (default "
                              f"{defaults.finish_allowance_mm:g} mm; at least {defaults.trusted_margin_mm:g} mm over "
                              "the shallowest cut the nets were trained on)")
-    parser.add_argument("--finish-scallop-mm", type=_positive_mm, default=defaults.finish_scallop_mm, metavar="MM",
+    parser.add_argument("--finish-scallop-mm", type=ranges.FINISH_SCALLOP_MM, default=defaults.finish_scallop_mm, metavar="MM",
                         help="ridge height the finishing strokes may leave between them; sets their stepover "
                              f"(default {defaults.finish_scallop_mm:g} mm)")
-    parser.add_argument("--min-cut-mm", type=_positive_mm, default=defaults.min_cut_mm, metavar="MM",
+    parser.add_argument("--min-cut-mm", type=ranges.MIN_CUT_MM, default=defaults.min_cut_mm, metavar="MM",
                         help=f"the shortest cut planned (default {defaults.min_cut_mm:g} mm); shorter strokes are left "
                              "out and noted")
     parser.add_argument("--no-guard", action="store_true",
@@ -108,22 +106,8 @@ def run(args):
           f"frames; strokes not planned as laid out: {summary}{steered}")
 
 
-def _positive_mm(text):
-    """A finite length > 0 mm."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number of mm") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0 mm")
-    return value
-
-
 def _margin(text):
     """A margin in logits, or ``off``."""
     if text == "off":
         return None
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number of logits or 'off'") from None
+    return ranges.LABEL_MARGIN(text)

@@ -43,7 +43,8 @@ class number:
     @property
     def wanted(self) -> str:
         what = "an integer" if self.kind is int else f"a number{f' of {self.unit}' if self.unit else ''}"
-        return f"{what} in {'(' if self.above else '['}{self.low:g}, {self.high:g}]"
+        shown = (lambda v: f"{v:d}") if self.kind is int else (lambda v: f"{v:g}")
+        return f"{what} in {'(' if self.above else '['}{shown(self.low)}, {shown(self.high)}]"
 
     def __call__(self, text: str):
         pattern = _INTEGER if self.kind is int else _DECIMAL
@@ -77,6 +78,17 @@ FORCE_N = number(float, 0.0, 10000.0, "N", above=True)
 FOLDS = number(int, 2, 50)
 STROKE_TIME_S = number(float, 0.0, 3600.0, "s", above=True)
 WEIGHT = number(float, 0.0, 1e6)
+FINISH_ALLOWANCE_MM = number(float, 0.0, 10.0, "mm", above=True)
+"""Stock for the finishing pass: more than 10 mm is no finishing cut (the layout's deepest cut is 2.5 mm,
+the default nets' deepest trained cut 3.4 mm)."""
+FINISH_SCALLOP_MM = number(float, 0.0, 10.0, "mm", above=True)
+"""The ridge between finishing strokes: at most the default gouge's 10 mm radius, where neighbouring
+strokes stand a whole gouge width apart and no higher ridge is possible."""
+MIN_CUT_MM = number(float, 0.0, 200.0, "mm", above=True)
+"""The shortest cut planned: at most the 200 mm the training sessions' longest cuts run (nets/workshop/
+sessions.py); a longer minimum leaves every stroke out."""
+LABEL_MARGIN = number(float, 0.0, 20.0)
+"""A designer label's margin in logits: 20 is a probability of 2e-9, beyond anything a net resolves."""
 MODULE_LINES = number(int, 100, 10**8)
 PORT = number(int, 0, 65535)
 RATE_PER_MINUTE = number(int, 0, 10**6)
