@@ -1,46 +1,40 @@
 """JSON from outside, read with its nesting bounded: every package's JSON reader goes through here.
 
-Python's parser recurses once per level of arrays and objects, so a few kilobytes of ``[[[[...``
-end in a RecursionError (or, in a server, an HTTP 500). No document of the project's contracts
-nests more than a handful of levels, so :data:`MAX_JSON_DEPTH` is checked before parsing, by
-regular expressions that run in C, not by a recursion that input could drive.
+No document of the project's contracts nests more than a handful of levels, so one that nests more
+than :data:`MAX_JSON_DEPTH` is refused. Python's C parser guards its own recursion (a few kilobytes
+of ``[[[[...`` raise RecursionError, caught here, not a crash or an HTTP 500), and what it returns
+is measured by a loop, not a recursion that input could drive. Both are linear in the input: a
+regular expression that skipped strings before parsing (the earlier check) backtracked on an
+unclosed string of escaped quotes, quadratic in its length (an outside probe's 200 kB plan ran
+past two minutes, its 200 MB one past 24 GB of memory).
 
 A key given twice in one object is refused too: Python keeps the last, other readers the first, so
 ``{"depth_mm": 50, "depth_mm": 1}`` would be one plan here and another in the workshop's tools.
 """
 
 import json
-import re
 
 MAX_JSON_DEPTH = 64
 """Levels of arrays and objects a JSON input may nest (a plan nests five)."""
 
-_STRING = re.compile(r'"(?:[^"\\]|\\.)*"', re.DOTALL)
-_NOT_BRACKET = re.compile(r"[^\[\]{}]+")
-_INNERMOST = re.compile(r"\[\]|\{\}")
 
-
-def nesting_exceeds(text: str, limit: int = MAX_JSON_DEPTH) -> bool:
-    """Whether ``text`` nests arrays and objects deeper than ``limit`` (brackets inside strings not counted).
+def nesting_depth(data) -> int:
+    """Levels of arrays and objects in parsed JSON (0 for a bare value), by a loop over a stack.
 
     Examples
     --------
-    >>> nesting_exceeds('{"a": [[1, "[[["]]}', limit=3), nesting_exceeds("[" * 5 + "]" * 5, limit=4)
-    (False, True)
-    >>> nesting_exceeds("[" * 100_000), nesting_exceeds("{not json")
-    (True, False)
+    >>> nesting_depth({"a": [[1, "[[["]]}), nesting_depth([[[[[]]]]]), nesting_depth(3)
+    (3, 5, 0)
     """
-    brackets = _NOT_BRACKET.sub("", _STRING.sub("", text))
-    for _ in range(limit):
-        brackets, removed = _INNERMOST.subn("", brackets)
-        if not brackets or not removed:
-            break
-    else:   # ``limit`` levels removed and a pair still left: one level more
-        if _INNERMOST.search(brackets):
-            return True
-    # What is left does not close: more than ``limit`` openers the parser would still recurse
-    # into; fewer, it reports where the document breaks.
-    return brackets.count("[") + brackets.count("{") > limit
+    deepest, stack = 0, [(data, 1)]
+    while stack:
+        value, level = stack.pop()
+        children = value.values() if isinstance(value, dict) else value if isinstance(value, list) else None
+        if children is None:
+            continue
+        deepest = max(deepest, level)
+        stack.extend((child, level + 1) for child in children if isinstance(child, (dict, list)))
+    return deepest
 
 
 class _NotJsonNumber(Exception):
@@ -71,9 +65,8 @@ def load_json(text: str, what: str, error, allow_nan: bool = False):
     ...     print(str(refused).split(";")[0])
     plan has the key 'depth_mm' twice in cuts[0]
     """
-    if nesting_exceeds(text):
-        raise error(f"{what} nests arrays and objects deeper than {MAX_JSON_DEPTH} levels; no input of the project "
-                    "needs more than a few")
+    too_deep = f"{what} nests arrays and objects deeper than {MAX_JSON_DEPTH} levels; no input of the project needs " \
+               "more than a few"
     repeated = []   # (the first object that holds a key twice, that key)
 
     def unique_keys(pairs):
@@ -85,11 +78,15 @@ def load_json(text: str, what: str, error, allow_nan: bool = False):
 
     try:
         data = json.loads(text, parse_constant=None if allow_nan else _refuse_constant, object_pairs_hook=unique_keys)
+    except RecursionError:   # the C parser's own guard, far past MAX_JSON_DEPTH
+        raise error(too_deep) from None
     except _NotJsonNumber as constant:
         raise error(f"{what} holds {constant}, which is not JSON; every number must be finite") from None
     # ValueError: also a number of more than 4300 digits, which Python will not read as an int
     except (TypeError, ValueError) as failure:
         raise error(f"{what} is not valid JSON: {failure}") from None
+    if nesting_depth(data) > MAX_JSON_DEPTH:
+        raise error(too_deep)
     if repeated:
         item, key = repeated[0]
         shown = repr(key) if len(repr(key)) <= 40 else repr(key)[:37] + "..."
@@ -100,7 +97,7 @@ def load_json(text: str, what: str, error, allow_nan: bool = False):
 
 def _path_to(data, item) -> str:
     """Where ``item`` sits in ``data``, e.g. ``cuts[0].frames[2]`` (``its top level`` for ``data``); a loop,
-    not a recursion, over what :func:`nesting_exceeds` has already bounded."""
+    not a recursion, over what :func:`nesting_depth` has already bounded."""
     stack = [(data, "")]
     while stack:
         value, path = stack.pop()

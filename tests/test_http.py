@@ -490,7 +490,25 @@ def test_no_path_is_redirected_and_a_deep_body_is_refused_by_the_documented_rule
     deep = '{"pattern": "waves", "board": ' + "[" * 100_000 + "]" * 100_000 + "}"
     response = client.post("/plans", content=deep, headers={"Content-Type": "application/json"})
     assert response.status_code == 422
-    assert response.json()["detail"] == "the JSON body nests arrays and objects deeper than 64 levels; a request nests two"
+    assert response.json()["detail"] == ("the JSON body nests arrays and objects deeper than 64 levels; no input of the "
+                                         "project needs more than a few")
+
+
+def test_a_repeated_key_or_form_field_is_refused_not_one_of_them_kept(server, tmp_path):
+    """The third probe's cases: a JSON key given twice was queued (pydantic keeps the last), a form field
+    given twice planned with the last; and an unclosed string of escaped quotes took the old nesting check
+    quadratic time (150 kB froze the service for 106 s)."""
+    client = server[1]
+    response = client.post("/plans", content='{"pattern": "waves", "pattern": "flutes"}',
+                           headers={"Content-Type": "application/json"})
+    assert response.status_code == 422 and "has the key 'pattern' twice in its top level" in response.json()["detail"]
+    response = client.post("/plans", files=[("file", ("relief.png", png_bytes(tmp_path))), ("pixel_mm", (None, "1")),
+                                            ("pixel_mm", (None, "4"))])
+    assert response.status_code == 422 and response.json()["detail"].startswith("pixel_mm: the form field is given 2")
+    start = time.monotonic()
+    response = client.post("/plans", content='{"pattern": "' + '\\"' * 75_000,
+                           headers={"Content-Type": "application/json"})
+    assert response.status_code == 422 and time.monotonic() - start < 5.0
 
 
 def test_a_form_field_past_64_kib_is_413(server, tmp_path):

@@ -52,6 +52,10 @@ def proxy_addresses(text: str) -> str:
     --------
     >>> proxy_addresses("127.0.0.1, 10.0.0.0/8")
     '127.0.0.1,10.0.0.0/8'
+    >>> proxy_addresses("0.0.0.0/0")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: '0.0.0.0/0' is a public network of 4.29e+09 addresses; name a public proxy by its own address, or a loopback or private network (a trusted public network lets its callers claim to be any client)
     >>> proxy_addresses("*")
     Traceback (most recent call last):
     ...
@@ -63,11 +67,18 @@ def proxy_addresses(text: str) -> str:
     addresses = [part.strip() for part in text.split(",")]
     for address in addresses:
         try:
-            ipaddress.ip_network(address, strict=False)
+            network = ipaddress.ip_network(address, strict=False)
         except ValueError:
             raise argparse.ArgumentTypeError(
                 f"{address[:40]!r} is not an IP address or network; give the proxies' own addresses (a trusted '*' "
                 "would let any caller claim to be any client)") from None
+        # A proxy's network is local (loopback or private); a public network of more than one address
+        # (0.0.0.0/0 at the worst) trusts callers, not proxies, as '*' would.
+        if network.num_addresses > 1 and not (network.is_private or network.is_loopback):
+            raise argparse.ArgumentTypeError(
+                f"{address[:40]!r} is a public network of {network.num_addresses:.3g} addresses; name a public proxy by "
+                "its own address, or a loopback or private network (a trusted public network lets its callers claim "
+                "to be any client)")
     return ",".join(addresses)
 
 

@@ -19,7 +19,7 @@ from planner.service.jobs import QueueFull
 from planner.service.schemas import JobAccepted, PatternRequest, UploadOptions, error_responses, validation_message
 from planner.service.uploads import upload_suffix
 from robot_model.errors import CarvingError
-from robot_model.json_input import MAX_JSON_DEPTH, load_json, nesting_exceeds
+from robot_model.json_input import load_json
 from targets.board import Board
 from targets.io import load_target
 from targets.patterns import DEFAULT_PIXEL_MM
@@ -42,9 +42,10 @@ async def create_plan(request: Request, response: Response):
         media = request.headers.get("content-type", "").split(";")[0].strip().lower()
         if media == "application/json":
             body = await request.body()
-            if nesting_exceeds(body.decode("utf-8", errors="replace")):
-                raise HTTPException(422, f"the JSON body nests arrays and objects deeper than {MAX_JSON_DEPTH} levels; "
-                                         "a request nests two")
+            try:   # its nesting and repeated keys first: the model's own parser keeps a repeated key's last value
+                load_json(body.decode("utf-8", errors="replace"), "the JSON body", ValueError)
+            except ValueError as error:
+                raise HTTPException(422, str(error)) from None
             options = _validated(PatternRequest, body)
             target = f"pattern:{options.pattern}"
             heightfield = await run_in_threadpool(_load, target, options, state.settings.max_grid_cells)
@@ -83,6 +84,11 @@ async def _from_form(request: Request, state):
         upload = form.get("file")
         if not isinstance(upload, UploadFile):
             raise HTTPException(422, "a multipart POST /plans needs a 'file' part holding the target file")
+        names = [name for name, _ in form.multi_items()]
+        repeated = next((name for k, name in enumerate(names) if name in names[:k]), None)
+        if repeated is not None:   # a form keeps one of them, and which is the form library's choice
+            raise HTTPException(422, f"{repeated[:40]}: the form field is given {names.count(repeated)} times; give "
+                                     "each option once")
         fields = {name: value for name, value in form.multi_items() if name != "file"}
         if "board" in fields:
             if not isinstance(fields["board"], str):
