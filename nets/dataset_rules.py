@@ -4,8 +4,10 @@
 means. :func:`validate_columns` converts columns to their dtypes and refuses, with a message
 naming the column, row, value and rule, the first value that breaks the table or one of the
 rules across rows: each (cut_id, frame) once, per-cut columns the same on every row of a cut,
-``s_mm`` strictly increasing with ``frame``. The numeric checks are vectorised; only a column
-that is refused pays for reading its values one by one.
+``s_mm`` strictly increasing with ``frame`` and no further than ``target_length_mm``, ``tool_damaging``
+never back from 1 to 0 along a cut, ``material_removal`` 0 only where ``depth_mm`` shows no groove.
+The numeric checks are vectorised; only a column that is refused pays for reading its values one by
+one.
 """
 
 from __future__ import annotations
@@ -98,6 +100,13 @@ INPUT_COLUMNS = ("tool_angle_deg", "grain_angle_deg", "force_n", "feed_mm_s", "t
 OUTCOME_COLUMNS = ("depth_mm", "width_mm", "length_mm")
 LABEL_COLUMNS = ("tool_damaging", "material_removal")
 PER_CUT_COLUMNS = ("target_length_mm", "length_mm")
+UNREMOVED_SCAN_ERROR_MM = 1.0
+"""How much deeper than ``TOLERANCES.removal_depth_mm`` a frame labelled ``material_removal`` 0 may be
+measured. The label says the groove there is at most 0.2 mm deep (docs/workshop.md, section 5; the
+importer labels by the measured depth itself), but the workshop labels from the truth and measures
+``depth_mm`` with a scan whose depth error has an SD of 0.15 mm (section 7): 1 mm is over six of those,
+which the scan of a groove that is not there does not reach by chance in the 5,000,000 rows the
+workshop writes at most. The width is not held so: a shallow gouge leaves its whole width at 0.2 mm."""
 
 
 @dataclass(frozen=True)
@@ -157,6 +166,7 @@ def validate_columns(columns: Mapping[str, object], source: str,
     converted.update((name, _extra(values)) for name, values in raw.items()
                      if name not in CONTRACT_COLUMNS)
     _check_cuts(converted, where)
+    _check_frames(converted, where)
     return {name: _read_only(column) for name, column in converted.items()}
 
 
@@ -244,6 +254,30 @@ def _check_cuts(columns: dict[str, np.ndarray], where: _Where) -> None:
         f"{row + 1}) has {float(s_mm[row])!r} after frame {frame[previous[row]]} (row "
         f"{previous[row] + 1}) with {float(s_mm[previous[row]])!r}"
         f"{where.of(row, previous[row])}; it must strictly increase along a cut"))
+    # The label marks the stall frame and every later one (docs/workshop.md, section 5; docs/recordings.md).
+    damaging = columns["tool_damaging"]
+    _check(~has_previous | (damaging >= damaging[previous]), lambda row: (
+        f"tool_damaging of cut {cut_id[row]!r} is 1 at frame {frame[previous[row]]} (row {previous[row] + 1}) but 0 "
+        f"at the next, frame {frame[row]} (row {row + 1}){where.of(previous[row], row)}; it marks every frame from "
+        "a stall on, so once 1 it stays 1 along a cut"))
+
+
+def _check_frames(columns: dict[str, np.ndarray], where: _Where) -> None:
+    """The rules between columns of a row: the frame on its cut, the removal label against the depth."""
+    s_mm, length = columns["s_mm"], columns["target_length_mm"]
+    # As the plan's contract holds it (planner/plan_checks.py): frames lie along the commanded cut, the
+    # workshop's and the importer's at the middles of its equal parts. The tolerance is the per-cut
+    # columns' own, for a writer that prints fewer digits.
+    _check(s_mm <= length * (1 + TOLERANCES.cut_constant_rel), lambda row: (
+        f"s_mm in row {row + 1}{where.of(row)} is {float(s_mm[row])!r}, past the cut's target_length_mm "
+        f"{float(length[row])!r}; it is the position along the commanded cut and must be <= its length "
+        f"(relative tolerance {TOLERANCES.cut_constant_rel:g})"))
+    depth, removal = columns["depth_mm"], columns["material_removal"]
+    deepest = TOLERANCES.removal_depth_mm + UNREMOVED_SCAN_ERROR_MM
+    _check((removal == 1) | (depth <= deepest), lambda row: (
+        f"depth_mm in row {row + 1}{where.of(row)} is {float(depth[row])!r} with material_removal 0; a frame "
+        f"that removed nothing is at most {deepest:g} mm deep as measured (the {TOLERANCES.removal_depth_mm:g} mm "
+        f"below which nothing counts as removed, plus {UNREMOVED_SCAN_ERROR_MM:g} mm of a scan's error)"))
 
 
 def _check(ok: np.ndarray, message: Callable[[int], str]) -> None:

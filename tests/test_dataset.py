@@ -22,9 +22,9 @@ from robot_model.errors import CarvingError
 from robot_model.tolerances import TOLERANCES
 
 # cut c0 (human): removes material on 3 frames, never damages: a successful cut
-# cut c1 (human): removes material on every frame, damages on frame 1: a failed cut
+# cut c1 (human): removes material on every frame, stalls on its last frame: a failed cut
 # cut c2 (robot): removes nothing, damages nothing: a failed cut
-TOOL_DAMAGING = [0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0]
+TOOL_DAMAGING = [0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0]
 MATERIAL_REMOVAL = [1, 1, 1, 0, 1, 1, 1, 1, 0, 0, 0, 0]
 
 
@@ -43,7 +43,7 @@ def small_columns(seed=0):
         "feed_mm_s": [5.0, 10.0, 1 / 3, 12.5] * 3,
         "target_depth_mm": [2.0] * n,
         "target_length_mm": [80.0] * 4 + [60.0] * 4 + [40.0] * 4,
-        "depth_mm": rng.uniform(0.0, 3.0, n),
+        "depth_mm": rng.uniform(0.0, 3.0, n) * np.array(MATERIAL_REMOVAL),  # a frame that removes nothing: 0 deep
         "width_mm": rng.uniform(0.0, 15.0, n),
         "length_mm": [79.0] * 4 + [58.0] * 4 + [40.5] * 4,
         "tool_damaging": TOOL_DAMAGING,
@@ -126,7 +126,7 @@ def test_cuts_and_sessions_in_order_of_first_appearance():
 
 def test_success_is_removal_without_damage(small):
     assert small.success.dtype == np.int8
-    assert small.success.tolist() == [1, 1, 1, 0, 1, 0, 1, 1, 0, 0, 0, 0]
+    assert small.success.tolist() == [1, 1, 1, 0, 1, 1, 1, 0, 0, 0, 0, 0]
 
 
 def test_select_by_mask_and_index_and_refusals(small):

@@ -67,6 +67,36 @@ def read_csv_rows(path, what: str, first_only: bool = False) -> tuple[list[list[
     return rows, lines
 
 
+def refuse_repeated_columns(header: list[str], header_line: int, described: str) -> None:
+    """Refuse a header that names a column twice: a reader would take one of the two and drop the
+    other without a word. Blank names (a trailing comma) name nothing and may repeat.
+
+    Parameters
+    ----------
+    header : list of str
+        The header row's cells.
+    header_line : int
+        Its 1-based file line.
+    described : str
+        The file as refusals name it: ``"force log log.csv"``.
+
+    Examples
+    --------
+    >>> refuse_repeated_columns(["time_s", "fx_n", "fx_n"], 1, "force log log.csv")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    nets.errors.RecordingError: the header (line 1) of force log log.csv names fx_n twice, in columns 2 and 3; ...
+    """
+    first_column = {}
+    for column, name in enumerate(header, start=1):
+        if not name:
+            continue
+        if name in first_column:
+            raise RecordingError(f"the header (line {header_line}) of {described} names {name[:60]} twice, in columns "
+                                 f"{first_column[name]} and {column}; each column must be named once")
+        first_column[name] = column
+
+
 def is_blank(row: list[str]) -> bool:
     """Whether a row holds no text at all (Motive writes its blank row as ``","``)."""
     return not any(row)

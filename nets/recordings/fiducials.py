@@ -12,7 +12,7 @@ length unit (the unit given to the scan, mm by default).
 import numpy as np
 
 from nets.errors import RecordingError
-from nets.recordings.csv_cells import is_blank, numeric_cells, read_csv_rows
+from nets.recordings.csv_cells import is_blank, numeric_cells, read_csv_rows, refuse_repeated_columns
 from robot_model.files import atomic_output
 
 FIDUCIAL_COLUMNS = ("x_board_mm", "y_board_mm", "z_board_mm", "x_scan", "y_scan", "z_scan")
@@ -41,6 +41,7 @@ def read_fiducials(path) -> tuple[np.ndarray, np.ndarray]:
     if not kept:
         raise RecordingError(f"fiducials file {source} is empty; it needs the header {','.join(FIDUCIAL_COLUMNS)}")
     header, header_line = kept[0]
+    refuse_repeated_columns(header, header_line, f"fiducials file {source}")
     missing = [name for name in FIDUCIAL_COLUMNS if name not in header]
     if missing:
         raise RecordingError(f"the header (line {header_line}) of fiducials file {source} has no "

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nets.errors import RecordingError
-from nets.recordings.csv_cells import is_blank, numeric_cells, read_csv_rows
+from nets.recordings.csv_cells import is_blank, numeric_cells, read_csv_rows, refuse_repeated_columns
 from robot_model.files import atomic_output
 
 FORCE_COLUMNS = ("time_s", "fx_n", "fy_n", "fz_n")
@@ -105,6 +105,7 @@ def read_force_log(path) -> ForceLog:
     if not kept:
         raise RecordingError(f"force log {source} is empty; it needs the header {','.join(FORCE_COLUMNS)} and rows")
     header, header_line = kept[0]
+    refuse_repeated_columns(header, header_line, f"force log {source}")
     missing = [name for name in FORCE_COLUMNS if name not in header]
     if missing:
         raise RecordingError(f"the header (line {header_line}) of force log {source} has no "

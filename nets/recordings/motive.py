@@ -247,7 +247,12 @@ def _rigid_bodies(header: dict, source: str) -> dict[str, dict]:
             continue
         component, axis = header["component"][j], header["axis"][j]
         if (component, axis) in [("Rotation", a) for a in _ROTATION_AXES] + [("Position", a) for a in _POSITION_AXES]:
-            layout.setdefault(header["name"][j], {})[component, axis] = j
+            columns = layout.setdefault(header["name"][j], {})
+            if (component, axis) in columns:
+                raise RecordingError(f"rigid body {header['name'][j]!r} of {source} has {component} {axis} twice, in "
+                                     f"columns {columns[component, axis] + 1} and {j + 1}; each of a rigid body's "
+                                     "Rotation X, Y, Z, W and Position X, Y, Z must be one column")
+            columns[component, axis] = j
     if not layout:
         raise RecordingError(f"{source} holds no rigid body: no column of its Type line is 'Rigid Body' with "
                              "Rotation and Position columns (define the tool and board as rigid bodies in "

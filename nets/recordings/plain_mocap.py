@@ -18,7 +18,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from nets.errors import RecordingError
-from nets.recordings.csv_cells import is_blank, numeric_cells, read_csv_rows
+from nets.recordings.csv_cells import is_blank, numeric_cells, read_csv_rows, refuse_repeated_columns
 from nets.recordings.tracks import MocapRecording, PoseTrack, check_unit_quaternions
 from robot_model.files import atomic_output
 
@@ -65,6 +65,7 @@ def read_plain_mocap(path) -> MocapRecording:
         raise RecordingError(f"{source} is empty; the plain layout needs the header "
                              f"{','.join(PLAIN_COLUMNS)} and rows")
     header, header_line = kept[0]
+    refuse_repeated_columns(header, header_line, source)
     missing = [name for name in PLAIN_COLUMNS if name not in header]
     if missing:
         raise RecordingError(f"the header (line {header_line}) of {source} has no {', '.join(missing)} column; "

@@ -48,8 +48,9 @@ def load_target(source, pixel_mm: float | None = None, depth_mm: float | None = 
         Depth of black in a PNG (mm), or a pattern's depth; refused for other sources,
         which carry their own depths.
     board : Board, optional
-        The board; by default it is the size of the grid (``.npy``, PNG) or reaches the
-        mesh's largest x and y, 40 mm thick (or as thick as a closed mesh) and lime.
+        The board; by default it is the size of the grid (``.npy``, PNG) or reaches from the
+        origin to the mesh's largest x and y, 40 mm thick (or as thick as a closed mesh) and
+        lime. A mesh reaching off the board (below x = 0 or y = 0, or past it) is refused.
     invert : bool
         PNG only: black is the surface and white the full depth.
 

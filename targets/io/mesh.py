@@ -25,6 +25,12 @@ THICKNESS_DECIMALS = 4
 MM_PER_M = 1000.0
 #: Rays cast at once when sampling a mesh: about 350 MB of trimesh's working arrays.
 RAYS_PER_BLOCK = 1_000_000
+#: How far off a whole number of pixels (a fraction of one) a mesh's reach, and how far past the board's
+#: edge its corners, may lie: the rounding of float32 files (GLB in metres) and modelling tools.
+PIXEL_ROUNDING = 1e-3
+#: A GLB file begins with a 12-byte header: magic "glTF", version and the file's total length in bytes,
+#: each a little-endian uint32 (glTF 2.0 specification, "Binary glTF Layout", Header).
+GLB_MAGIC = b"glTF"
 MAX_COORDINATE_MM = 1e6
 """Largest |coordinate| of a mesh target's corner: a kilometre from the board's corner is no carving, and
 trimesh's vertex merging casts coordinates to integers, which overflows (with numpy warnings) near 1e10 mm."""
@@ -44,7 +50,8 @@ def sample(vertices: np.ndarray, faces: np.ndarray, pixel_mm: float, board: Boar
         Grid pixel size (mm).
     board : Board, optional
         Default: from the origin to the mesh's largest x and y (whole pixels), as thick as the
-        mesh if it is closed (a solid of the board), else the Board defaults.
+        mesh if it is closed (a solid of the board), else the Board defaults. A mesh reaching
+        past the board (below x = 0 or y = 0, or beyond its length or width) is refused.
     source : str
         What to call the mesh in messages, e.g. its path.
 
@@ -67,6 +74,7 @@ def sample(vertices: np.ndarray, faces: np.ndarray, pixel_mm: float, board: Boar
     # Merging vertices (process=True) lets trimesh tell a closed solid, whose bottom is the board's.
     mesh = trimesh.Trimesh(vertices, faces, process=True)
     grid = Heightfield.flat(board if board is not None else _reached_board(mesh, pixel_mm, source), pixel_mm)
+    _check_on_board(mesh, grid, source)
     z = _top_z(mesh, grid)
     missing = np.isnan(z)
     if missing.any():
@@ -143,6 +151,8 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
     file_type = path.suffix.lower().lstrip(".")
     if file_type == "obj":
         _check_obj_faces(path)
+    elif file_type == "glb":
+        _check_glb_length(path)
     try:
         # Placing the geometries by the scene graph is part of the reading: a damaged file can parse
         # into geometry that cannot be placed (an OBJ vertex of one coordinate, say).
@@ -261,7 +271,7 @@ def _reached_board(mesh: trimesh.Trimesh, pixel_mm: float, source: str) -> Board
             raise TargetError(f"{source} reaches only to {name} = {reach:g} mm, less than half a {pixel_mm:g} mm pixel "
                               f"past the origin; the board runs from the origin to the mesh's largest x and y, so the "
                               f"mesh must lie over +x and +y from the board's corner (or give the board)")
-        if abs(count * pixel_mm - reach) > 1e-3 * pixel_mm:
+        if abs(count * pixel_mm - reach) > PIXEL_ROUNDING * pixel_mm:
             raise TargetError(f"{source} reaches {name} = {reach:g} mm, which is not a whole number of {pixel_mm:g} mm "
                               "pixels (the board runs from the origin to the mesh's largest x and y); give a pixel "
                               "size that divides it, or the board")
@@ -270,6 +280,36 @@ def _reached_board(mesh: trimesh.Trimesh, pixel_mm: float, source: str) -> Board
     if mesh.is_watertight and lowest < 0:
         return Board(*sizes, thickness_mm=round(float(-lowest), THICKNESS_DECIMALS))
     return Board(*sizes)
+
+
+def _check_on_board(mesh: trimesh.Trimesh, grid: Heightfield, source: str) -> None:
+    """Refuse a mesh that reaches past the board: the grid samples the board alone, so a relief
+    off it would be dropped without a word (docs: the mesh is in the board frame, on the board)."""
+    board, slack = grid.board, PIXEL_ROUNDING * grid.pixel_mm
+    (x_low, y_low, _), (x_high, y_high, _) = mesh.bounds
+    if x_low >= -slack and y_low >= -slack and x_high <= board.length_mm + slack and y_high <= board.width_mm + slack:
+        return
+    outside = ((mesh.vertices[:, 0] < -slack) | (mesh.vertices[:, 1] < -slack)
+               | (mesh.vertices[:, 0] > board.length_mm + slack) | (mesh.vertices[:, 1] > board.width_mm + slack))
+    x, y, _ = mesh.vertices[np.argmax(outside)]
+    raise TargetError(f"{source} reaches off the board: it spans x {x_low:g} to {x_high:g} mm, y {y_low:g} to "
+                      f"{y_high:g} mm (a corner at x {x:g} mm, y {y:g} mm), but the board runs x 0 to "
+                      f"{board.length_mm:g} mm, y 0 to {board.width_mm:g} mm; a mesh target lies on the board, in "
+                      "the board frame (the origin at a corner of its top), and what lies off it would be dropped")
+
+
+def _check_glb_length(path) -> None:
+    """Refuse a GLB whose header's length is not the file's: by the glTF 2.0 specification it is the
+    total length of the file in bytes, and a file that lies about it is damaged or cut short."""
+    with open(path, "rb") as file:
+        header = file.read(12)
+    if len(header) < 12 or header[:4] != GLB_MAGIC:
+        return   # not a GLB at all: trimesh says so in its own words
+    declared, actual = int.from_bytes(header[8:12], "little"), path.stat().st_size
+    if declared != actual:
+        raise TargetError(f"the GLB header of {path} gives the file's length as {declared} bytes, but the file is "
+                          f"{actual} bytes; the glTF 2.0 specification makes the header's length the total length "
+                          "of the file")
 
 
 def _gltf_from_board(vertices: np.ndarray) -> np.ndarray:

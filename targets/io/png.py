@@ -3,7 +3,10 @@
 The image is laid out like the ``.npy``: pixel ``[i, j]`` (row i from the top of the image)
 covers x in [j p, (j + 1) p), y in [i p, (i + 1) p). A PNG written here carries its pixel size,
 full-scale depth and board in text fields under ``adaptive-carving:``, so it loads back
-without options.
+without options; a field there given twice (in any of tEXt, zTXt, iTXt), or not one of
+`FIELDS`, is refused. Grey of 1 to 16 bits is read at its depth, and colour or alpha images whose
+channels are equal and opaque at 8 bits; 16-bit colour or grey+alpha, which Pillow decodes at 8
+bits, is refused, as is a transparent pixel, by alpha or by a tRNS colour key.
 """
 
 import math
@@ -18,8 +21,15 @@ from robot_model.files import atomic_output
 from targets.board import SPECIES_NAMES, Board
 from targets.errors import TargetError
 from targets.heightfield import MAX_CELLS, MAX_PIXEL_MM, MIN_PIXEL_MM, Heightfield
+from targets.io.png_chunks import PngChunks, read_chunks
 
 KEY = "adaptive-carving:"
+#: The text fields under ``KEY``, as `write` puts them: a field outside this list would be ignored and
+#: the board property it meant defaulted, so it is refused.
+FIELDS = ("pixel_mm", "full_scale_depth_mm", "thickness_mm", "grain_direction_deg", "species")
+#: Colour types (PNG IHDR) that Pillow decodes at 8 bits a channel when they hold 16: RGB,
+#: grey+alpha and RGBA. Only 16-bit grey keeps its 16 bits.
+EIGHT_BIT_DECODED = (2, 4, 6)
 #: Full-scale value per Pillow mode: 8-bit channels, and 16-bit grey ("I" is how older Pillow
 #: versions, and some encoders, present a 16-bit grayscale PNG).
 FULL_SCALE = {"1": 1, "L": 255, "LA": 255, "I;16": 65535, "I;16B": 65535, "I;16L": 65535, "I": 65535,
@@ -58,6 +68,12 @@ def read(path, pixel_mm: float | None = None, depth_mm: float | None = None, boa
         Depth (mm), shape (height, width) of the image.
     """
     image = _open(path)
+    chunks = read_chunks(path)
+    _check_text_keys(chunks, path)
+    if chunks.bit_depth == 16 and chunks.colour_type in EIGHT_BIT_DECODED:
+        raise TargetError(f"{path} is a 16-bit {chunks.colour_name} PNG (colour type {chunks.colour_type}), which is "
+                          "decoded at 8 bits a channel, dropping the low byte of every depth: give a 16-bit grayscale "
+                          "PNG without alpha (colour type 0)")
     fields = {key[len(KEY):]: value for key, value in getattr(image, "text", {}).items() if key.startswith(KEY)}
     if pixel_mm is None:
         pixel_mm = _field(fields, "pixel_mm", path)
@@ -75,7 +91,7 @@ def read(path, pixel_mm: float | None = None, depth_mm: float | None = None, boa
         raise TargetError(f"a .png target needs --depth-mm (the depth of black, in mm): {path} does not carry one")
     if not (isinstance(depth_mm, numbers.Real) and math.isfinite(depth_mm) and depth_mm > 0):
         raise TargetError(f"full-scale depth (--depth-mm) is {depth_mm!r} mm; it must be a finite number > 0 mm")
-    level = _grey_levels(image, path) / FULL_SCALE[image.mode]
+    level = _grey_levels(image, chunks, path) / FULL_SCALE[image.mode]
     depth = (level if invert else 1.0 - level) * depth_mm
     if board is None:
         stored = {name: _field(fields, name, path) for name in ("thickness_mm", "grain_direction_deg")}
@@ -106,9 +122,8 @@ def write(heightfield: Heightfield, path, colour: bool = False) -> None:
     value = np.round((1.0 - heightfield.depth_mm / full_scale) * 65535).astype(np.uint16)
     info = PngImagePlugin.PngInfo()
     board = heightfield.board
-    for name, field in (("pixel_mm", heightfield.pixel_mm), ("full_scale_depth_mm", full_scale),
-                        ("thickness_mm", board.thickness_mm), ("grain_direction_deg", board.grain_direction_deg),
-                        ("species", board.species)):
+    for name, field in zip(FIELDS, (heightfield.pixel_mm, full_scale, board.thickness_mm, board.grain_direction_deg,
+                                    board.species)):
         # repr keeps every digit of a float, so the grid reloads exactly.
         info.add_text(KEY + name, field if isinstance(field, str) else repr(float(field)))
     with atomic_output(path, "wb") as file:
@@ -147,7 +162,28 @@ def _declared_size(path) -> tuple | None:
     return struct.unpack(">II", head[16:24])
 
 
-def _grey_levels(image: Image.Image, path) -> np.ndarray:
+def _check_text_keys(chunks: PngChunks, path) -> None:
+    """Refuse a field of this reader given twice, or one it does not know.
+
+    The PNG specification lets a keyword repeat (a comment in several chunks); a field here holds
+    one value, and Pillow would keep the last of two silently, whatever chunk kinds they are in.
+    """
+    seen = {}
+    for number, (key, kind) in enumerate(chunks.text_keys, start=1):
+        if not key.startswith(KEY):
+            continue
+        if key in seen:
+            first_number, first_kind = seen[key]
+            raise TargetError(f"{path} gives the text field {key[:80]!r} twice, in text chunks {first_number} "
+                              f"({first_kind}) and {number} ({kind}); each field of the target must be given once")
+        seen[key] = number, kind
+        if key[len(KEY):] not in FIELDS:
+            raise TargetError(f"{path} has the text field {key[:80]!r}, which is not one of the target's: "
+                              f"{', '.join(KEY + name for name in FIELDS)}; a field not read would leave what it "
+                              "means at its default")
+
+
+def _grey_levels(image: Image.Image, chunks: PngChunks, path) -> np.ndarray:
     """Grey value of each pixel, shape (height, width), 0 to the mode's full scale."""
     if image.mode not in FULL_SCALE:
         raise TargetError(f"{path} has pixel mode {image.mode}, which is not grayscale; give an 8- or 16-bit "
@@ -168,10 +204,30 @@ def _grey_levels(image: Image.Image, path) -> np.ndarray:
                               f"{pixels[i, j, -1]:g} of {FULL_SCALE[image.mode]}; a heightmap must be fully opaque: "
                               "give a grayscale image without transparency")
     grey = pixels[..., 0] if pixels.ndim == 3 else pixels
+    if chunks.transparent_key is not None:
+        _check_colour_key(pixels, image.mode, chunks, path)
     if grey.min() < 0 or grey.max() > FULL_SCALE[image.mode]:
         raise TargetError(f"{path} has grey values from {grey.min():g} to {grey.max():g}; a 16-bit PNG's values "
                           "must be 0 to 65535")
     return grey
+
+
+def _check_colour_key(pixels: np.ndarray, mode: str, chunks: PngChunks, path) -> None:
+    """Refuse a tRNS colour key that some pixel holds: that pixel is transparent, as under alpha.
+
+    The key is in the file's sample units (only its low bit-depth bits count, by the PNG
+    specification); Pillow scales samples of fewer than 8 bits to 0-255, so the key is scaled alike.
+    """
+    largest = 2 ** chunks.bit_depth - 1
+    key = [value & largest for value in chunks.transparent_key]
+    samples = pixels if pixels.ndim == 3 else pixels[..., None]
+    clear = np.all(samples == np.array(key, float) * FULL_SCALE[mode] / largest, axis=-1)
+    if clear.any():
+        i, j = np.argwhere(clear)[0]
+        shown = " ".join(map(str, key))
+        raise TargetError(f"{path} has a tRNS chunk that makes {chunks.colour_name} {shown} of {largest} transparent, "
+                          f"and {clear.sum()} pixels hold it, the first [{i}, {j}]; a heightmap must be fully opaque: "
+                          "give a grayscale image without transparency")
 
 
 def _field(fields: dict, name: str, path):

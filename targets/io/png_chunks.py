@@ -1,0 +1,82 @@
+"""A PNG's chunks as the PNG specification lays them out: what Pillow's decoding does not tell.
+
+Pillow keeps one value per text keyword (the last), and decodes 16-bit colour and grey+alpha
+images at 8 bits a channel; the reader refuses both, so it needs the file's own header and text
+chunks. Layout, from the PNG specification (W3C, third edition): an 8-byte signature, then
+chunks of a 4-byte big-endian length, a 4-byte type, the data and a 4-byte CRC, ending at IEND;
+IHDR's data holds width, height (4 bytes each), bit depth and colour type (1 byte each).
+"""
+
+import struct
+from dataclasses import dataclass
+
+from targets.errors import TargetError
+
+SIGNATURE = b"\x89PNG\r\n\x1a\n"
+TEXT_CHUNKS = (b"tEXt", b"zTXt", b"iTXt")
+#: A keyword is 1 to 79 bytes and ends at a NUL (the specification's tEXt, zTXt and iTXt).
+MAX_KEYWORD_BYTES = 79
+#: Colour types of the specification's IHDR, in the words of a refusal.
+COLOUR_TYPES = {0: "grey", 2: "RGB", 3: "palette", 4: "grey+alpha", 6: "RGBA"}
+#: 2-byte samples of a tRNS colour key, by colour type: one grey, or red, green and blue.
+KEY_SAMPLES = {0: 1, 2: 3}
+
+
+@dataclass(frozen=True)
+class PngChunks:
+    """What a PNG's chunks say, beyond its pixels.
+
+    Attributes
+    ----------
+    bit_depth, colour_type : int
+        From IHDR: bits per sample (1, 2, 4, 8 or 16) and the colour type (0, 2, 3, 4 or 6).
+    text_keys : tuple of (str, str)
+        (keyword, chunk type) of every text chunk, in file order; keywords are Latin-1.
+    transparent_key : tuple of int or None
+        A grey (one value) or RGB (three) colour key of a tRNS chunk, in sample units; None
+        without one, or for a palette image, whose tRNS Pillow applies as alpha.
+    """
+
+    bit_depth: int
+    colour_type: int
+    text_keys: tuple
+    transparent_key: tuple | None
+
+    @property
+    def colour_name(self) -> str:
+        return COLOUR_TYPES.get(self.colour_type, f"colour type {self.colour_type}")
+
+
+def read_chunks(path) -> PngChunks:
+    """The header, text keywords and colour key of a PNG that Pillow has already decoded.
+
+    Only chunk frames and the first bytes of text and tRNS chunks are read; image data is
+    skipped. A file that ends early stops the walk there (Pillow has read the same chunks).
+    """
+    text_keys, transparent, header = [], None, None
+    with open(path, "rb") as file:
+        if file.read(len(SIGNATURE)) != SIGNATURE:
+            raise TargetError(f"{path} does not start with the PNG signature; it is not a PNG file")
+        while True:
+            frame = file.read(8)
+            if len(frame) < 8:
+                break
+            length, kind = struct.unpack(">I", frame[:4])[0], frame[4:]
+            if kind == b"IEND":
+                break
+            if kind == b"IHDR":
+                header = file.read(13)
+                length -= len(header)
+            elif kind in TEXT_CHUNKS:
+                start = file.read(min(length, MAX_KEYWORD_BYTES + 1))
+                text_keys.append((start.split(b"\0", 1)[0].decode("latin-1"), kind.decode("ascii")))
+                length -= len(start)
+            elif kind == b"tRNS" and header is not None and header[9] in KEY_SAMPLES:
+                data = file.read(min(length, 2 * KEY_SAMPLES[header[9]]))
+                if len(data) == 2 * KEY_SAMPLES[header[9]]:
+                    transparent = struct.unpack(f">{KEY_SAMPLES[header[9]]}H", data)
+                length -= len(data)
+            file.seek(length + 4, 1)   # the rest of the data, and the CRC
+    if header is None:
+        raise TargetError(f"{path} has no IHDR chunk; a PNG file starts with one")
+    return PngChunks(header[8], header[9], tuple(text_keys), transparent)
