@@ -205,6 +205,7 @@ def check_cut(frames, cut_id, board):
                                    f"{off:.1f} deg off the cut's travel from frame {f - 1} to {f} ({travel:.1f} deg); "
                                    f"it must be within {MAX_HEADING_OFF_TRAVEL_DEG:g} deg, the gouge driven edge first")
     _check_ends(frames, cut_id)
+    _check_descent(frames, cut_id)
     grain_direction_deg = board["grain_direction_deg"]
     expected = grain_angle_deg([frame["heading_deg"] for frame in frames], grain_direction_deg)
     for f, frame in enumerate(frames):
@@ -260,6 +261,23 @@ def _check_travel(frames, cut_id):
                                f"{k}'s over {chords[k]:.6g} mm of x, y travel; a step where the frames stop (a gouge "
                                f"lifting out at a groove's end) may be at most the cut's longest step between moving "
                                f"frames, {longest:.6g} mm")
+
+
+def _check_descent(frames, cut_id):
+    """No step down into the wood steeper than the shaft: the edge path between frames descends at most at
+    the tool angle of the frame it reaches (measured: 9.8 deg or more below it on every pattern's Boolean
+    plan, 16 deg or more on the learned plans of the dish, terraces and groove)."""
+    for f in range(1, len(frames)):
+        before, after = frames[f - 1], frames[f]
+        drop = (after.get("surface_mm", 0.0) + after["depth_mm"]) - (before.get("surface_mm", 0.0) + before["depth_mm"])
+        if drop <= S_BEHIND_CHORD_MM:
+            continue
+        chord = math.hypot(after["x_mm"] - before["x_mm"], after["y_mm"] - before["y_mm"])
+        descent = math.degrees(math.atan2(drop, chord))
+        if descent > after["tool_angle_deg"]:
+            raise PlannerError(f"frame {f} of cut {cut_id!r} goes {drop:.4g} mm deeper than frame {f - 1} over {chord:.4g} "
+                               f"mm, a {descent:.1f} deg dive; the edge may go down at most at the tool angle, "
+                               f"{after['tool_angle_deg']:g} deg (steeper, the gouge's heel ploughs in before its edge)")
 
 
 def _check_predicted(predicted, where):

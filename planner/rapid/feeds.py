@@ -17,7 +17,7 @@ import re
 from targets.board import BOARD_FLOOR_MM
 
 #: The header line ``render`` writes for a board of known thickness: ``! Board: 240 x 160 mm, 40 mm thick, ...``.
-BOARD_COMMENT = re.compile(r"^ *! Board: [^\n]*?, (\d+(?:\.\d+)?) mm thick", re.M)
+BOARD_COMMENT = re.compile(r"^ *! Board: [^\n]*?, ([0-9]+(?:\.[0-9]+)?) mm thick", re.M | re.ASCII)
 
 SPEED_TOLERANCE_MM_S = 1e-6
 """How far a written speed may exceed its feed: the writer's rounding down spares float noise this much."""
@@ -89,8 +89,19 @@ def floor_problems(moves: list, thickness_mm: float, source: str) -> list:
 
 def board_thickness_comment(text: str):
     """The board's thickness (mm) a module carve rapid wrote names in its header (``render``), or None."""
-    found = BOARD_COMMENT.search(text)
+    found = BOARD_COMMENT.search(_header(text))
     return float(found.group(1)) if found else None
+
+
+def _header(text: str) -> str:
+    """The module's opening lines: ``MODULE``, then its comments and blank lines, up to the first statement."""
+    lines = []
+    for line in text.split("\n"):
+        stripped = line.strip()
+        if lines and stripped and not stripped.startswith("!"):
+            break
+        lines.append(line)
+    return "\n".join(lines)
 
 
 BOARD_LINE = re.compile(r"^ *! Board:", re.M)
@@ -100,7 +111,14 @@ BOARD_LINE = re.compile(r"^ *! Board:", re.M)
 def board_line_problem(text: str, module: str):
     """Why ``text``'s board lines are ambiguous (more than one ``! Board:`` line), or None."""
     lines = [text[:found.start()].count("\n") + 1 for found in BOARD_LINE.finditer(text)]
-    if len(lines) <= 1:
-        return None
-    return (f"{module} has {len(lines)} '! Board:' lines (lines {', '.join(map(str, lines))}); carve rapid writes at "
-            "most one, so which board the floor is held to is ambiguous")
+    if len(lines) > 1:
+        return (f"{module} has {len(lines)} '! Board:' lines (lines {', '.join(map(str, lines))}); carve rapid writes at "
+                "most one, so which board the floor is held to is ambiguous")
+    header_lines = _header(text).count("\n") + 1
+    if lines and lines[0] > header_lines:
+        return (f"{module} line {lines[0]}: a '! Board:' line after the header; carve rapid writes it among the "
+                "module's opening comments, so it is not read as the board")
+    if lines and board_thickness_comment(text) is None:
+        return (f"{module} line {lines[0]}: the '! Board:' line does not name the thickness as carve rapid writes it "
+                "('..., T mm thick, ...' in ASCII digits), so the floor cannot be read from it")
+    return None

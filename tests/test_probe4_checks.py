@@ -1,0 +1,58 @@
+"""What the third outside probe slipped past the plan and board-line checks (issue 14), each refused in one line."""
+
+import copy
+
+import pytest
+
+from planner.errors import PlannerError
+from planner.plan import Cut, Plan
+from planner.rapid.checker import check_rapid
+from planner.rapid.writer import rapid_program
+
+BOARD = {"length_mm": 300.0, "width_mm": 200.0, "thickness_mm": 40.0, "grain_direction_deg": 0.0, "species": "lime"}
+TOOL = {"name": "gouge-9-20", "width_mm": 20.0, "radius_mm": 10.0}
+FRAMES = tuple({"x_mm": x, "y_mm": 100.0, "heading_deg": 0.0, "s_mm": x - 45.0, "grain_angle_deg": 0.0,
+                "tool_angle_deg": 30.0, "depth_mm": 1.0, "feed_mm_s": 15.0, "target_length_mm": 30.0}
+               for x in (50.0, 55.0, 60.0, 65.0, 70.0))
+PLAN = Plan(board=BOARD, tool=TOOL, cuts=(Cut("c1", 0, FRAMES),))
+MODULE = rapid_program(PLAN, "probe").modules[0]
+BOARD_LINE = "  ! Board: 300 x 200 mm, 40 mm thick, lime; no target is lower than z -38 mm in wBoard."
+
+
+def checked(text, tmp_path, **options):
+    path = tmp_path / "probe.mod"
+    path.write_text(text, encoding="utf-8")
+    return check_rapid(path, **options)
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda t: t.replace(BOARD_LINE, BOARD_LINE.replace("40 mm thick", "\u0664\u0660\u0660 mm thick")),
+     "probe.mod line 5: the '! Board:' line does not name the thickness as carve rapid writes it"),
+    (lambda t: t.replace(BOARD_LINE + "\n", "").replace("  PROC main()\n", "  PROC main()\n" +
+                                                          BOARD_LINE.replace("40 mm", "400 mm") + "\n"),
+     "a '! Board:' line after the header; carve rapid writes it among the module's opening comments"),
+])
+def test_a_board_line_in_other_digits_or_out_of_the_header_is_not_read_as_the_board(edit, message, tmp_path):
+    assert BOARD_LINE in MODULE
+    report = checked(edit(MODULE), tmp_path)
+    assert [i.check for i in report.issues] == ["structure"] and message in report.issues[0].message, report.issues
+    assert report.floor is None
+
+
+def test_the_written_board_line_still_sets_the_floor(tmp_path):
+    report = checked(MODULE, tmp_path)
+    assert report.is_success() and report.floor == (40.0, "the program's Board line")
+
+
+def plan_dict(frames):
+    return {"version": 1, "board": BOARD, "tool": TOOL, "cuts": [{"id": "c1", "pass": 0, "frames": list(frames)}]}
+
+
+def test_a_dive_steeper_than_the_shaft_is_refused_and_a_gentle_one_read():
+    frames = copy.deepcopy(list(FRAMES))
+    frames[2]["depth_mm"] = 37.9   # the probe's pit: 36.9 mm down over 5 mm
+    with pytest.raises(PlannerError, match=r"frame 2 of cut 'c1' goes 36.9 mm deeper than frame 1 over 5 mm, a 82.3 deg "
+                                           r"dive; the edge may go down at most at the tool angle, 30 deg"):
+        Plan.from_dict(plan_dict(frames))
+    frames[2]["depth_mm"] = 3.5    # 26.6 deg, within the 30 deg shaft
+    assert Plan.from_dict(plan_dict(frames)).n_frames == 5
