@@ -242,7 +242,7 @@ def test_rapidchecker_finds_on_one_line_of_each_form_what_it_finds_on_the_whole_
 
 @pytest.mark.parametrize("depth, fan_out, expected", [
     (1000, 1, "PROC p63 calls p64 65 calls deep from main; the checker follows at most 64"),
-    (21, 2, "main runs more than 1000000 moves through its calls"),
+    (21, 2, "p0 makes more than 500000 calls in turn"),   # 2**21 calls, refused before its 2**20 moves
 ])
 def test_calls_nested_past_the_bound_are_an_issue_not_a_crash(tmp_path, depth, fan_out, expected):
     """Procedures calling each other a thousand deep (or twice over, 2**20 moves) are followed on

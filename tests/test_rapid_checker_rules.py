@@ -238,7 +238,7 @@ def test_given_the_plan_two_frames_swapped_or_the_last_left_out_are_refused(tmp_
     issues = report_on(swapped, tmp_path, PLAN).issues
     assert [i.message.split(": ", 1)[1] for i in issues if i.check == "plan"] == [
         "moves to frame 2 of plan cut 'c1' where frame 1 is next; each of its 3 frames must be moved to once, in order"]
-    assert [i.check for i in issues if i.check != "plan"] == []   # z1 where it turns back: 0.5 mm, within
+    assert [i.check for i in issues if i.check != "plan"] == ["travel"]   # heel first; z1 where it turns back: 0.5 mm
     short = edited("    MoveL c0001_002,", "    ! MoveL c0001_002,")
     issues = report_on(short, tmp_path, PLAN).issues
     assert [i.message for i in issues if i.check == "plan"] == [

@@ -312,7 +312,8 @@ def test_check_rapid_catches_a_planted_fault(written, fault, old, new, reason):
 def test_check_rapid_catches_a_target_out_of_reach_without_the_plan(written):
     folder, text = written
     planted = folder / "out_of_reach.mod"
-    planted.write_text(text.replace(TARGET_1, TARGET_1.replace("[60, 100, -1]", "[60, 2500, -1]"), 1))
+    # the retract, in the air: a frame moved 2.4 m sideways is refused first for running across its heading
+    planted.write_text(text.replace("c0001_ret := [[70, 100, 20]", "c0001_ret := [[70, 2500, 20]", 1))
     status, output = _check_rapid_cli(planted)
     assert status != 0 and output.count("\n") == 1 and "out of reach: the wrist centre would be" in output, output
 

@@ -9,8 +9,9 @@ the token and column, comes first); then its own rules:
   characters, letters, digits and underscores, starting with a letter, no reserved word), none
   declared twice (RAPID names are case-insensitive and share one namespace);
 - data: every number finite (a 32-bit ``num``), every robtarget, speeddata, tooldata, wobjdata
-  and zonedata of its type's layout, quaternions normalised, robconf whole numbers, zone sizes
-  as ABB defines them (``data.ZONE_FIELDS``);
+  and zonedata of its type's layout, quaternions normalised (a tool load's axes of moment too), a
+  tool load's moments of inertia >= 0, robconf whole numbers, zone sizes as ABB defines them
+  (``data.ZONE_FIELDS``);
 - references: a ``PROC main``; every MoveL and MoveJ ``ToPoint, Speed, Zone, Tool \\WObj`` naming
   a declared robtarget, speeddata, zonedata (or a predefined zone), tooldata and wobjdata, the
   ``\\WObj`` given (carve rapid writes it on every move: without it a move runs in wobj0, the robot's
@@ -22,13 +23,19 @@ the token and column, comes first); then its own rules:
   frame's planned feed (``feeds``);
 - cuts: no MoveL within a cut turning the tool more than ``cut_order.MAX_CUT_REORIENTATION_DEG``; no
   zone rounding the path more than ``zones.MAX_CORNER_OFFSET_MM`` off a target in the wood (``zones``);
+  every move into the wood straight down from above its target, the tool unturned, and the first move
+  not into the wood (``entry``); every MoveL through the wood run within
+  ``plan_checks.MAX_HEADING_OFF_TRAVEL_DEG`` of the tool's heading at both ends, edge first (``heading``);
   given the plan, each plan cut's frame targets moved to once each, in order (``cut_order``), each
   where its plan frame puts the tool, in position and orientation (``plan_poses``), and every work
   object the moves run in the plan's robot workobject (``cell``);
 - floor: given the board's thickness (the plan's, the caller's, or the program's one ``! Board:``
   header line; two are an issue), every target at most that less ``BOARD_FLOOR_MM`` below the board's top;
+- calls: ``main``'s calls followed to at most ``calls.MAX_CALL_DEPTH`` deep, ``MAX_RUN_CALLS`` calls and
+  ``MAX_RUN_MOVES`` moves, none of a routine already running (``calls``);
 - reach: every move ``main`` runs, solved in its robconf, with a tool and work object the check
-  models (``reach``: a tool pointing away from the flange, a work object fixed in the cell).
+  models (``reach``: a tool pointing away from the flange, its load one the robot carries, ``payload``;
+  a work object fixed in the cell).
 
 The result is a RapidReport; nothing raises for a bad program but a file that cannot be read.
 """
@@ -38,9 +45,12 @@ import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
+from planner.rapid.calls import MAX_CALL_DEPTH, run_moves  # noqa: F401 (MAX_CALL_DEPTH: callers name it from here)
 from planner.rapid.data import RapidDataError, typed, where
 from planner.rapid.cell import workobject_problems
 from planner.rapid.cut_order import frame_order_problems, reorientation_problems
+from planner.rapid.entry import entry_problems
+from planner.rapid.heading import heading_problems
 from planner.rapid.plan_poses import plan_pose_problems
 from planner.rapid.zones import predefined_zone, zone_problems
 from planner.rapid.feeds import board_line_problem, board_thickness_comment, floor_problems, planned_feed_problems
@@ -58,7 +68,8 @@ _MOVE_ARGUMENTS = ("robtarget", "speeddata", "zonedata", "tooldata")
 @dataclass(frozen=True)
 class RapidIssue:
     """One problem: ``check`` is syntax, name, data, number, reference, structure, speed, plan, reorientation, zone,
-    floor, reach, configuration, joint_limit, singularity, wrist_flip or air_move; ``message`` is one line."""
+    entry, travel, floor, reach, configuration, joint_limit, singularity, wrist_flip or air_move; ``message`` is
+    one line."""
 
     check: str
     message: str
@@ -194,12 +205,14 @@ def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, pla
             if not 0.0 < value <= high:
                 issues.append(RapidIssue("speed", f"{record.source}: {field} is {value:g} {unit}; it must be > 0 and "
                                                   f"<= {high:g} {unit}, as in every speeddata ABB predefines"))
-    moves = _run(routines, steps, modules[0], issues)
+    moves, problems = run_moves(routines, steps, modules[0])
+    issues += [RapidIssue(check, message) for check, message in problems]
     if plan is not None:
         issues += [RapidIssue(check, message) for check, message in planned_feed_problems(moves, plan)
                    + frame_order_problems(moves, plan) + plan_pose_problems(moves, plan)
                    + workobject_problems(moves, plan)]
-    issues += [RapidIssue(check, message) for check, message in reorientation_problems(moves) + zone_problems(moves)]
+    issues += [RapidIssue(check, message) for check, message in reorientation_problems(moves) + zone_problems(moves)
+               + entry_problems(moves) + heading_problems(moves)]
     if floor is not None:
         issues += [RapidIssue(check, message) for check, message in floor_problems(moves, *floor)]
     issues += [RapidIssue(check, message) for check, message in check_moves(robot, moves, margin_deg)]
@@ -326,45 +339,6 @@ def _move(statement, place: str, data: dict, issues: list) -> Move | None:
 MAX_V_ORI_DEG_S, MAX_V_LEAX_MM_S, MAX_V_REAX_DEG_S = 500.0, 5000.0, 1000.0
 """The reorientation and external-axis speeds of every predefined speeddata, v5 to vmax (ABB, RAPID
 Instructions, Functions and Data types: speeddata): a module asking more is not one this planner wrote."""
-MAX_CALL_DEPTH = 64
-"""Calls deeper than this are refused: the checker follows them on a stack of its own, and no plan's
-program nests more than a few (main, a part, a stroke)."""
-MAX_RUN_MOVES = 1_000_000
-"""Moves followed through the calls: a few procedures calling each other twice over would run
-billions, from a module of a few lines. Past it, no move is checked (a plan's program runs one
-move per frame and a few per cut: a million is a plan near the plan file's size limit)."""
-_END = object()
-
-
-def _run(routines: dict, steps: dict, main_module, issues: list) -> list:
-    """The moves in the order ``main`` runs them; a routine that calls itself is a problem, and so are
-    calls deeper than MAX_CALL_DEPTH or more than MAX_RUN_MOVES moves (then the run stops there)."""
-    if "main" not in routines:
-        issues.append(RapidIssue("structure", f"{main_module.path.name} has no PROC main"))
-        return []
-    moves, calls = [], [("main", iter(steps["main"]))]   # the call stack, followed by hand, not by recursion
-    while calls:
-        key, remaining = calls[-1]
-        step = next(remaining, _END)
-        if step is _END:
-            calls.pop()
-        elif isinstance(step, Move):
-            moves.append(step)
-            if len(moves) > MAX_RUN_MOVES:
-                issues.append(RapidIssue("structure", f"main runs more than {MAX_RUN_MOVES} moves through its calls; "
-                                                      "the checker follows at most that many, and checks none"))
-                return []
-        elif any(step == running for running, _ in calls):
-            issues.append(RapidIssue("structure", f"PROC {routines[key].name} calls {routines[step].name}, "
-                                                  "which is already running: the program would never end"))
-        elif step is not None:
-            if len(calls) > MAX_CALL_DEPTH:   # the new call would be len(calls) deep
-                issues.append(RapidIssue("structure", f"PROC {routines[key].name} calls {routines[step].name} "
-                                                      f"{len(calls)} calls deep from main; the checker follows at "
-                                                      f"most {MAX_CALL_DEPTH}"))
-                return moves
-            calls.append((step, iter(steps[step])))
-    return moves
 
 
 def _name(issues: list, seen: dict, name: str, at: str):

@@ -83,10 +83,14 @@ class ZoneData:
 
 @dataclass(frozen=True)
 class ToolData:
+    """A tool: ``tframe`` the TCP frame in the flange frame (metres); the load's mass and centre of gravity
+    ``cog_mm`` in the flange frame (the load's axes of moment and inertias are checked, not kept)."""
+
     name: str
     robhold: bool
     tframe: pin.SE3
     mass_kg: float
+    cog_mm: tuple
     source: str
 
 
@@ -111,8 +115,9 @@ def typed(declaration: Declaration):
     """The declaration as a Robtarget, SpeedData, ZoneData, ToolData or WobjData (None for another type).
 
     Raises RapidDataError when the value does not fit the type's layout, a number is not finite,
-    a robconf entry is not a whole number, a quaternion is not normalised, or a zonedata's sizes
-    break ZONE_FIELDS' rules.
+    a robconf entry is not a whole number, a quaternion is not normalised (a tooldata's load's axes of
+    moment included), a tooldata's moment of inertia is negative, or a zonedata's sizes break
+    ZONE_FIELDS' rules.
     """
     kind, value, at = declaration.type.lower(), declaration.value, where(declaration)
     if kind not in LAYOUTS:
@@ -131,7 +136,13 @@ def typed(declaration: Declaration):
         return SpeedData(declaration.name, *value, at)
     if kind == "tooldata":
         _check_unit(value[1][1], f"{at} tframe orientation")
-        return ToolData(declaration.name, value[0], _pose(*value[1]), value[2][0], at)
+        load = value[2]
+        _check_unit(load[2], f"{at} load's axes of moment (aom)")
+        for axis, inertia in zip("xyz", load[3:]):
+            if not inertia >= 0.0:
+                raise RapidDataError(f"{at}: the load's moment of inertia i{axis} is {inertia:g} kg m^2; it must be "
+                                     ">= 0 kg m^2 (a mass has no negative moment of inertia)")
+        return ToolData(declaration.name, value[0], _pose(*value[1]), load[0], load[1], at)
     if kind == "wobjdata":
         for frame, label in ((value[3], "uframe"), (value[4], "oframe")):
             _check_unit(frame[1], f"{at} {label} orientation")

@@ -12,10 +12,10 @@ TCP above its work object's top (z >= 0) all the way (``lowest_tcp_mm``; the too
 modelled, and the first MoveJ starts wherever the robot stands).
 
 Only the tool and work object ``carve rapid`` writes are modelled, and a move with another is not
-solved: a tool on the flange (robhold TRUE) with a mass, its TCP frame at most rolled about the
-flange's z axis and on the far side of the flange (z > 0: a tool points away from the flange,
-as a gouge does); a work object fixed in the robot's base frame (robhold FALSE, ufprog TRUE and no
-ufmec, ABB's wobjdata for a fixed user frame).
+solved: a tool on the flange (robhold TRUE) with a load the robot carries (``payload``), its TCP
+frame at most rolled about the flange's z axis and on the far side of the flange (z > 0: a tool
+points away from the flange, as a gouge does); a work object fixed in the robot's base frame
+(robhold FALSE, ufprog TRUE and no ufmec, ABB's wobjdata for a fixed user frame).
 """
 
 from dataclasses import dataclass
@@ -25,6 +25,7 @@ import pinocchio as pin
 
 from planner.motion.clearance import joint_line
 from planner.rapid import robconf as conf_
+from planner.rapid.payload import load_problem
 from robot_model import GougeTool, InverseKinematics, Robot, check_joint_path
 
 _ROTATION_TOLERANCE = 1e-6
@@ -47,13 +48,17 @@ class Move:
         return f"robtarget {self.target.name} ({self.instruction}, {self.place})"
 
 
-def gouge_tool(tool) -> tuple:
-    """A ``data.ToolData`` as a GougeTool, or ``(None, message)`` for a tool this check cannot model."""
+def gouge_tool(tool, robot_name: str) -> tuple:
+    """A ``data.ToolData`` as a GougeTool, or ``(None, message)`` for a tool this check cannot model or
+    ``robot_name`` cannot carry (``payload.load_problem``)."""
     rotation = tool.tframe.rotation
     if not tool.robhold:
         return None, f"{tool.source}: robhold is FALSE; only a tool on the robot's flange is checked"
     if not tool.mass_kg > 0.0:
         return None, f"{tool.source}: mass is {tool.mass_kg:g} kg; it must be > 0 kg"
+    overload = load_problem(robot_name, tool.mass_kg, tool.cog_mm)
+    if overload:
+        return None, f"{tool.source}: {overload}"
     if np.linalg.norm(rotation[:, 2] - [0.0, 0.0, 1.0]) > _ROTATION_TOLERANCE:
         return None, f"{tool.source}: its TCP frame turns the flange's z axis; only a roll about it is modelled"
     tcp_z_mm = float(tool.tframe.translation[2]) * 1000.0
@@ -99,7 +104,7 @@ def check_moves(robot: Robot, moves: list, margin_deg: float) -> list:
         if move is None:
             break
         if move.tool.name not in solvers:
-            tool, problem = gouge_tool(move.tool)
+            tool, problem = gouge_tool(move.tool, robot.name)
             solvers[move.tool.name] = None if problem else InverseKinematics(robot, tool)
             problems += [("data", problem)] if problem else []
         if move.wobj is not None and move.wobj.name not in frames:

@@ -14,15 +14,19 @@ assignments, routines with parameters) is refused with the line and column it is
 re-checks this project's own modules, and says so rather than guess at code it does not read. So
 are, though some are RAPID, what ``carve rapid`` never writes and a reader could misread:
 
-- a control character anywhere, comments included, but tab, CR and LF, and the Unicode line
-  separators and bidirectional overrides (text that shows other than it reads);
+- a control character anywhere, comments included, but tab, CR and LF, the Unicode line
+  separators, and every Unicode format character (category Cf: bidirectional marks and overrides,
+  text that shows other than it reads; zero-width characters; a byte-order mark, at the start too);
 - a number not in ASCII decimal digits with an optional point and exponent (``0x1B``, ``2_7.5``,
   digits of another script);
 - a reserved word where a name must be (``CONST speeddata ENDPROC``).
 """
 
 import re
+import sys
+import unicodedata
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 
 from planner.errors import PlannerError
@@ -37,11 +41,10 @@ MAX_NESTING = 16
 _TOKEN = re.compile(r"""(?P<space>[ \t\r]+) | (?P<newline>\n) | (?P<comment>![^\n]*)
     | (?P<number>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)(?![\w.]) | (?P<bad_number>\.?\d[\w.]*)
     | (?P<name>[A-Za-z_][A-Za-z0-9_]*) | (?P<string>"(?:[^"\\\n]|""|\\\\)*") | (?P<symbol>:=|[\[\](),;\\+-])""", re.X)
-_CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
+_CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\u2028\u2029]")
 """Characters refused anywhere: C0 and C1 controls but tab, LF and CR (a NUL or an escape in a comment
-is no text a person wrote, and terminals act on escapes), Unicode's line and paragraph separators
-(editors break lines there, RAPID does not) and its bidirectional overrides (text shown in an order
-other than the one it is read in)."""
+is no text a person wrote, and terminals act on escapes) and Unicode's line and paragraph separators
+(editors break lines there, RAPID does not); and, beyond ASCII, every format character (``_refused``)."""
 _STORAGE = ("CONST", "PERS", "VAR")
 
 
@@ -99,6 +102,17 @@ class Module:
     path: Path
 
 
+@cache
+def _refused() -> re.Pattern:
+    """``_CONTROL`` and every Unicode format character (category Cf): bidirectional marks, overrides and
+    isolates (text shown in an order other than the one it is read in), zero-width spaces and joiners,
+    invisible operators, tags, and the byte-order mark, which this reader does not take at the start of
+    a file either (carve rapid writes none). Built once, on the first module with text beyond ASCII
+    (no ASCII character is Cf): a walk over all of Unicode, a tenth of a second."""
+    formats = "".join(re.escape(chr(c)) for c in range(sys.maxunicode + 1) if unicodedata.category(chr(c)) == "Cf")
+    return re.compile(_CONTROL.pattern[:-1] + formats + "]")
+
+
 def program_paths(path) -> list:
     """``FILE.mod`` and its parts ``FILE_2.mod``, ``FILE_3.mod``, ... while they exist, in order."""
     paths = [Path(path)]
@@ -144,7 +158,7 @@ def parse_module(text: str, path) -> Module:
 class _Parser:
     def __init__(self, text: str, path: Path):
         self.path, self.tokens, self.i = path, [], 0
-        control = _CONTROL.search(text)
+        control = (_CONTROL if text.isascii() else _refused()).search(text)
         if control:
             start = text.rfind("\n", 0, control.start()) + 1
             self.fail(f"control character U+{ord(control.group()):04X} in the module; a module holds printable "

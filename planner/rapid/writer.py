@@ -19,6 +19,7 @@ import pinocchio as pin
 
 from planner.errors import PlannerError
 from planner.motion.transfer import TransferSettings, plan_transfer
+from planner.rapid.payload import load_problem
 from planner.rapid.render import render_program
 from planner.rapid.robconf import robconf
 from planner.rapid.syntax import PREDEFINED_ZONES, identifier, part_path
@@ -196,9 +197,10 @@ def rapid_program(plan, name: str = "carve", robot=DEFAULT_ROBOT, tool: GougeToo
                   workobject: WorkObject = WorkObject(), settings: RapidSettings = RapidSettings()) -> RapidProgram:
     """The RAPID program of ``plan`` (a ``planner.plan.Plan``), every target checked first.
 
-    ``robot`` is a ``robot_model.Robot`` or a variant's name. Raises PlannerError for a feed over
-    ``settings.max_speed_mm_s``, for the first target that fails ``check_frames``, or for two cuts
-    that no path of ``plan_transfer`` joins within ``settings.transfer``'s heights.
+    ``robot`` is a ``robot_model.Robot`` or a variant's name. Raises PlannerError for a tool the robot
+    cannot carry (``payload.load_problem``), for a feed over ``settings.max_speed_mm_s``, for the first
+    target that fails ``check_frames``, or for two cuts that no path of ``plan_transfer`` joins within
+    ``settings.transfer``'s heights.
 
     Examples
     --------
@@ -216,6 +218,9 @@ def rapid_program(plan, name: str = "carve", robot=DEFAULT_ROBOT, tool: GougeToo
     robot = Robot.load(robot) if isinstance(robot, str) else robot
     if not plan.cuts:
         raise PlannerError("the plan has no cuts; there is nothing to write as RAPID")
+    overload = load_problem(robot.name, tool.mass_kg, tool.cog_mm)
+    if overload:   # carve check-rapid refuses the tooldata it would write
+        raise PlannerError(f"tool: {overload}")
     _check_feeds(plan, settings.max_speed_mm_s)
     cuts, problems = [], []
     seed = None

@@ -1,0 +1,41 @@
+"""A tool's load against the robot that carries it: no heavier than its rated payload, its weight near the flange.
+
+The controller plans every move's torques from the tooldata's load (``[mass, cog, aom, ix, iy, iz]``);
+a load it cannot carry is a tool the arm would overload, or a tooldata mistyped.
+"""
+
+import math
+
+PAYLOAD_KG = {"irb1600-10-1.45": 10.0, "irb1600-6-1.2": 6.0}
+"""Each variant's rated payload, tool included (kg): ABB, *Product specification IRB 1600*, handling
+capacity (IRB 1600-10/1.45: 10 kg; IRB 1600-6/1.2: 6 kg). ``robot_model.irb1600.VARIANTS`` holds no payload."""
+MAX_TOOL_COG_MM = 1000.0
+"""How far from the flange a tool's centre of gravity may be (mm). A plausibility bound, not ABB's load
+diagram (*Product specification IRB 1600*), which allows less payload the farther out its centre of
+gravity lies: a metre out is more than two thirds of the longer arm's 1.45 m reach, far beyond any
+tool the arm carries, so a centre of gravity there is a tooldata mistyped."""
+
+
+def load_problem(robot_name: str, mass_kg: float, cog_mm) -> str | None:
+    """Why a load of ``mass_kg`` with its centre of gravity at ``cog_mm`` (3 numbers, the flange frame)
+    is not one ``robot_name`` carries, or None when it may be. A variant with no rated payload here is
+    held to the centre of gravity's bound alone.
+
+    Examples
+    --------
+    >>> load_problem("irb1600-6-1.2", 1.2, (0.0, 0.0, 70.0)) is None
+    True
+    >>> load_problem("irb1600-6-1.2", 8.0, (0.0, 0.0, 70.0))
+    "the load's mass is 8 kg, over the 6 kg rated payload of an irb1600-6-1.2 (ABB's product specification)"
+    """
+    payload_kg = PAYLOAD_KG.get(robot_name)
+    if payload_kg is not None and mass_kg > payload_kg:
+        return (f"the load's mass is {mass_kg:g} kg, over the {payload_kg:g} kg rated payload of an {robot_name} "
+                "(ABB's product specification)")
+    distance_mm = math.sqrt(sum(float(v) ** 2 for v in cog_mm))
+    if distance_mm > MAX_TOOL_COG_MM:
+        cog = ", ".join(f"{float(v):g}" for v in cog_mm)
+        return (f"the load's centre of gravity [{cog}] mm is {distance_mm:g} mm from the flange; it must be within "
+                f"{MAX_TOOL_COG_MM:g} mm (a plausibility bound: ABB's load diagram allows less the farther out it "
+                "lies)")
+    return None
