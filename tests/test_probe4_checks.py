@@ -56,3 +56,22 @@ def test_a_dive_steeper_than_the_shaft_is_refused_and_a_gentle_one_read():
         Plan.from_dict(plan_dict(frames))
     frames[2]["depth_mm"] = 3.5    # 26.6 deg, within the 30 deg shaft
     assert Plan.from_dict(plan_dict(frames)).n_frames == 5
+
+
+def test_carve_rapid_neither_removes_nor_overwrites_a_file_that_is_no_part_of_its_program(tmp_path):
+    """The third probe's case: an unrelated prog_2.mod beside --out prog.mod was removed as a stale part."""
+    from planner.rapid.writer import RapidSettings
+
+    mine = tmp_path / "prog_2.mod"
+    mine.write_text("MODULE mine\n  ! my own routines\nENDMODULE\n")
+    with pytest.raises(PlannerError, match=r"prog_2.mod is named as part 2 of the program prog.mod but is no part "
+                                           r"carve rapid wrote"):
+        rapid_program(PLAN, "prog").write(tmp_path / "prog.mod")
+    assert mine.read_text().startswith("MODULE mine") and not (tmp_path / "prog.mod").exists()
+    # Parts the writer wrote for a longer program are still written over, or removed when stale.
+    long_cuts = tuple(Cut(f"c{k}", 0, FRAMES) for k in range(6))
+    mine.unlink()
+    longer = rapid_program(Plan(board=BOARD, tool=TOOL, cuts=long_cuts), "prog", settings=RapidSettings(max_lines=100))
+    assert len(longer.write(tmp_path / "prog.mod")) > 2
+    assert rapid_program(PLAN, "prog").write(tmp_path / "prog.mod") == [tmp_path / "prog.mod"]
+    assert not mine.exists()

@@ -174,14 +174,38 @@ class RapidProgram:
         if not path.parent.is_dir():
             raise PlannerError(f"cannot write RAPID {path}: folder {path.parent} does not exist")
         paths = [part_path(path, k + 1) for k in range(len(self.modules))]
+        stale = len(paths) + 1
+        while part_path(path, stale).is_file():   # parts of an earlier, longer program, removed below
+            stale += 1
+        for k in range(2, stale):   # before anything is written: a file that is no part of ours stops it
+            _refuse_foreign_part(part_path(path, k), k, path)
         for target, text in reversed(list(zip(paths, self.modules))):
             with atomic_output(target, encoding="utf-8", newline="\n") as file:
                 file.write(text)
-        stale = len(paths) + 1
-        while part_path(path, stale).is_file():   # a part of an earlier, longer program
-            part_path(path, stale).unlink()
-            stale += 1
+        for k in range(len(paths) + 1, stale):
+            part_path(path, k).unlink()
         return paths
+
+
+PART_HEADER_LINES = 3
+"""How far into a file the writer's ``! Part K of program`` comment is looked for (it is the second line)."""
+
+
+def _refuse_foreign_part(part: Path, k: int, path: Path):
+    """Refuse to write over, or remove, a file named as part ``k`` of the program at ``path`` that the writer
+    did not write as one: it would be lost, or, left beside the program, read by check-rapid as its part."""
+    if not part.exists():
+        return
+    try:
+        with open(part, encoding="utf-8", errors="replace") as file:
+            head = [file.readline() for _ in range(PART_HEADER_LINES)]
+    except OSError as error:
+        raise PlannerError(f"cannot read {part}, named as part {k} of the program {path.name}: "
+                           f"{error.strerror or error}") from None
+    if not any(line.strip().startswith(f"! Part {k} of program ") for line in head):
+        raise PlannerError(f"{part} is named as part {k} of the program {path.name} but is no part carve rapid wrote "
+                           f"(no '! Part {k} of program' line at its top), so it is neither written over nor removed; "
+                           "move it, or give another --out")
 
 
 def write_rapid(plan, path, robot=DEFAULT_ROBOT, tool: GougeTool = GougeTool(),
