@@ -97,6 +97,68 @@ def refuse_repeated_columns(header: list[str], header_line: int, described: str)
         first_column[name] = column
 
 
+def rows_fitted_to_header(rows: list[list[str]], lines: list[int], header: list[str], header_line: int,
+                          described: str, names: list[str] | None = None) -> list[list[str]]:
+    """Each data row with exactly one cell per header column; refuse a row of another length.
+
+    A row with text past the header's last column would lose that text without a word, and a
+    row that ends before a column the header names would have its missing cells read as empty
+    (a dropped sample, where a reader allows one), so both are refused. What carries no value
+    is let be: empty cells past the header (data rows written with a trailing comma) are cut,
+    and a row may end before header columns that name nothing (a header written with one).
+
+    Parameters
+    ----------
+    rows : list of list of str
+        The data rows, blank rows already left out.
+    lines : list of int
+        The file line of each row.
+    header : list of str
+        The header row's cells: its length is the width every row must have.
+    header_line : int
+        Its 1-based file line.
+    described : str
+        The file as refusals name it: ``"force log log.csv"``.
+    names : list of str, optional
+        What each column is, for refusals, ``""`` where nothing is named; the header's cells
+        by default (a Motive export names a column over several header lines).
+
+    Returns
+    -------
+    list of list of str
+        The rows, each of the header's length.
+
+    Examples
+    --------
+    >>> rows_fitted_to_header([["0.0", "1.5", ""], ["0.1", "2.5"]], [2, 3], ["time_s", "fx_n"], 1, "log.csv")
+    [['0.0', '1.5'], ['0.1', '2.5']]
+    >>> rows_fitted_to_header([["0.0", "1.5", "7"]], [2], ["time_s", "fx_n"], 1, "log.csv")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    nets.errors.RecordingError: line 2 of log.csv has 3 cells but its header (line 1) has 2; cell 3 is '7', past ...
+    """
+    width = len(header)
+    names = header if names is None else names
+    named = [j for j, name in enumerate(names[:width]) if name]
+    needed = named[-1] + 1 if named else 0   # a row may stop after the last named column
+    fitted = []
+    for row, line in zip(rows, lines):
+        if len(row) > width:
+            past = next((j for j in range(width, len(row)) if row[j]), None)
+            if past is not None:
+                raise RecordingError(f"line {line} of {described} has {len(row)} cells but its header (line "
+                                     f"{header_line}) has {width}; cell {past + 1} is {row[past][:60]!r}, past the "
+                                     "header's last column: every row needs one cell per column")
+            row = row[:width]
+        elif len(row) < needed:
+            first = next(j for j in named if j >= len(row))
+            raise RecordingError(f"line {line} of {described} has {len(row)} cells but its header (line "
+                                 f"{header_line}) has {width}; it ends before column {first + 1} "
+                                 f"({names[first][:60]}): every row needs one cell per column")
+        fitted.append(row + [""] * (width - len(row)))
+    return fitted
+
+
 def is_blank(row: list[str]) -> bool:
     """Whether a row holds no text at all (Motive writes its blank row as ``","``)."""
     return not any(row)

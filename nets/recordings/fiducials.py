@@ -12,7 +12,8 @@ length unit (the unit given to the scan, mm by default).
 import numpy as np
 
 from nets.errors import RecordingError
-from nets.recordings.csv_cells import is_blank, numeric_cells, read_csv_rows, refuse_repeated_columns
+from nets.recordings.csv_cells import (is_blank, numeric_cells, read_csv_rows, refuse_repeated_columns,
+                                       rows_fitted_to_header)
 from robot_model.files import atomic_output
 
 FIDUCIAL_COLUMNS = ("x_board_mm", "y_board_mm", "z_board_mm", "x_scan", "y_scan", "z_scan")
@@ -46,8 +47,9 @@ def read_fiducials(path) -> tuple[np.ndarray, np.ndarray]:
     if missing:
         raise RecordingError(f"the header (line {header_line}) of fiducials file {source} has no "
                              f"{', '.join(missing)} column; it needs {','.join(FIDUCIAL_COLUMNS)}")
-    data = [row + [""] * (len(header) - len(row)) for row, _ in kept[1:]]
     data_lines = [line for _, line in kept[1:]]
+    data = rows_fitted_to_header([row for row, _ in kept[1:]], data_lines, header, header_line,
+                                 f"fiducials file {source}")
     values = np.column_stack([
         numeric_cells([row[header.index(name)] for row in data], name, header.index(name), data_lines, source,
                       allow_empty=False) for name in FIDUCIAL_COLUMNS]) if data else np.zeros((0, 6))

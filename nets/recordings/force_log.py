@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from nets.errors import RecordingError
-from nets.recordings.csv_cells import is_blank, numeric_cells, read_csv_rows, refuse_repeated_columns
+from nets.recordings.csv_cells import (is_blank, numeric_cells, read_csv_rows, refuse_repeated_columns,
+                                       rows_fitted_to_header)
 from robot_model.files import atomic_output
 
 FORCE_COLUMNS = ("time_s", "fx_n", "fy_n", "fz_n")
@@ -83,8 +84,9 @@ def read_force_log(path) -> ForceLog:
     Raises
     ------
     RecordingError
-        When a column is missing, a cell is empty or not a number, time does not strictly
-        increase, or the log has fewer than two samples.
+        When a column is missing, a row has more or fewer cells than the header, a cell is
+        empty or not a number, time does not strictly increase, or the log has fewer than two
+        samples.
 
     Examples
     --------
@@ -110,8 +112,9 @@ def read_force_log(path) -> ForceLog:
     if missing:
         raise RecordingError(f"the header (line {header_line}) of force log {source} has no "
                              f"{', '.join(missing)} column; a force log needs {','.join(FORCE_COLUMNS)}")
-    data = [row + [""] * (len(header) - len(row)) for row, _ in kept[1:]]
     data_lines = [line for _, line in kept[1:]]
+    data = rows_fitted_to_header([row for row, _ in kept[1:]], data_lines, header, header_line,
+                                 f"force log {source}")
     if len(data) < MIN_SAMPLES:
         raise RecordingError(f"force log {source} has {len(data)} sample(s); it needs at least {MIN_SAMPLES}")
     values = {}

@@ -23,7 +23,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from nets.errors import RecordingError
-from nets.recordings.csv_cells import is_blank, numeric_cells, read_csv_rows
+from nets.recordings.csv_cells import is_blank, numeric_cells, read_csv_rows, rows_fitted_to_header
 from nets.recordings.tracks import MocapRecording, PoseTrack, check_unit_quaternions, uniform_time_grid
 from robot_model.files import atomic_output
 
@@ -51,9 +51,10 @@ def read_motive_csv(path) -> MocapRecording:
     Raises
     ------
     RecordingError
-        When the file is not a Motive export, names no rigid body, has no time column, holds
-        a cell that is not a number, states units or a rotation type it cannot be read in,
-        has fewer than two frames or a time that does not increase.
+        When the file is not a Motive export, names no rigid body or one name for two rigid
+        bodies, has no time column, holds a row of another length than the header or a cell
+        that is not a number, states units or a rotation type it cannot be read in, has fewer
+        than two frames or a time that does not increase.
 
     Examples
     --------
@@ -79,16 +80,12 @@ def read_motive_csv(path) -> MocapRecording:
     if rotation_type != "Quaternion":
         raise RecordingError(f"Rotation Type in line 1 of {source} is {rotation_type!r}; only 'Quaternion' "
                              "is read: export the take again from Motive with Rotation Type Quaternion")
-    header, first_data = _header(rows, lines, source)
+    header, header_lines, first_data = _header(rows, lines, source)
     time_column = _time_column(header["axis"], lines[first_data - 1], source)
     data = [row for row in rows[first_data:] if not is_blank(row)]
     data_lines = [line for row, line in zip(rows[first_data:], lines[first_data:]) if not is_blank(row)]
-    width = len(header["axis"])
-    for row, line in zip(data, data_lines):
-        if len(row) > width and any(row[width:]):
-            raise RecordingError(f"line {line} of {source} has {len(row)} cells but the header has {width}; "
-                                 "every frame needs one cell per column")
-    columns = [list(cells) for cells in zip(*(row[:width] + [""] * (width - len(row)) for row in data))]
+    data = rows_fitted_to_header(data, data_lines, header["axis"], header_lines["axis"], source, _column_names(header))
+    columns = [list(cells) for cells in zip(*data)]
     if len(data) < 2:
         raise RecordingError(f"{source} has {len(data)} frame(s); a recording needs at least 2")
     time_s = numeric_cells(columns[time_column], "Time (Seconds)", time_column, data_lines, source,
@@ -96,7 +93,7 @@ def read_motive_csv(path) -> MocapRecording:
     rate = _frame_rate(settings, source)
     rate = uniform_time_grid(time_s, data_lines, source, rate)
     bodies = {}
-    for name, layout in _rigid_bodies(header, source).items():
+    for name, layout in _rigid_bodies(header, header_lines, source).items():
         described = lambda component, axis: f"{component} {axis} of rigid body {name!r}"
         position = np.column_stack([
             numeric_cells(columns[layout["Position", axis]], described("Position", axis),
@@ -205,18 +202,22 @@ def _frame_rate(settings: dict, source: str) -> float | None:
     return rate
 
 
-def _header(rows, lines, source) -> tuple[dict, int]:
-    """The Type, Name, component and axis rows of the header, and the index of the first frame."""
-    header = {}
+def _header(rows, lines, source) -> tuple[dict, dict, int]:
+    """The Type, Name, ID, component and axis rows of the header, the file line of each, and the
+    index of the first frame."""
+    header, header_lines = {}, {}
     for k in range(1, min(len(rows), _HEADER_ROWS_AT_MOST)):
         row = rows[k]
         if is_blank(row):
             continue
         if row[0] == "Frame":
             header["axis"] = row
+            header_lines["axis"] = lines[k]
             break
         label = row[1] if len(row) > 1 else ""
-        header[{"Type": "type", "Name": "name", "ID": "id", "": "component"}.get(label, label)] = row
+        key = {"Type": "type", "Name": "name", "ID": "id", "": "component"}.get(label, label)
+        header[key] = row
+        header_lines[key] = lines[k]
     else:
         raise RecordingError(f"{source} has no header line beginning 'Frame,Time (Seconds)' within its first "
                              f"{_HEADER_ROWS_AT_MOST} lines; it is not a complete Motive export")
@@ -226,9 +227,25 @@ def _header(rows, lines, source) -> tuple[dict, int]:
             raise RecordingError(f"the header of {source} has no {label} line above line {lines[k]}; it is "
                                  "not a complete Motive export")
     width = len(header["axis"])
-    for key in ("type", "name", "component"):
-        header[key] = header[key] + [""] * (width - len(header[key]))
-    return header, k + 1
+    for key in ("type", "name", "id", "component"):
+        if key in header:
+            header[key] = header[key] + [""] * (width - len(header[key]))
+    return header, header_lines, k + 1
+
+
+def _column_names(header: dict) -> list[str]:
+    """What each column is, as its header lines name it: ``Rotation X of rigid body 'Tool'``
+    ("" for a column no header line names)."""
+    names = []
+    for j, axis in enumerate(header["axis"]):
+        if j < 2:   # Frame and Time: the lines above hold their labels (Type, Name, ID) here
+            names.append(axis)
+            continue
+        kind, name, component = (header[key][j] for key in ("type", "name", "component"))
+        what = " ".join(part for part in (component, axis) if part)
+        owner = " ".join(part for part in (kind.lower(), repr(name) if name else "") if part)
+        names.append(" of ".join(part for part in (what, owner) if part))
+    return names
 
 
 def _time_column(axis_row: list[str], line: int, source: str) -> int:
@@ -239,8 +256,9 @@ def _time_column(axis_row: list[str], line: int, source: str) -> int:
     return 1
 
 
-def _rigid_bodies(header: dict, source: str) -> dict[str, dict]:
+def _rigid_bodies(header: dict, header_lines: dict, source: str) -> dict[str, dict]:
     """For each rigid body, the column of each (component, axis) it needs."""
+    _refuse_shared_names(header, header_lines, source)
     layout: dict[str, dict] = {}
     for j in range(2, len(header["axis"])):
         if header["type"][j] != "Rigid Body":
@@ -264,3 +282,27 @@ def _rigid_bodies(header: dict, source: str) -> dict[str, dict]:
             raise RecordingError(f"rigid body {name!r} of {source} has no {' or '.join(missing)} column; each "
                                  "rigid body needs Rotation X, Y, Z, W and Position X, Y, Z (a quaternion export)")
     return layout
+
+
+def _refuse_shared_names(header: dict, header_lines: dict, source: str) -> None:
+    """Refuse two rigid bodies of one name: the bodies are found by name, and the columns of
+    both would be read as one body (or one would replace the other) without a word.
+
+    Two bodies are told apart by their IDs; a take without an ID line, or one body's columns
+    given again under its own ID, is left to the check that each axis is one column. A rigid
+    body's markers (``Gouge:Marker1``, type Rigid Body Marker) share its name by design and are
+    not rigid bodies here.
+    """
+    if "id" not in header:
+        return
+    columns_of: dict[str, dict[str, list[int]]] = {}
+    for j in range(2, len(header["axis"])):
+        if header["type"][j] == "Rigid Body" and header["id"][j]:
+            columns_of.setdefault(header["name"][j], {}).setdefault(header["id"][j], []).append(j + 1)
+    for name, by_id in columns_of.items():
+        if len(by_id) > 1:
+            (first, one), (second, other) = list(by_id.items())[:2]
+            raise RecordingError(f"the Name line (line {header_lines['name']}) of {source} gives {name[:60]!r} to "
+                                 f"two rigid bodies, ID {first[:40]} in columns {one[0]} to {one[-1]} and ID "
+                                 f"{second[:40]} in columns {other[0]} to {other[-1]}; each rigid body must have a "
+                                 "name of its own (rename one in Motive and export the take again)")

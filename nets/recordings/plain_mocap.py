@@ -18,7 +18,8 @@ from collections.abc import Mapping
 import numpy as np
 
 from nets.errors import RecordingError
-from nets.recordings.csv_cells import is_blank, numeric_cells, read_csv_rows, refuse_repeated_columns
+from nets.recordings.csv_cells import (is_blank, numeric_cells, read_csv_rows, refuse_repeated_columns,
+                                       rows_fitted_to_header)
 from nets.recordings.tracks import MocapRecording, PoseTrack, check_unit_quaternions
 from robot_model.files import atomic_output
 
@@ -43,9 +44,10 @@ def read_plain_mocap(path) -> MocapRecording:
     Raises
     ------
     RecordingError
-        When a column is missing, a cell is not a number, a body's time does not increase,
-        the samples do not lie on an even grid, there are fewer than two samples, or the grid
-        from the first sample to the last would hold more than ``MAX_SAMPLES``.
+        When a column is missing, a row has more or fewer cells than the header, a cell is
+        not a number, a body's time does not increase, the samples do not lie on an even grid,
+        there are fewer than two samples, or the grid from the first sample to the last would
+        hold more than ``MAX_SAMPLES``.
 
     Examples
     --------
@@ -70,8 +72,8 @@ def read_plain_mocap(path) -> MocapRecording:
     if missing:
         raise RecordingError(f"the header (line {header_line}) of {source} has no {', '.join(missing)} column; "
                              f"the plain layout needs {','.join(PLAIN_COLUMNS)}")
-    data = [row + [""] * (len(header) - len(row)) for row, _ in kept[1:]]
     data_lines = [line for _, line in kept[1:]]
+    data = rows_fitted_to_header([row for row, _ in kept[1:]], data_lines, header, header_line, source)
     column = {name: header.index(name) for name in PLAIN_COLUMNS}
     cells = lambda name: [row[column[name]] for row in data]
     time_s = numeric_cells(cells("time_s"), "time_s", column["time_s"], data_lines, source, allow_empty=False)
