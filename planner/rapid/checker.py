@@ -56,7 +56,7 @@ from planner.rapid.zones import predefined_zone, zone_problems
 from planner.rapid.feeds import board_line_problem, board_thickness_comment, floor_problems, planned_feed_problems
 from planner.rapid.reach import Move, check_moves
 from planner.rapid.reader import Name, RapidSyntaxError, parse_module, program_paths, read_text
-from planner.rapid.same_form import first_of_each_form
+from planner.rapid.same_form import first_of_each_form, too_many_forms
 from planner.rapid.syntax import MAX_NUM, PREDEFINED_ZONES, identifier_problem
 from planner.rapid.writer import DEFAULT_ROBOT, ISO_REDUCED_SPEED_MM_S
 from robot_model import Robot
@@ -230,9 +230,12 @@ def _rapidchecker(text: str, path: Path) -> list:
         from rapidchecker.check import check_format
         from rapidchecker.whitespace_checks import check_whitespace
 
+        reduced = first_of_each_form(text)[0]
+        if (refused := too_many_forms(reduced, path.name)) is not None:
+            return [refused]
         gc.freeze()   # its parse makes garbage fast: spare the collector rescanning the heap (torch's) each time
         try:   # the grammar sees one declaration of each form (same_form says why); the whitespace, every line
-            errors = check_format(first_of_each_form(text)[0]) + check_whitespace(text)
+            errors = check_format(reduced) + check_whitespace(text)
         except ParseBaseException as error:   # it lets a file that does not start as a module through
             errors = [error]
         except RecursionError:   # its grammar recurses once per nested bracket

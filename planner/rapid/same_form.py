@@ -7,7 +7,9 @@ on the line's form and its place only:
 
 - the grammar reads digits as a class (numbers and identifiers alike are regular expressions
   over ``[0-9]``, and no reserved word holds a digit), so lines that differ only in their runs
-  of digits are read alike;
+  of digits are read alike; so are numbers with and without a minus sign (a signed number is a
+  number wherever one may stand), and declarations that differ only in the name they declare
+  (any identifier; the project's reader refuses a reserved word or a bad name on every line);
 - such a line is a whole declaration or statement (one ``;``, at its end, and no string or
   comment that could hide another), and stands alone in its section (``ZeroOrMore`` of
   declarations, of statements), so leaving it out changes nothing around it;
@@ -22,6 +24,12 @@ import re
 
 _ONE_LINER = re.compile(r"^ *(?:(?:(?:LOCAL|TASK) +)?(?:CONST|VAR|PERS) +\w+ +\w+ *:=|Move(?:L|J|C|AbsJ) )[^;!\"'%]*; *$")
 _DIGITS = re.compile(r"\d+")
+_SIGN = re.compile(r"(?<=[\[, ])-(?=\d)")
+_DECLARED_NAME = re.compile(r"^( *(?:(?:LOCAL|TASK) +)?(?:CONST|VAR|PERS) +\w+ +)\w+")
+MAX_GRAMMAR_FORMS = 300
+"""One-line forms rapidchecker is given at most, about 30 s of its grammar: every program carve rapid writes
+has a few dozen (names and numbers aside, one robtarget, speeddata, move and call form per kind); past it the
+module is refused, not half checked (``too_many_forms``)."""
 
 
 def first_of_each_form(text: str) -> tuple:
@@ -43,7 +51,7 @@ def first_of_each_form(text: str) -> tuple:
                 seen = set()   # a run ends at any other line: the place, and so the indentation wanted, may change
             out.append(line)
             continue
-        form = _DIGITS.sub("0", line)
+        form = _DIGITS.sub("0", _SIGN.sub("", _DECLARED_NAME.sub(r"\1n", line)))
         if form in seen:
             out.append("")
             blanked += 1
@@ -51,3 +59,14 @@ def first_of_each_form(text: str) -> tuple:
             seen.add(form)
             out.append(line)
     return "\n".join(out), blanked
+
+
+def too_many_forms(reduced: str, path_name: str) -> str | None:
+    """Why the grammar check is not run on a module whose reduced text still holds more than
+    MAX_GRAMMAR_FORMS one-line forms, or None."""
+    forms = sum(1 for line in reduced.split("\n") if _ONE_LINER.match(line))
+    if forms <= MAX_GRAMMAR_FORMS:
+        return None
+    return (f"{path_name}: {forms} one-line declarations and moves of distinct forms; rapidchecker's grammar takes "
+            f"about 0.1 s each and is given at most {MAX_GRAMMAR_FORMS}: split the module (carve rapid's programs "
+            "have a few dozen)")
