@@ -45,8 +45,11 @@ def atomic_output(path, mode: str = "w", **open_kwargs):
     try:
         handle = tempfile.NamedTemporaryFile(mode, dir=path.parent, prefix=f".{path.name}.",
                                              suffix=".tmp", delete=False, **open_kwargs)
-    except OSError as error:
-        raise _naming(error, path) from None
+    except OSError as error:   # the folder takes no new file: a read-only mount, /proc, a missing folder
+        reason = error.strerror or str(error)
+        if error.errno == errno.ENOENT and path.parent.is_dir():   # the folder is there, yet "no such file"
+            reason = f"its folder {path.parent} takes no new file ({reason})"
+        raise OSError(error.errno, reason, str(path)) from None
     try:
         with handle as file:
             yield file
@@ -102,8 +105,12 @@ def atomic_path(path):
 
 
 def _plain_file_target(path) -> Path:
+    if str(path) == "":
+        raise FileNotFoundError(errno.ENOENT, "the output path is empty; give a file path", "")
     path = Path(path)
-    if path.exists() and not (path.is_file() or path.is_dir()):
+    if path.is_dir():   # a rename onto a folder fails with the file system's odd words ("Device or resource busy")
+        raise IsADirectoryError(errno.EISDIR, "it is a folder; give a file path in it", str(path))
+    if path.exists() and not path.is_file():
         raise FileExistsError(errno.EEXIST, "it is a device, a pipe or a socket, not a file that can be replaced "
                                             "whole; give a file path", str(path))
     return path

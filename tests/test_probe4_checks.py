@@ -80,14 +80,14 @@ def test_carve_rapid_neither_removes_nor_overwrites_a_file_that_is_no_part_of_it
 def test_many_distinct_line_forms_are_refused_not_half_checked_and_names_or_signs_make_no_form(tmp_path):
     """The third probe's 6000 declarations, differing in their names' letters and their numbers' signs, took
     rapidchecker past two minutes; they are one form now. Truly distinct forms past the bound are refused."""
-    from planner.rapid.same_form import MAX_GRAMMAR_FORMS, first_of_each_form
+    from planner.rapid.same_form import first_of_each_form
 
     lines = [f"  CONST num k{chr(97 + k % 26)}{chr(97 + k // 26 % 26)} := {'-' if k % 2 else ''}{k}.5;"
              for k in range(600)]
     reduced, blanked = first_of_each_form("\n".join(["MODULE m", *lines, "ENDMODULE"]))
     assert blanked == 599
-    distinct = [f"  CONST num k{k} := 1" + " + 1" * k + ";" for k in range(MAX_GRAMMAR_FORMS + 1)]
+    distinct = [f"  CONST num k{k} := 1" + " + 1" * k + ";" for k in range(700)]
     text = MODULE.replace("  PROC main()", "\n".join(distinct) + "\n  PROC main()", 1)
     report = checked(text, tmp_path)
-    assert any(" one-line declarations and moves of distinct forms; rapidchecker's grammar takes about 0.1 s each and "
-               f"is given at most {MAX_GRAMMAR_FORMS}: split the module" in i.message for i in report.issues), report.issues
+    assert any("moves of distinct forms, about 7" in i.message and "s of rapidchecker's grammar, more than the 60 s a "
+               "module may ask: split the module" in i.message for i in report.issues), report.issues

@@ -26,10 +26,13 @@ _ONE_LINER = re.compile(r"^ *(?:(?:(?:LOCAL|TASK) +)?(?:CONST|VAR|PERS) +\w+ +\w
 _DIGITS = re.compile(r"\d+")
 _SIGN = re.compile(r"(?<=[\[, ])-(?=\d)")
 _DECLARED_NAME = re.compile(r"^( *(?:(?:LOCAL|TASK) +)?(?:CONST|VAR|PERS) +\w+ +)\w+")
-MAX_GRAMMAR_FORMS = 300
-"""One-line forms rapidchecker is given at most, about 30 s of its grammar: every program carve rapid writes
-has a few dozen (names and numbers aside, one robtarget, speeddata, move and call form per kind); past it the
-module is refused, not half checked (``too_many_forms``)."""
+GRAMMAR_SECONDS = {"declaration": 0.1, "move": 0.005}
+"""rapidchecker's grammar per one-line form it is given: a robtarget's nested array takes about 4 000 parser
+calls (0.1 s), a move a few hundred (the 636-frame plan of BENCHMARKS.md: 3.35 s for 17 declaration forms and
+about 700 moves, one run of moves per cut)."""
+MAX_GRAMMAR_SECONDS = 60.0
+"""The grammar's time a module may ask, so estimated: carve rapid's modules (at most 5,000 lines each) ask
+at most about 30 s; past it the module is refused, not half checked (``too_many_forms``)."""
 
 
 def first_of_each_form(text: str) -> tuple:
@@ -62,11 +65,14 @@ def first_of_each_form(text: str) -> tuple:
 
 
 def too_many_forms(reduced: str, path_name: str) -> str | None:
-    """Why the grammar check is not run on a module whose reduced text still holds more than
-    MAX_GRAMMAR_FORMS one-line forms, or None."""
-    forms = sum(1 for line in reduced.split("\n") if _ONE_LINER.match(line))
-    if forms <= MAX_GRAMMAR_FORMS:
+    """Why the grammar check is not run on a module whose reduced text would take it longer than
+    MAX_GRAMMAR_SECONDS, or None."""
+    lines = [line for line in reduced.split("\n") if _ONE_LINER.match(line)]
+    moves = sum(1 for line in lines if line.lstrip().startswith("Move"))
+    declarations = len(lines) - moves
+    seconds = GRAMMAR_SECONDS["declaration"] * declarations + GRAMMAR_SECONDS["move"] * moves
+    if seconds <= MAX_GRAMMAR_SECONDS:
         return None
-    return (f"{path_name}: {forms} one-line declarations and moves of distinct forms; rapidchecker's grammar takes "
-            f"about 0.1 s each and is given at most {MAX_GRAMMAR_FORMS}: split the module (carve rapid's programs "
-            "have a few dozen)")
+    return (f"{path_name}: {declarations} declarations and {moves} moves of distinct forms, about {seconds:.0f} s of "
+            f"rapidchecker's grammar, more than the {MAX_GRAMMAR_SECONDS:g} s a module may ask: split the module "
+            "(carve rapid's modules ask at most about 30 s)")

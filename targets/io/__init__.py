@@ -81,6 +81,9 @@ def load_target(source, pixel_mm: float | None = None, depth_mm: float | None = 
         from targets.patterns import pattern
         return pattern(source[len(PATTERN_PREFIX):], pixel_mm=pixel_mm, depth_mm=depth_mm, board=board)
     path = Path(source)
+    if path.is_dir():   # before its suffix: a folder named like a file format is still no target file
+        raise TargetError(f"target {path} is a folder, not a file; give a target file ({', '.join(READERS)}) or "
+                          "pattern:NAME (carve batch plans every target in a folder)")
     suffix = path.suffix.lower()
     module = _format_module(suffix, READERS, "read")
     if suffix != ".png" and (depth_mm is not None or invert):
