@@ -91,3 +91,19 @@ def test_many_distinct_line_forms_are_refused_not_half_checked_and_names_or_sign
     report = checked(text, tmp_path)
     assert any("moves of distinct forms, about 7" in i.message and "s of rapidchecker's grammar, more than the 60 s a "
                "module may ask: split the module" in i.message for i in report.issues), report.issues
+
+
+def test_a_board_line_edited_to_a_thicker_board_is_at_odds_with_itself(tmp_path):
+    """The third probe's lie: 400 mm thick, the line's own lowest target still z -38 mm, a target at -100 mm."""
+    text = MODULE.replace(BOARD_LINE, BOARD_LINE.replace("40 mm thick", "400 mm thick"))
+    report = checked(text, tmp_path)
+    assert [(i.check, i.message) for i in report.issues] == [("structure", (
+        "probe.mod line 5: the '! Board:' line says 400 mm thick, which puts the floor at z -398 mm, but also that no "
+        "target is lower than z -38 mm; the line is at odds with itself, so no floor is read from it"))]
+
+
+def test_a_tool_of_no_weight_is_refused(tmp_path):
+    text = MODULE.replace("[1.2, [0, 0, 70]", "[1E-30, [0, 0, 70]")
+    assert "[1E-30, [0, 0, 70]" in text
+    messages = [i.message for i in checked(text, tmp_path).issues]
+    assert any("the load's mass is 1e-30 kg, under the 0.01 kg any carving tool weighs" in m for m in messages), messages

@@ -121,4 +121,16 @@ def board_line_problem(text: str, module: str):
     if lines and board_thickness_comment(text) is None:
         return (f"{module} line {lines[0]}: the '! Board:' line does not name the thickness as carve rapid writes it "
                 "('..., T mm thick, ...' in ASCII digits), so the floor cannot be read from it")
+    lowest = LOWEST_CLAIM.search(_header(text))
+    if lines and lowest is not None:
+        thickness = board_thickness_comment(text)
+        if abs(float(lowest.group(1)) - (thickness - BOARD_FLOOR_MM)) > 2e-3:   # each written to 0.001 mm
+            # carve rapid writes both from one board: an edit of one alone is a line at odds with itself
+            return (f"{module} line {lines[0]}: the '! Board:' line says {thickness:g} mm thick, which puts the floor "
+                    f"at z -{thickness - BOARD_FLOOR_MM:g} mm, but also that no target is lower than z "
+                    f"-{float(lowest.group(1)):g} mm; the line is at odds with itself, so no floor is read from it")
     return None
+
+
+#: The lowest target the header line names: ``... no target is lower than z -38 mm in wBoard.``
+LOWEST_CLAIM = re.compile(r"^ *! Board: [^\n]*no target is lower than z -([0-9]+(?:\.[0-9]+)?) mm", re.M | re.ASCII)

@@ -9,6 +9,10 @@ import math
 PAYLOAD_KG = {"irb1600-10-1.45": 10.0, "irb1600-6-1.2": 6.0}
 """Each variant's rated payload, tool included (kg): ABB, *Product specification IRB 1600*, handling
 capacity (IRB 1600-10/1.45: 10 kg; IRB 1600-6/1.2: 6 kg). ``robot_model.irb1600.VARIANTS`` holds no payload."""
+MIN_TOOL_MASS_KG = 0.01
+"""The lightest load a tooldata may give (kg): a plausibility bound. A carving gouge's blade alone weighs
+more than 50 g, and the tool carve rapid writes (gouge and holder) 1.2 kg; a load of 1e-30 kg is a tooldata
+mistyped, and the controller would plan every move's torques without the tool's weight."""
 MAX_TOOL_COG_MM = 1000.0
 """How far from the flange a tool's centre of gravity may be (mm). A plausibility bound, not ABB's load
 diagram (*Product specification IRB 1600*), which allows less payload the farther out its centre of
@@ -28,6 +32,9 @@ def load_problem(robot_name: str, mass_kg: float, cog_mm) -> str | None:
     >>> load_problem("irb1600-6-1.2", 8.0, (0.0, 0.0, 70.0))
     "the load's mass is 8 kg, over the 6 kg rated payload of an irb1600-6-1.2 (ABB's product specification)"
     """
+    if mass_kg < MIN_TOOL_MASS_KG:
+        return (f"the load's mass is {mass_kg:g} kg, under the {MIN_TOOL_MASS_KG:g} kg any carving tool weighs (a "
+                "plausibility bound: the gouge and holder carve rapid writes weigh 1.2 kg)")
     payload_kg = PAYLOAD_KG.get(robot_name)
     if payload_kg is not None and mass_kg > payload_kg:
         return (f"the load's mass is {mass_kg:g} kg, over the {payload_kg:g} kg rated payload of an {robot_name} "
