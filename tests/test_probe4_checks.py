@@ -107,3 +107,18 @@ def test_a_tool_of_no_weight_is_refused(tmp_path):
     assert "[1E-30, [0, 0, 70]" in text
     messages = [i.message for i in checked(text, tmp_path).issues]
     assert any("the load's mass is 1e-30 kg, under the 0.01 kg any carving tool weighs" in m for m in messages), messages
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["demo", "--out", "{file}"], "--out {file} is a file, not a folder; the demo writes its plan, program and report"),
+    (["plan", "--target", "{folder}", "--out", "{folder}/p.json"], "target {folder} is a folder, not a file"),
+])
+def test_refusals_name_the_real_cause(argv, message, tmp_path, capsys):
+    """The third probe's misleading refusals: 'File exists' for a demo --out that is a file, 'a file with no
+    suffix' for a target that is a folder."""
+    from planner.cli import main
+
+    (tmp_path / "f").write_text("x")
+    names = {"file": tmp_path / "f", "folder": tmp_path}
+    assert main([a.format(**names) for a in argv]) == 1
+    assert message.format(**names) in capsys.readouterr().err

@@ -9,6 +9,8 @@ import json
 import time
 from pathlib import Path
 
+from planner.errors import PlannerError
+
 from robot_model.files import atomic_output
 from planner.cli import ranges
 
@@ -36,6 +38,9 @@ def run(args):
     from planner.report import write_report
 
     out = Path(args.out)
+    if out.exists() and not out.is_dir():   # mkdir would say only "File exists"
+        raise PlannerError(f"--out {out} is a file, not a folder; the demo writes its plan, program and report "
+                           "into a folder (created if missing)")
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     step = lambda text: print(f"[{time.perf_counter() - start:5.1f} s] {text}", flush=True)
