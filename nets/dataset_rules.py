@@ -216,6 +216,9 @@ def _converted(rule: ColumnRule, raw, where: _Where) -> np.ndarray:
         misspelled = parsed & rule.allows(values) & ~written
 
     def shown(row: int) -> str:
+        mantissa = raw[row].lower().split("e")[0] if isinstance(raw[row], str) else ""
+        if parsed[row] and values[row] == 0.0 and any(d in mantissa for d in "123456789"):
+            return f"{_quoted(raw[row])} (0.0 as read: smaller than any double holds)"   # 1e-400 underflows
         return repr(float(values[row])) if parsed[row] and not misspelled[row] else _quoted(raw[row])
 
     if rule.is_count:

@@ -122,3 +122,17 @@ def test_refusals_name_the_real_cause(argv, message, tmp_path, capsys):
     names = {"file": tmp_path / "f", "folder": tmp_path}
     assert main([a.format(**names) for a in argv]) == 1
     assert message.format(**names) in capsys.readouterr().err
+
+
+def test_a_dataset_number_that_underflows_is_shown_as_written(tmp_path, capsys):
+    """The third probe's 1e-400 feed, refused as 'is 0.0': the message now shows what the file says."""
+    from planner.cli import main
+
+    path = tmp_path / "d.csv"
+    path.write_text("session,cut_id,frame,tool_angle_deg,grain_angle_deg,feed_mm_s,target_depth_mm,target_length_mm,"
+                    "s_mm,depth_mm,width_mm,length_mm,force_n,tool_damaging,material_removal\n"
+                    "human,c0,0,30,0,1e-400,2,100,25,2,10,100,50,0,1\n"
+                    "human,c0,1,30,0,1e-400,2,100,75,2,10,100,50,0,1\n")
+    assert main(["dataset", str(path)]) == 1
+    assert "feed_mm_s in row 1 (line 2 of" in (err := capsys.readouterr().err) and \
+        "is '1e-400' (0.0 as read: smaller than any double holds); it must be > 0 mm/s" in err, err
