@@ -136,3 +136,23 @@ def test_a_dataset_number_that_underflows_is_shown_as_written(tmp_path, capsys):
     assert main(["dataset", str(path)]) == 1
     assert "feed_mm_s in row 1 (line 2 of" in (err := capsys.readouterr().err) and \
         "is '1e-400' (0.0 as read: smaller than any double holds); it must be > 0 mm/s" in err, err
+
+
+def test_a_program_with_its_work_object_turned_over_stops_solving_after_the_bound(tmp_path):
+    """The fourth probe's case: an oframe turned 180 deg about x left every target unreachable, and each
+    took a full search; 191 moves took 34 s of CPU."""
+    import time
+
+    from planner.rapid.reach import MAX_UNSOLVED_MOVES
+
+    cuts = tuple(Cut(f"c{k}", 0, tuple(dict(f, y_mm=40.0 + 10.0 * k) for f in FRAMES)) for k in range(12))
+    text = rapid_program(Plan(board=BOARD, tool=TOOL, cuts=cuts), "probe").modules[0]
+    turned = text.replace("[[0, 0, 0], [1, 0, 0, 0]]];", "[[0, 0, 0], [0, 1, 0, 0]]];", 1)
+    assert turned != text
+    start = time.perf_counter()
+    report = checked(turned, tmp_path)
+    assert time.perf_counter() - start < 60.0
+    assert report.issues[-1].message.endswith(
+        f"more moves not solved: {MAX_UNSOLVED_MOVES} targets before them have no joint solution, so the program "
+        "fails whatever they do"), report.issues[-3:]
+    assert len(report.issues) <= MAX_UNSOLVED_MOVES + 1

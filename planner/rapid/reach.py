@@ -94,10 +94,22 @@ def lowest_tcp_mm(robot: Robot, tool: GougeTool, frame: pin.SE3, q_from_rad, q_t
     return float(min(heights)) * 1000.0
 
 
+MAX_UNSOLVED_MOVES = 50
+"""Moves whose target no joint solution reaches before the rest go unsolved: each costs a search of every
+seed (about 0.2 s), so a program whose work object is turned over (every target unreachable) took minutes;
+past this many the program has failed whatever the rest do, and one more problem says how many were left."""
+
+
 def check_moves(robot: Robot, moves: list, margin_deg: float) -> list:
-    """``(check, message)`` for every move that fails, in program order."""
+    """``(check, message)`` for every move that fails, in program order, up to MAX_UNSOLVED_MOVES unsolved."""
     problems, segment, previous, solvers, frames = [], [], None, {}, {}
-    for move in moves + [None]:
+    unsolved = 0
+    for index, move in enumerate(moves + [None]):
+        if unsolved >= MAX_UNSOLVED_MOVES and move is not None:
+            problems += _segment_problems(robot, segment, margin_deg)
+            problems.append(("reach", f"{len(moves) - index} more moves not solved: {MAX_UNSOLVED_MOVES} targets "
+                                      "before them have no joint solution, so the program fails whatever they do"))
+            break
         if move is None or move.instruction.lower() == "movej":
             problems += _segment_problems(robot, segment, margin_deg)
             segment = []
@@ -119,6 +131,7 @@ def check_moves(robot: Robot, moves: list, margin_deg: float) -> list:
         q, problem = _solve(robot, ik, frame * move.target.pose(), move.target.robconf, previous)
         if problem:
             problems.append((problem[0], f"{move.label()}: {problem[1]}"))
+            unsolved += 1
             continue
         if move.instruction.lower() == "movej" and previous is not None:
             low = lowest_tcp_mm(robot, tool, frame, previous, q)
