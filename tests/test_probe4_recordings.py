@@ -258,3 +258,13 @@ def test_the_sample_with_trailing_commas_imports_as_the_sample_does(tmp_path, ca
     assert main([str(a) for a in ["import-recording", *arguments, "--out", trailed_rows]]) == 0
     capsys.readouterr()
     assert trailed_rows.read_text() == plain_rows.read_text()
+
+
+def test_a_scan_grid_past_the_bound_is_refused_before_any_ray_is_cast():
+    """The fourth probe's traceback: a 5000 x 5000 mm board at 0.5 mm asked 1e8 rays of the scan sampler."""
+    from nets.recordings.scan import MAX_SCAN_PIXELS, ScanError, _grid_shape
+
+    with pytest.raises(ScanError, match=r"scan s.ply: a 5000 x 5000 mm board at 0.5 mm pixels is 1e\+08 scan pixels, one "
+                                        r"ray cast through the mesh each; at most 16,000,000 are sampled"):
+        _grid_shape(5000.0, 5000.0, 0.5, "scan s.ply")
+    assert _grid_shape(2000.0, 2000.0, 0.5, "scan s.ply") == (4000, 4000) and 4000 * 4000 <= MAX_SCAN_PIXELS

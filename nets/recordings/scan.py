@@ -129,4 +129,14 @@ def _grid_shape(length_mm, width_mm, pixel_mm, source) -> tuple:
             raise ScanError(f"{source}: {name} is {size} mm, which is not a whole number (>= 1) of {pixel_mm:g} mm "
                             "pixels; give a pixel size that divides it")
         counts.append(count)
+    if counts[0] * counts[1] > MAX_SCAN_PIXELS:
+        raise ScanError(f"{source}: a {length_mm:g} x {width_mm:g} mm board at {pixel_mm:g} mm pixels is "
+                        f"{counts[0] * counts[1]:.3g} scan pixels, one ray cast through the mesh each; at most "
+                        f"{MAX_SCAN_PIXELS:,} are sampled: give a coarser --scan-pixel-mm")
     return tuple(counts)
+
+
+MAX_SCAN_PIXELS = 16_000_000
+"""Pixels of a scan's removal field, each one ray cast through the mesh, bounded before any is cast: a
+2 x 2 m board at 0.5 mm. The sampler holds a few (n, 3) float64 arrays of them at once (0.4 GB each here);
+a 5000 x 5000 mm board at 0.5 mm asked 1e8 rays and ran out of memory in numpy."""
