@@ -390,3 +390,31 @@ def test_the_workshops_training_data_keeps_every_frame_rule():
     removed_nothing = data["material_removal"] == 0
     assert data["depth_mm"][removed_nothing].max() < TOLERANCES.removal_depth_mm + UNREMOVED_SCAN_ERROR_MM / 2
     assert (data["s_mm"] < data["target_length_mm"]).all()
+
+
+def test_a_mesh_naming_another_file_reads_none(tmp_path):
+    """The fourth probe's hang: a GLB buffer uri, or an OBJ mtllib, naming a pipe beside the target blocked
+    carve target for ever; a sibling of 3 GiB was read past the size bound."""
+    import json as json_module
+    import os
+    import struct
+
+    from targets.io import load_target
+    from targets.errors import TargetError
+
+    os.mkfifo(tmp_path / "fifo.bin")
+    document = json_module.dumps({"asset": {"version": "2.0"}, "buffers": [{"uri": "fifo.bin", "byteLength": 36}],
+                                  "bufferViews": [{"buffer": 0, "byteLength": 36}],
+                                  "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                                                 "min": [0, 0, 0], "max": [1, 1, 0]}],
+                                  "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+                                  "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}], "scene": 0}).encode()
+    document += b" " * (-len(document) % 4)
+    glb = struct.pack("<III", 0x46546C67, 2, 12 + 8 + len(document)) + struct.pack("<II", len(document), 0x4E4F534A) \
+        + document
+    (tmp_path / "t.glb").write_bytes(glb)
+    with pytest.raises(TargetError, match=r"t.glb refers to another file, 'fifo.bin'; a target mesh must hold its "
+                                          r"geometry itself"):
+        load_target(tmp_path / "t.glb", pixel_mm=4.0)
+    (tmp_path / "t.obj").write_text("mtllib fifo.bin\nv 0 0 0\nv 100 0 0\nv 100 100 0\nv 0 100 0\nf 1 2 3\nf 1 3 4\n")
+    load_target(tmp_path / "t.obj", pixel_mm=4.0)   # its materials are skipped, the pipe never opened

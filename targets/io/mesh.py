@@ -146,6 +146,33 @@ def solid(heightfield: Heightfield) -> tuple:
     return vertices, np.concatenate([top_faces, walls, fan])
 
 
+class ExternalReference(Exception):
+    pass
+
+
+class _NoOtherFiles(trimesh.resolvers.Resolver):
+    """The resolver trimesh asks for a file a mesh names (a GLB buffer's ``uri``, an OBJ's ``mtllib``): none is
+    read. A target is the one file given, bounded and checked; a sibling it names could be a pipe that never
+    ends (the fourth probe's hang) or gigabytes past the size bound. An OBJ's materials are only skipped (trimesh
+    goes on without them); a GLB whose geometry lies in another file is refused."""
+
+    def __init__(self, path):
+        self.path = path
+
+    def get(self, name):
+        raise ExternalReference(f"{self.path} refers to another file, {str(name)[:60]!r}; a target mesh must hold "
+                                "its geometry itself (export the GLB with its buffers embedded)")
+
+    def keys(self):
+        return []
+
+    def write(self, name, data):
+        raise ExternalReference(f"{self.path}: a target is read, never written beside")
+
+    def namespaced(self, namespace):
+        return self
+
+
 def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
     """Read an STL, OBJ, PLY or GLB mesh (every geometry in it, placed by its scene graph) and sample it."""
     file_type = path.suffix.lower().lstrip(".")
@@ -161,7 +188,11 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
         # Placing a non-finite corner warns in numpy; it is refused by name below, not shown as a warning.
         with np.errstate(invalid="ignore", over="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
-            mesh = trimesh.load_scene(path, file_type=file_type, process=False).to_mesh()
+            with open(path, "rb") as file:
+                mesh = trimesh.load_scene(file, file_type=file_type, resolver=_NoOtherFiles(path),
+                                          process=False).to_mesh()
+    except ExternalReference as error:
+        raise TargetError(str(error)) from None
     # trimesh's parsers raise many kinds of error on a damaged file; each means the same here.
     except Exception as error:
         # trimesh tries an STL as text, then as binary, and tells only the binary reader's complaint:
