@@ -156,3 +156,13 @@ def test_a_program_with_its_work_object_turned_over_stops_solving_after_the_boun
         f"more moves not solved: {MAX_UNSOLVED_MOVES} targets before them have no joint solution, so the program "
         "fails whatever they do"), report.issues[-3:]
     assert len(report.issues) <= MAX_UNSOLVED_MOVES + 1
+
+
+def test_a_module_declaring_its_own_z1_is_held_to_its_declaration(tmp_path):
+    """The fourth probe's shadowed zone: 'CONST zonedata z1 := [FALSE, 100, ...]' was read as the controller's
+    1 mm z1. Declared, it is the module's own, and 100 mm where the gouge plunges rounds far off the path."""
+    text = MODULE.replace("  CONST speeddata vAir", "  CONST zonedata z1 := [FALSE, 100, 150, 150, 15, 150, 15];\n"
+                                                     "  CONST speeddata vAir", 1)
+    text = text.replace("MoveL c0001_000, vFeed15_0, fine,", "MoveL c0001_000, vFeed15_0, z1,", 1)
+    zones = [i.message for i in checked(text, tmp_path).issues if i.check == "zone"]
+    assert zones and "z1 rounds the path" in zones[0], zones

@@ -325,7 +325,9 @@ def _move(statement, place: str, data: dict, issues: list) -> Move | None:
     for argument, kind in wanted:
         name = getattr(argument, "text", repr(argument))
         entry = data.get(name.lower())
-        if kind == "zonedata" and name.lower() in PREDEFINED_ZONES:
+        if kind == "zonedata" and name.lower() in PREDEFINED_ZONES and entry is None:
+            # A module's own declaration of z1 or fine shadows the controller's (RAPID's scope rules),
+            # so it is read from the declaration, as any other zone is.
             records.append(predefined_zone(name))
         elif entry is None:
             issues.append(RapidIssue("reference", f"{place}: {kind} {name} in {statement.name} is not declared"))
