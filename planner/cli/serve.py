@@ -56,6 +56,10 @@ def proxy_addresses(text: str) -> str:
     Traceback (most recent call last):
     ...
     argparse.ArgumentTypeError: '0.0.0.0/0' is a public network of 4.29e+09 addresses; name a public proxy by its own address, or a loopback or private network (a trusted public network lets its callers claim to be any client)
+    >>> proxy_addresses("::ffff:0:0/96").split(";")[0]
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: '::ffff:0:0/96' is a public network of 4.29e+09 addresses; name a public proxy by its own address, or a loopback or private network (a trusted public network lets its callers claim to be any client)
     >>> proxy_addresses("*")
     Traceback (most recent call last):
     ...
@@ -73,7 +77,11 @@ def proxy_addresses(text: str) -> str:
                 f"{address[:40]!r} is not an IP address or network; give the proxies' own addresses (a trusted '*' "
                 "would let any caller claim to be any client)") from None
         # A proxy's network is local (loopback or private); a public network of more than one address
-        # (0.0.0.0/0 at the worst) trusts callers, not proxies, as '*' would.
+        # (0.0.0.0/0 at the worst) trusts callers, not proxies, as '*' would. IPv4 written as IPv6
+        # (::ffff:0:0/96 is every IPv4 address) is judged as the IPv4 network it is.
+        mapped = ipaddress.ip_network("::ffff:0:0/96")
+        if network.version == 6 and network.subnet_of(mapped):
+            network = ipaddress.ip_network((int(network.network_address) & 0xFFFFFFFF, network.prefixlen - 96))
         if network.num_addresses > 1 and not (network.is_private or network.is_loopback):
             raise argparse.ArgumentTypeError(
                 f"{address[:40]!r} is a public network of {network.num_addresses:.3g} addresses; name a public proxy by "
