@@ -166,3 +166,10 @@ def test_a_module_declaring_its_own_z1_is_held_to_its_declaration(tmp_path):
     text = text.replace("MoveL c0001_000, vFeed15_0, fine,", "MoveL c0001_000, vFeed15_0, z1,", 1)
     zones = [i.message for i in checked(text, tmp_path).issues if i.check == "zone"]
     assert zones and "z1 rounds the path" in zones[0], zones
+
+
+def test_a_speed_too_slow_to_finish_is_refused(tmp_path):
+    text = MODULE.replace("CONST speeddata vFeed15_0 := [15,", "CONST speeddata vFeed15_0 := [1E-30,", 1)
+    assert text != MODULE
+    messages = [i.message for i in checked(text, tmp_path).issues if i.check == "speed"]
+    assert any("v_tcp is 1e-30 mm/s; it must be in [0.1, 250] mm/s" in m for m in messages), messages

@@ -131,7 +131,7 @@ EDITS = [
     ("c0001_001 := [[50, 60, -2]", "c0001_001 := [[50, 2600, -2]", "out of reach"),
     ("c0001_001 := [[50, 60, -2], [0, 0.8660254, 0, 0.5], [-1,", "c0001_001 := [[50, 60, -2], [0, 0.8660254, 0, 0.5], [-5,",
      "robconf quadrant -5 puts joint_1 at"),
-    ("vFeed15_2 := [15.2,", "vFeed15_2 := [260,", "v_tcp is 260 mm/s; it must be > 0 and <= 250 mm/s"),
+    ("vFeed15_2 := [15.2,", "vFeed15_2 := [260,", "v_tcp is 260 mm/s; it must be in [0.1, 250] mm/s"),
     ("vFeed15_2 := [15.2, 500,", "vFeed15_2 := [15.2, 1E9,", "v_ori is 1e+09 deg/s; it must be > 0 and <= 500 deg/s"),
     ("vFeed15_2 := [15.2, 500, 5000,", "vFeed15_2 := [15.2, 500, 0,", "v_leax is 0 mm/s; it must be > 0"),
     ("vAir := [100,", "vAir := [1E99,", "holds 1e+99; RAPID numbers must be finite"),

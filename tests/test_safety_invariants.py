@@ -272,7 +272,7 @@ PLANTED = [
     ("joint 4 beyond its range", TARGET_1, TARGET_1.replace("[-1, 0, 0, 0]", "[-1, 4, 0, 0]"),
      "puts joint_4 at 423.4 deg; it must be in [-200.0, 200.0] deg"),
     ("a speed over the tool-speed limit", "vFeed15_0 := [15,", "vFeed15_0 := [300,",
-     "v_tcp is 300 mm/s; it must be > 0 and <= 250 mm/s, the tool-speed limit"),
+     "v_tcp is 300 mm/s; it must be in [0.1, 250] mm/s, from the slowest feed a plan holds to the tool-speed limit"),
     ("a speed over the planned feed", "vFeed15_0 := [15,", "vFeed15_0 := [40,",
      "vFeed15_0 is 40 mm/s, faster than the 15 mm/s planned for frame 0 of plan cut 'p0-c0001'"),
     ("an injected instruction", "    MoveL c0001_001,", "    SetDO doSpindle, 1;\n    MoveL c0001_001,",

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from planner.rapid.calls import MAX_CALL_DEPTH, run_moves  # noqa: F401 (MAX_CALL_DEPTH: callers name it from here)
+from planner.plan_checks import MIN_FEED_MM_S
 from planner.rapid.data import RapidDataError, typed, where
 from planner.rapid.cell import workobject_problems
 from planner.rapid.cut_order import frame_order_problems, reorientation_problems
@@ -196,9 +197,10 @@ def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, pla
     data, routines, steps = _tables(modules, issues)
     speeds = [record for kind, record, _ in data.values() if kind == "speeddata" and record]
     for record in speeds:
-        if not 0.0 < record.v_tcp_mm_s <= max_speed_mm_s:
+        if not MIN_FEED_MM_S <= record.v_tcp_mm_s <= max_speed_mm_s:   # the slowest a plan may feed, as written
             issues.append(RapidIssue("speed", f"{record.source}: v_tcp is {record.v_tcp_mm_s:g} mm/s; it must be "
-                                              f"> 0 and <= {max_speed_mm_s:g} mm/s, the tool-speed limit"))
+                                              f"in [{MIN_FEED_MM_S:g}, {max_speed_mm_s:g}] mm/s, from the slowest "
+                                              "feed a plan holds to the tool-speed limit"))
         for field, value, high, unit in (("v_ori", record.v_ori_deg_s, MAX_V_ORI_DEG_S, "deg/s"),
                                          ("v_leax", record.v_leax_mm_s, MAX_V_LEAX_MM_S, "mm/s"),
                                          ("v_reax", record.v_reax_deg_s, MAX_V_REAX_DEG_S, "deg/s")):
