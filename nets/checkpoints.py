@@ -77,6 +77,11 @@ class TrainingCheckpoints:
     def remove(self):
         shutil.rmtree(self.folder, ignore_errors=True)
 
+    def kept(self) -> int:
+        """Entries in the folder now: what a rerun reads back. Counted on disk, not from ``saved``: an
+        interrupt can land after an entry's file is in place and before it is noted as saved."""
+        return len(list(self.folder.glob("*.npz")))
+
     def read(self, name: str):
         """The arrays of entry ``name``, or None if it is missing or cannot be read."""
         try:

@@ -54,7 +54,7 @@ def run(args):
     try:
         report = train_bundle(data, recipes, n_folds=args.folds, seed=args.seed, files=files, checkpoints=checkpoints)
     except KeyboardInterrupt:
-        print(f"carve train: interrupted; {len(checkpoints.reused) + len(checkpoints.saved)} folds and nets are kept "
+        print(f"carve train: interrupted; {checkpoints.kept()} folds and nets are kept "
               f"in {checkpoints.folder}: run the same command again to resume", file=sys.stderr)
         return EXIT_INTERRUPTED
     if checkpoints.reused:
