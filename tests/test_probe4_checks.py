@@ -6,8 +6,8 @@ import pytest
 
 from planner.errors import PlannerError
 from planner.plan import Cut, Plan
-from planner.rapid.checker import check_rapid
 from planner.rapid.writer import rapid_program
+from rapid_edits import report_on
 
 BOARD = {"length_mm": 300.0, "width_mm": 200.0, "thickness_mm": 40.0, "grain_direction_deg": 0.0, "species": "lime"}
 TOOL = {"name": "gouge-9-20", "width_mm": 20.0, "radius_mm": 10.0}
@@ -20,9 +20,7 @@ BOARD_LINE = "  ! Board: 300 x 200 mm, 40 mm thick, lime; no target is lower tha
 
 
 def checked(text, tmp_path, **options):
-    path = tmp_path / "probe.mod"
-    path.write_text(text, encoding="utf-8")
-    return check_rapid(path, **options)
+    return report_on(text, tmp_path, **options)
 
 
 @pytest.mark.parametrize("edit, message", [

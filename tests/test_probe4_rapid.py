@@ -18,12 +18,12 @@ from planner.plan import Cut, Plan
 from planner.plan_checks import MAX_HEADING_OFF_TRAVEL_DEG
 from planner.rapid import calls
 from planner.rapid.calls import MAX_RUN_CALLS, run_moves
-from planner.rapid.checker import check_rapid
 from planner.rapid.payload import PAYLOAD_KG
 from planner.rapid.reach import Move
 from planner.rapid.writer import rapid_program
 from robot_model import GougeTool
 from robot_model.irb1600 import VARIANTS
+from rapid_edits import line_of, replaced_once, report_on
 
 BOARD = {"length_mm": 300.0, "width_mm": 200.0, "thickness_mm": 40.0, "grain_direction_deg": 0.0, "species": "lime"}
 TOOL = {"name": "gouge-9-20", "width_mm": 20.0, "radius_mm": 10.0}
@@ -40,19 +40,8 @@ MODULE = rapid_program(PLAN, "probe").modules[0]
 TOOLDATA = "PERS tooldata tGouge := [TRUE, [[0, 0, 210], [1, 0, 0, 0]], [1.2, [0, 0, 70], [1, 0, 0, 0], 0, 0, 0]];"
 
 
-def report_on(text: str, tmp_path, plan=None):
-    path = tmp_path / "probe.mod"
-    path.write_text(text, encoding="utf-8")
-    return check_rapid(path, plan=plan)
-
-
-def line_of(text: str, needle: str) -> int:
-    return text[:text.index(needle)].count("\n") + 1
-
-
 def edited(old: str, new: str, text: str = MODULE) -> str:
-    assert old in text, old
-    return text.replace(old, new, 1)
+    return replaced_once(old, new, text)
 
 
 def move_line(target: str, text: str = MODULE) -> str:

@@ -15,8 +15,9 @@ import re
 import pytest
 
 from planner.plan import Cut, Plan
-from planner.rapid.checker import MAX_RAPIDCHECKER_MESSAGE, check_rapid
+from planner.rapid.checker import MAX_RAPIDCHECKER_MESSAGE
 from planner.rapid.writer import rapid_program
+from rapid_edits import line_of, replaced_once, report_on
 
 BOARD = {"length_mm": 300.0, "width_mm": 200.0, "thickness_mm": 40.0, "grain_direction_deg": 0.0, "species": "lime"}
 TOOL = {"name": "gouge-9-20", "width_mm": 20.0, "radius_mm": 10.0}
@@ -33,19 +34,8 @@ PREDEFINED_ZONES = {   # ABB's values: [finep, pzone_tcp, pzone_ori, pzone_eax, 
     "z200": "[FALSE, 200, 300, 300, 30, 300, 30]"}
 
 
-def report_on(text: str, tmp_path, plan=None):
-    path = tmp_path / "probe.mod"
-    path.write_text(text, encoding="utf-8")
-    return check_rapid(path, plan=plan)
-
-
-def line_of(text: str, needle: str) -> int:
-    return text[:text.index(needle)].count("\n") + 1
-
-
 def edited(old: str, new: str, text: str = MODULE) -> str:
-    assert old in text, old
-    return text.replace(old, new, 1)
+    return replaced_once(old, new, text)
 
 
 def with_zone(values: str) -> str:
