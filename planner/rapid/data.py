@@ -193,3 +193,10 @@ def _text(value) -> str:
     if isinstance(value, float):
         return f"{value:g}"
     return value.text if hasattr(value, "text") else repr(value)
+
+
+def quaternion_wxyz(rotation) -> np.ndarray:
+    """A rotation matrix as RAPID's quaternion ``[q1, q2, q3, q4]`` (w, x, y, z), normalised, w >= 0."""
+    x, y, z, w = pin.Quaternion(rotation).normalized().coeffs()
+    quaternion = np.array([w, x, y, z])
+    return -quaternion if w < 0 else quaternion   # q and -q turn alike: one sign writes one orientation one way

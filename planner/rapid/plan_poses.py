@@ -11,6 +11,7 @@ floor and reach checks: their height is the writer's ``--clearance-mm``, which t
 import numpy as np
 
 from planner.rapid.cut_order import _angle_deg, _cut_and_frame
+from planner.rapid.data import quaternion_wxyz
 from robot_model import BoardFrames, WorkObject
 
 POSITION_TOLERANCE_MM = 0.01
@@ -59,12 +60,5 @@ def _board_poses(frames) -> list:
     board = WorkObject()
     poses = BoardFrames(column("x_mm"), column("y_mm"), column("heading_deg"), column("tool_angle_deg"),
                         edge).tcp_targets(board)
-    return [(board.pose().actInv(pose).translation * 1000.0, _wxyz(board.pose().actInv(pose).rotation))
-            for pose in poses]
-
-
-def _wxyz(rotation) -> np.ndarray:
-    import pinocchio as pin
-
-    x, y, z, w = pin.Quaternion(rotation).normalized().coeffs()
-    return np.array([w, x, y, z])
+    in_board = [board.pose().actInv(pose) for pose in poses]
+    return [(pose.translation * 1000.0, quaternion_wxyz(pose.rotation)) for pose in in_board]

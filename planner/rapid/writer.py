@@ -15,10 +15,10 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 
 from planner.errors import PlannerError
 from planner.motion.transfer import TransferSettings, plan_transfer
+from planner.rapid.data import quaternion_wxyz
 from planner.rapid.payload import load_problem
 from planner.rapid.render import render_program
 from planner.rapid.robconf import robconf
@@ -297,7 +297,7 @@ def _cut_targets(cut, robot, tool, workobject, settings, q_seed=None) -> tuple:
     feeds = written_speed_mm_s(ends("feed_mm_s"))
     feeds[0] = settings.air_speed_mm_s
     return CutTargets(cut.id, cut.pass_index, np.array([pose.translation * 1000.0 for pose in in_board]),
-                      np.array([_wxyz(pose.rotation) for pose in in_board]),
+                      np.array([quaternion_wxyz(pose.rotation) for pose in in_board]),
                       tuple(robconf(robot, q) for q in report.q_rad), report.q_rad, feeds), issues
 
 
@@ -314,10 +314,4 @@ def written_speed_mm_s(feed_mm_s):
 
 
 def _air_target(robot, via) -> AirTarget:
-    return AirTarget(via.role, via.instruction, via.trans_mm, _wxyz(via.rotation), robconf(robot, via.q_rad), via.q_rad)
-
-
-def _wxyz(rotation) -> np.ndarray:
-    x, y, z, w = pin.Quaternion(rotation).normalized().coeffs()
-    quaternion = np.array([w, x, y, z])
-    return -quaternion if w < 0 else quaternion   # q and -q turn alike: one sign writes one orientation one way
+    return AirTarget(via.role, via.instruction, via.trans_mm, quaternion_wxyz(via.rotation), robconf(robot, via.q_rad), via.q_rad)
