@@ -99,6 +99,9 @@ class RapidReport:
     floor : tuple ``(thickness_mm, source)`` or None
         The board's thickness every target was held above (less its floor), and where it came
         from; None when no thickness was known, so no floor was checked.
+    against_cell : bool
+        Whether every work object's uframe was held to the plan's robot cell (a plan that names none
+        leaves the board's place in the cell to the program).
     """
 
     paths: tuple
@@ -110,6 +113,7 @@ class RapidReport:
     issues: tuple
     against_plan: bool = False
     floor: tuple = None
+    against_cell: bool = False
 
     def is_success(self) -> bool:
         return not self.issues
@@ -126,7 +130,9 @@ class RapidReport:
                 "numbers, speeds, zones (and their rounding in the wood), tool, work object, reach, robconf, joint "
                 "limits, singularities, wrist flips and turns within a cut all pass"
                 + (", and no cut is faster than its planned feed and each plan frame is moved to once, in order, "
-                   "where the plan puts the tool"
+                   "where the plan puts the tool in the work object"
+                   + (", which is the plan's robot cell" if self.against_cell
+                      else " (whose place in the cell is not compared: the plan names no robot cell)")
                    if self.against_plan else "")
                 + (f"; every target is above the floor of a {self.floor[0]:g} mm board ({self.floor[1]}"
                    + (", which the program says of itself: --plan or --board-thickness-mm confirm it)"
@@ -176,7 +182,8 @@ def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_S
     floor = None if board_lines else _board_thickness(board_thickness_mm, plan, texts[0] if texts else "")
     counts = _check_program(modules, robot, max_speed_mm_s, margin_deg, plan, floor, issues) \
         if len(modules) == len(paths) else (0, 0, ())
-    return RapidReport(tuple(paths), robot.name, *counts, max_speed_mm_s, tuple(issues), plan is not None, floor)
+    return RapidReport(tuple(paths), robot.name, *counts, max_speed_mm_s, tuple(issues), plan is not None, floor,
+                       plan is not None and plan.robot is not None)
 
 
 def _board_thickness(given_mm, plan, main_text: str):

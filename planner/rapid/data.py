@@ -96,14 +96,20 @@ class ToolData:
 
 @dataclass(frozen=True)
 class WobjData:
-    """A work object; ``frame`` is ``uframe * oframe``, the object frame in the base frame (metres)."""
+    """A work object: its user frame ``uframe`` in the base frame and its object frame ``oframe`` in the user
+    frame (metres); ``frame``, ``uframe * oframe``, is the object frame in the base frame."""
 
     name: str
     robhold: bool
     ufprog: bool
     ufmec: str
-    frame: pin.SE3
+    uframe: pin.SE3
+    oframe: pin.SE3
     source: str
+
+    @property
+    def frame(self) -> pin.SE3:
+        return self.uframe * self.oframe
 
 
 def where(declaration: Declaration) -> str:
@@ -146,7 +152,7 @@ def typed(declaration: Declaration):
     if kind == "wobjdata":
         for frame, label in ((value[3], "uframe"), (value[4], "oframe")):
             _check_unit(frame[1], f"{at} {label} orientation")
-        return WobjData(declaration.name, value[0], value[1], value[2], _pose(*value[3]) * _pose(*value[4]), at)
+        return WobjData(declaration.name, value[0], value[1], value[2], _pose(*value[3]), _pose(*value[4]), at)
     if kind == "zonedata":
         _check_zone(value[1:], at)
         return ZoneData(declaration.name, value[0], value[1], at)

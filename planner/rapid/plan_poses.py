@@ -39,8 +39,9 @@ def plan_pose_problems(moves: list, plan) -> list:
         cut_id = plan.cuts[k - 1].id
         off_mm = float(np.linalg.norm(np.asarray(move.target.trans_mm, float) - point))
         if off_mm > POSITION_TOLERANCE_MM:
-            problems.append(("plan", f"{move.label()}: lies {off_mm:.4g} mm from frame {f} of plan cut {cut_id!r}, at "
-                                     f"[{', '.join(f'{v:.3f}' for v in point)}] mm in the work object; a frame's target "
+            found_at, planned_at = (", ".join(f"{v:.3f}" for v in p) for p in (move.target.trans_mm, point))
+            problems.append(("plan", f"{move.label()}: at [{found_at}] mm, lies {off_mm:.4g} mm from frame {f} of "
+                                     f"plan cut {cut_id!r}, at [{planned_at}] mm in the work object; a frame's target "
                                      f"must be within {POSITION_TOLERANCE_MM:g} mm of it"))
             continue
         turned_deg = _angle_deg(rotation, move.target.rot_wxyz)
