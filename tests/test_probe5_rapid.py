@@ -2,13 +2,21 @@
 
 The modules are the fourth probe's two-cut program (``test_probe4_rapid``), edited as the fifth probe
 edited it: a frame target moved across the board, a work object whose oframe moves every target while
-its uframe still reads as the plan's. Each test asserts the one-line message and its check.
+its uframe still reads as the plan's, a main that moves nothing, data of a type the checker does not
+read, a program named .prg or .sys, a part of a program checked alone or a part that is a pipe, and a
+board thickness given beside a plan of another. Each test asserts the one-line message and its check.
 """
 
 import dataclasses
+import os
+import re
 
 import pytest
 
+from planner.cli import main
+from planner.rapid.checker import check_rapid
+from planner.rapid.reader import RapidSyntaxError
+from planner.rapid.writer import RapidSettings, rapid_program
 from rapid_edits import line_of, replaced_once, report_on
 from test_probe4_rapid import MODULE, PLAN
 
@@ -65,3 +73,73 @@ def test_a_uframe_off_the_plans_cell_is_named_as_the_uframe_beside_a_moved_ofram
 def test_the_summary_says_whether_the_work_object_was_held_to_the_plans_cell(plan, said, tmp_path):
     report = report_on(MODULE, tmp_path, plan)
     assert report.is_success() and said in report.summary(), report.summary()
+
+
+# ---- programs with nothing to check, or not a program ----------------------------------------------
+
+CALLS = "    Cut0001;\n    Cut0002;\n"
+
+
+@pytest.mark.parametrize("old", ["    ConfJ \\On;\n    ConfL \\On;\n" + CALLS, CALLS], ids=["empty", "calling nothing"])
+def test_a_main_that_runs_no_move_is_refused(old, tmp_path):
+    text = edited(old, "")
+    assert issues(report_on(text, tmp_path)) == [("structure", (
+        f"PROC main (probe.mod line {line_of(text, 'PROC main')}) runs no move (MoveL or MoveJ), in itself or through "
+        "its calls: there is nothing to check; a program carve rapid writes runs every cut of its plan"))]
+
+
+@pytest.mark.parametrize("declaration, kind", [("CONST foodata junk := [1, 2];", "foodata"),
+                                               ("VAR num count := 3;", "num")])
+def test_a_declaration_of_a_type_the_checker_does_not_read_is_refused(declaration, kind, tmp_path):
+    text = edited("  CONST speeddata vAir", f"  {declaration}\n  CONST speeddata vAir")
+    name = declaration.split()[2]
+    assert issues(report_on(text, tmp_path)) == [("data", (
+        f"{kind} {name} (probe.mod line {line_of(text, declaration)}): {kind} is no data type this checker reads; "
+        "carve rapid declares only robtarget, speeddata, tooldata, wobjdata, zonedata"))]
+
+
+@pytest.mark.parametrize("suffix", [".prg", ".sys", ""])
+def test_a_program_not_named_mod_is_refused_naming_its_suffix(suffix, tmp_path):
+    path = tmp_path / f"probe{suffix}"
+    path.write_text(MODULE, encoding="utf-8")
+    kind = f"a {suffix} file" if suffix else "a file without a suffix"
+    with pytest.raises(RapidSyntaxError, match=rf"^probe{re.escape(suffix)} is {kind}; check-rapid reads a program "
+                                               r"as carve rapid writes it, FILE\.mod and its parts FILE_2\.mod"):
+        check_rapid(path)
+
+
+def parts_of_a_split_program(folder) -> list:
+    return rapid_program(PLAN, "prog", settings=RapidSettings(max_lines=40)).write(folder / "prog.mod")
+
+
+def test_a_part_checked_alone_is_refused_naming_the_program_to_check(tmp_path):
+    main, part = parts_of_a_split_program(tmp_path)
+    assert check_rapid(main).is_success()
+    assert issues(check_rapid(part)) == [("structure", (
+        "prog_2.mod is part 2 of program prog (its '! Part 2 of program' line), which main in prog.mod calls: check "
+        "prog.mod, which reads its parts"))]
+
+
+def test_a_part_that_is_a_pipe_is_refused_as_a_pipe_not_left_out(tmp_path):
+    main, part = parts_of_a_split_program(tmp_path)
+    part.unlink()
+    os.mkfifo(part)
+    with pytest.raises(RapidSyntaxError, match=r"^RAPID module .*prog_2\.mod is a pipe, not a file"):
+        check_rapid(main)
+
+
+def test_a_thickness_given_beside_a_plan_of_another_is_refused_naming_both(tmp_path):
+    report = report_on(MODULE, tmp_path, PLAN, board_thickness_mm=60.0)
+    assert issues(report) == [("floor", "the board's thickness is given as 60 mm (--board-thickness-mm), but the "
+                                        "plan's board is 40 mm thick, so which floor the targets are held to is "
+                                        "ambiguous: give the plan's thickness, or leave it out")]
+    assert report_on(MODULE, tmp_path, PLAN, board_thickness_mm=40.0).is_success()
+
+
+def test_the_cli_refuses_both_thicknesses_in_one_line(tmp_path, capsys):
+    (tmp_path / "probe.mod").write_text(MODULE, encoding="utf-8")
+    PLAN.save(tmp_path / "plan.json")
+    assert main(["check-rapid", str(tmp_path / "probe.mod"), "--plan", str(tmp_path / "plan.json"),
+                 "--board-thickness-mm", "60"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "given as 60 mm (--board-thickness-mm), but the plan's board is 40 mm thick" in err

@@ -41,6 +41,7 @@ The result is a RapidReport; nothing raises for a bad program but a file that ca
 """
 
 import gc
+import re
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -59,7 +60,7 @@ from planner.rapid.reach import Move, check_moves
 from planner.rapid.reader import Name, RapidSyntaxError, parse_module, program_paths, read_text
 from planner.rapid.same_form import first_of_each_form, too_many_forms
 from planner.rapid.syntax import MAX_NUM, PREDEFINED_ZONES, identifier_problem
-from planner.rapid.writer import DEFAULT_ROBOT, ISO_REDUCED_SPEED_MM_S
+from planner.rapid.writer import DEFAULT_ROBOT, ISO_REDUCED_SPEED_MM_S, PART_HEADER_LINES
 from robot_model import Robot
 from robot_model.kinematics import JOINT_MARGIN_DEG
 
@@ -170,6 +171,8 @@ def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_S
     issues, modules, texts = [], [], []
     for module_path in paths:
         text = read_text(module_path)
+        if not texts and (part := _part_of(text, module_path)):   # read alone, its every reference would be missing
+            return RapidReport((module_path,), robot.name, 0, 0, (), max_speed_mm_s, (RapidIssue("structure", part),))
         texts.append(text)
         try:   # the reader first: it names the token and column, where rapidchecker names where it gave up
             modules.append(parse_module(text, module_path))
@@ -179,11 +182,42 @@ def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_S
     board_lines = board_line_problem(texts[0], paths[0].name) if texts else None
     if board_lines:
         issues.append(RapidIssue("structure", board_lines))
-    floor = None if board_lines else _board_thickness(board_thickness_mm, plan, texts[0] if texts else "")
+    two_thicknesses = _thickness_conflict(board_thickness_mm, plan)
+    if two_thicknesses:
+        issues.append(RapidIssue("floor", two_thicknesses))
+    floor = None if board_lines or two_thicknesses else _board_thickness(board_thickness_mm, plan, texts[0])
     counts = _check_program(modules, robot, max_speed_mm_s, margin_deg, plan, floor, issues) \
         if len(modules) == len(paths) else (0, 0, ())
     return RapidReport(tuple(paths), robot.name, *counts, max_speed_mm_s, tuple(issues), plan is not None, floor,
                        plan is not None and plan.robot is not None)
+
+
+def _part_of(text: str, path: Path) -> str | None:
+    """Why the module ``text`` is to be checked through its program, not alone: it is a part of one, or None."""
+    found = PART_LINE.search("\n".join(text.split("\n")[:PART_HEADER_LINES]))
+    if found is None:
+        return None
+    main = path.with_name(f"{found[2]}{path.suffix}").name
+    return (f"{path.name} is part {found[1]} of program {found[2]} (its '! Part {found[1]} of program' line), which "
+            f"main in {main} calls: check {main}, which reads its parts")
+
+
+#: The line ``render`` writes at the top of part K of a program (``writer.PART_HEADER_LINES``).
+PART_LINE = re.compile(r"^ *! Part ([0-9]+) of program ([A-Za-z][A-Za-z0-9_]*):", re.M | re.ASCII)
+THICKNESS_TOLERANCE_MM = 1e-6
+"""How far a given board thickness may differ from the plan's and still be the same: both are read as given."""
+
+
+def _thickness_conflict(given_mm, plan) -> str | None:
+    """Why the caller's thickness and the plan's board leave the floor ambiguous (they differ), or None."""
+    if given_mm is None or plan is None or "thickness_mm" not in plan.board:
+        return None
+    planned_mm = float(plan.board["thickness_mm"])
+    if abs(float(given_mm) - planned_mm) <= THICKNESS_TOLERANCE_MM:
+        return None
+    return (f"the board's thickness is given as {float(given_mm):g} mm (--board-thickness-mm), but the plan's board is "
+            f"{planned_mm:g} mm thick, so which floor the targets are held to is ambiguous: give the plan's "
+            "thickness, or leave it out")
 
 
 def _board_thickness(given_mm, plan, main_text: str):
@@ -216,6 +250,11 @@ def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, pla
                                                   f"<= {high:g} {unit}, as in every speeddata ABB predefines"))
     moves, problems = run_moves(routines, steps, modules[0])
     issues += [RapidIssue(check, message) for check, message in problems]
+    if not moves and not issues and "main" in routines:   # else what stopped its moves is named already
+        main = routines["main"]
+        issues.append(RapidIssue("structure", f"PROC main ({main.path.name} line {main.line}) runs no move (MoveL or "
+                                              "MoveJ), in itself or through its calls: there is nothing to check; a "
+                                              "program carve rapid writes runs every cut of its plan"))
     if plan is not None:
         issues += [RapidIssue(check, message) for check, message in planned_feed_problems(moves, plan)
                    + frame_order_problems(moves, plan) + plan_pose_problems(moves, plan)

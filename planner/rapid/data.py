@@ -118,16 +118,17 @@ def where(declaration: Declaration) -> str:
 
 
 def typed(declaration: Declaration):
-    """The declaration as a Robtarget, SpeedData, ZoneData, ToolData or WobjData (None for another type).
+    """The declaration as a Robtarget, SpeedData, ZoneData, ToolData or WobjData.
 
-    Raises RapidDataError when the value does not fit the type's layout, a number is not finite,
+    Raises RapidDataError for another type, when the value does not fit the type's layout, a number is not finite,
     a robconf entry is not a whole number, a quaternion is not normalised (a tooldata's load's axes of
     moment included), a tooldata's moment of inertia is negative, or a zonedata's sizes break
     ZONE_FIELDS' rules.
     """
     kind, value, at = declaration.type.lower(), declaration.value, where(declaration)
-    if kind not in LAYOUTS:
-        return None
+    if kind not in LAYOUTS:   # unread, it would pass unchecked: carve rapid declares none
+        raise RapidDataError(f"{at}: {declaration.type} is no data type this checker reads; carve rapid declares "
+                             f"only {', '.join(LAYOUTS)}")
     layout, words = LAYOUTS[kind]
     if not _fits(value, layout):
         raise RapidDataError(f"{at} is {_text(value)}; a {kind} must be {words}")
@@ -156,7 +157,6 @@ def typed(declaration: Declaration):
     if kind == "zonedata":
         _check_zone(value[1:], at)
         return ZoneData(declaration.name, value[0], value[1], at)
-    return None
 
 
 def _fits(value, layout) -> bool:

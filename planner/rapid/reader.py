@@ -34,6 +34,8 @@ from planner.rapid.syntax import RESERVED_WORDS, part_path
 from robot_model.files import bounded_input
 
 MAX_MODULE_BYTES = 64 * 1024 * 1024
+MODULE_SUFFIX = ".mod"
+"""The suffix of every module carve rapid writes (in any case, as the controller's file system reads it)."""
 #: Deepest list a value may nest: a tooldata nests 3, and each level is a recursive call.
 MAX_NESTING = 16
 # A number is ASCII digits (\d would take any script's, which float reads alike); one that runs on into
@@ -114,9 +116,20 @@ def _refused() -> re.Pattern:
 
 
 def program_paths(path) -> list:
-    """``FILE.mod`` and its parts ``FILE_2.mod``, ``FILE_3.mod``, ... while they exist, in order."""
-    paths = [Path(path)]
-    while part_path(path, len(paths) + 1).is_file():
+    """``FILE.mod`` and its parts ``FILE_2.mod``, ``FILE_3.mod``, ... while they exist, in order.
+
+    A part that exists but is no file (a pipe, a folder) is listed, for ``read_text`` to refuse: left
+    out, the calls of its routines would be named as calls of routines the program lacks. Raises
+    RapidSyntaxError for a program not named ``.mod``.
+    """
+    path = Path(path)
+    if path.suffix.lower() != MODULE_SUFFIX:
+        kind = f"a {path.suffix} file" if path.suffix else "a file without a suffix"
+        raise RapidSyntaxError(f"{path.name} is {kind}; check-rapid reads a program as carve rapid writes it, "
+                               f"FILE{MODULE_SUFFIX} and its parts FILE_2{MODULE_SUFFIX}, ... (a .prg holds several "
+                               "modules of an S4 program, a .sys is a system module)")
+    paths = [path]
+    while part_path(path, len(paths) + 1).exists():
         paths.append(part_path(path, len(paths) + 1))
     return paths
 
