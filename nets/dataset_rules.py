@@ -15,13 +15,15 @@ from __future__ import annotations
 import contextlib
 import math
 import re
-import unicodedata
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
+from nets.dataset_cells import PRINTABLE_TEXT, Where, printable_cells, refuse_first
+from nets.dataset_extras import GROOVE_WIDTH_PER_TOOL_WIDTH, check_extras
 from nets.errors import DatasetError
+from robot_model.gouge import MAX_WIDTH_MM
 from robot_model.tolerances import TOLERANCES
 
 
@@ -75,6 +77,18 @@ class ColumnRule:
         return ok & (values == np.round(values)) if self.is_count else ok
 
 
+MAX_FORCE_N = 50_000.0
+"""The largest cutting force a frame may record (N). The default gouge stalls near 250 N and the widest
+gouge accepted (``MAX_WIDTH_MM``, 100 mm) near 6,250 N (``Gouge.of_size`` scales the limit with the
+width squared); the frame a cut stalls on records up to about four times its gouge's limit (the
+workshop's robot-only sessions: 1,014 N from a 20 mm gouge whose limit is 250 N). 50 kN is twice the
+worst of those, beyond any carver's mallet or an IRB 1600's push, and is still refused when a force
+log is written in mN or a sensor's overflow value reaches the file."""
+
+MAX_GROOVE_WIDTH_MM = GROOVE_WIDTH_PER_TOOL_WIDTH * MAX_WIDTH_MM
+"""The widest groove a frame may record (mm), whatever its tool: as wide as tear-out lets the widest
+gouge accepted cut (``nets.dataset_extras``; a named tool is held to its own width)."""
+
 COLUMN_RULES = (
     ColumnRule("cut_id", "text", meaning="one cut (one gouge stroke)"),
     # a frame beyond 2**53 could not be told from its neighbours as a float, nor cast to int64
@@ -83,12 +97,12 @@ COLUMN_RULES = (
     ColumnRule("s_mm", "mm", low=0, meaning="arc length of the frame from the start of the cut"),
     ColumnRule("tool_angle_deg", "deg", 0, 90, meaning="shaft to board surface; 90 is upright"),
     ColumnRule("grain_angle_deg", "deg", 0, 180, meaning="cut direction to grain; 0 is with it"),
-    ColumnRule("force_n", "N", low=0, meaning="resultant cutting force as recorded"),
+    ColumnRule("force_n", "N", 0, MAX_FORCE_N, meaning="resultant cutting force as recorded"),
     ColumnRule("feed_mm_s", "mm/s", low=0, low_inclusive=False, meaning="feed speed"),
     ColumnRule("target_depth_mm", "mm", low=0, meaning="commanded depth of the edge"),
     ColumnRule("target_length_mm", "mm", low=0, meaning="commanded length of the whole cut"),
     ColumnRule("depth_mm", "mm", low=0, meaning="carved depth at the frame"),
-    ColumnRule("width_mm", "mm", low=0, meaning="carved width at the frame"),
+    ColumnRule("width_mm", "mm", 0, MAX_GROOVE_WIDTH_MM, meaning="carved width at the frame"),
     ColumnRule("length_mm", "mm", low=0, meaning="carved length of the whole cut"),
     ColumnRule("tool_damaging", "0/1", 0, 1, meaning="the cut stalled or would harm the tool"),
     ColumnRule("material_removal", "0/1", 0, 1, meaning="the cut removed material"),
@@ -107,20 +121,6 @@ importer labels by the measured depth itself), but the workshop labels from the 
 ``depth_mm`` with a scan whose depth error has an SD of 0.15 mm (section 7): 1 mm is over six of those,
 which the scan of a groove that is not there does not reach by chance in the 5,000,000 rows the
 workshop writes at most. The width is not held so: a shallow gouge leaves its whole width at 0.2 mm."""
-
-
-@dataclass(frozen=True)
-class _Where:
-    """Where rows are, for refusals: ``" (line 18 of runs.csv)"`` or ``" of <memory>"``."""
-
-    source: str
-    lines: np.ndarray | None = None  # file line of each row, where the rows came from a file
-
-    def of(self, *rows: int) -> str:
-        if self.lines is None:
-            return f" of {self.source}"
-        noun = "line" if len(rows) == 1 else "lines"
-        return f" ({noun} {' and '.join(str(self.lines[row]) for row in rows)} of {self.source})"
 
 
 def validate_columns(columns: Mapping[str, object], source: str,
@@ -148,7 +148,7 @@ def validate_columns(columns: Mapping[str, object], source: str,
     DatasetError
         At the first broken rule.
     """
-    where = _Where(source, lines)
+    where = Where(source, lines)
     missing = [name for name in CONTRACT_COLUMNS if name not in columns]
     if missing:
         raise DatasetError(f"{where.source} is missing column{'s' if len(missing) > 1 else ''} "
@@ -165,8 +165,9 @@ def validate_columns(columns: Mapping[str, object], source: str,
     converted = {rule.name: _converted(rule, raw[rule.name], where) for rule in COLUMN_RULES}
     converted.update((name, _extra(values)) for name, values in raw.items()
                      if name not in CONTRACT_COLUMNS)
-    _check_cuts(converted, where)
+    first = _check_cuts(converted, where)
     _check_frames(converted, where)
+    check_extras(converted, first, where)
     return {name: _read_only(column) for name, column in converted.items()}
 
 
@@ -183,13 +184,13 @@ def validate_label(name: str, values: np.ndarray, source: str) -> np.ndarray:
         At the first value that is not 0 or 1, naming the column, the row and the value.
     """
     rule = ColumnRule(name, "0/1", 0, 1, meaning="a designer label")
-    return _read_only(_converted(rule, values, _Where(source)))
+    return _read_only(_converted(rule, values, Where(source)))
 
 
-def _converted(rule: ColumnRule, raw, where: _Where) -> np.ndarray:
+def _converted(rule: ColumnRule, raw, where: Where) -> np.ndarray:
     """One contract column in its dtype, refused at the first value that breaks its rule."""
     def refuse_unless(ok: np.ndarray, shown: Callable[[int], str], requirement: str) -> None:
-        _check(ok, lambda row: f"{rule.name} in row {row + 1}{where.of(row)} is {shown(row)}; "
+        refuse_first(ok, lambda row: f"{rule.name} in row {row + 1}{where.of(row)} is {shown(row)}; "
                                f"it must be {requirement}")
 
     if rule.unit == "text":
@@ -199,9 +200,7 @@ def _converted(rule: ColumnRule, raw, where: _Where) -> np.ndarray:
         # NUL, line breaks and terminal escapes would be echoed raw into messages and reports, and
         # split one cut across what look like two sessions; a direction override or an invisible
         # format character makes two different ids print alike, or reorders the message around them.
-        hidden = np.fromiter((_hidden_characters(value) for value in text), bool, len(text))
-        refuse_unless(~hidden, lambda row: repr(text[row]), "text without control or format characters (NUL, "
-                                                            "line breaks, tabs, escapes, direction overrides)")
+        refuse_unless(printable_cells(text), lambda row: repr(text[row]), PRINTABLE_TEXT)
         # 'c0 ' and 'c0' print alike but would be two cuts (or sessions), split silently.
         padded = np.fromiter((value != value.strip() for value in text), bool, len(text))
         refuse_unless(~padded, lambda row: repr(text[row]), "text without leading or trailing spaces")
@@ -230,8 +229,11 @@ def _converted(rule: ColumnRule, raw, where: _Where) -> np.ndarray:
     return values.astype(rule.dtype)
 
 
-def _check_cuts(columns: dict[str, np.ndarray], where: _Where) -> None:
-    """The rules across rows: unique (cut_id, frame), per-cut constants, s_mm rising with frame."""
+def _check_cuts(columns: dict[str, np.ndarray], where: Where) -> np.ndarray:
+    """The rules across rows: unique (cut_id, frame), per-cut constants, s_mm rising with frame.
+
+    Returns the first row of each row's cut, shape (n_rows,), for the rules of the extras.
+    """
     cut_id, frame, s_mm = columns["cut_id"], columns["frame"], columns["s_mm"]
     cut, first_rows = first_appearance(cut_id)
     order = np.lexsort((frame, cut))  # stable, so a repeated frame's earlier row comes first
@@ -240,57 +242,48 @@ def _check_cuts(columns: dict[str, np.ndarray], where: _Where) -> None:
     previous = np.full(len(cut), -1)  # row of the cut's frame before this one; -1 at its first
     previous[later[same_cut]] = earlier[same_cut]
     has_previous = previous >= 0
-    _check(~(has_previous & (frame[previous] == frame)), lambda row: (
+    refuse_first(~(has_previous & (frame[previous] == frame)), lambda row: (
         f"cut {cut_id[row]!r} has frame {frame[row]} twice: rows {previous[row] + 1} and "
         f"{row + 1}{where.of(previous[row], row)}; each (cut_id, frame) pair must appear once"))
     first = first_rows[cut]  # the row each row is compared with: its cut's first
     for name in PER_CUT_COLUMNS:
         values, expected = columns[name], columns[name][first]
         tolerance = TOLERANCES.cut_constant_rel * np.maximum(np.abs(values), np.abs(expected))
-        _check(np.abs(values - expected) <= tolerance, lambda row, name=name, values=values: (
+        refuse_first(np.abs(values - expected) <= tolerance, lambda row, name=name, values=values: (
             f"{name} of cut {cut_id[row]!r} is {float(values[first[row]])!r} in row "
             f"{first[row] + 1} but {float(values[row])!r} in row {row + 1}"
             f"{where.of(first[row], row)}; it must be the same on every row of a cut "
             f"(relative tolerance {TOLERANCES.cut_constant_rel:g})"))
-    _check(~has_previous | (s_mm > s_mm[previous]), lambda row: (
+    refuse_first(~has_previous | (s_mm > s_mm[previous]), lambda row: (
         f"s_mm of cut {cut_id[row]!r} does not increase with frame: frame {frame[row]} (row "
         f"{row + 1}) has {float(s_mm[row])!r} after frame {frame[previous[row]]} (row "
         f"{previous[row] + 1}) with {float(s_mm[previous[row]])!r}"
         f"{where.of(row, previous[row])}; it must strictly increase along a cut"))
     # The label marks the stall frame and every later one (docs/workshop.md, section 5; docs/recordings.md).
     damaging = columns["tool_damaging"]
-    _check(~has_previous | (damaging >= damaging[previous]), lambda row: (
+    refuse_first(~has_previous | (damaging >= damaging[previous]), lambda row: (
         f"tool_damaging of cut {cut_id[row]!r} is 1 at frame {frame[previous[row]]} (row {previous[row] + 1}) but 0 "
         f"at the next, frame {frame[row]} (row {row + 1}){where.of(previous[row], row)}; it marks every frame from "
         "a stall on, so once 1 it stays 1 along a cut"))
+    return first
 
 
-def _check_frames(columns: dict[str, np.ndarray], where: _Where) -> None:
+def _check_frames(columns: dict[str, np.ndarray], where: Where) -> None:
     """The rules between columns of a row: the frame on its cut, the removal label against the depth."""
     s_mm, length = columns["s_mm"], columns["target_length_mm"]
     # As the plan's contract holds it (planner/plan_checks.py): frames lie along the commanded cut, the
     # workshop's and the importer's at the middles of its equal parts. The tolerance is the per-cut
     # columns' own, for a writer that prints fewer digits.
-    _check(s_mm <= length * (1 + TOLERANCES.cut_constant_rel), lambda row: (
+    refuse_first(s_mm <= length * (1 + TOLERANCES.cut_constant_rel), lambda row: (
         f"s_mm in row {row + 1}{where.of(row)} is {float(s_mm[row])!r}, past the cut's target_length_mm "
         f"{float(length[row])!r}; it is the position along the commanded cut and must be <= its length "
         f"(relative tolerance {TOLERANCES.cut_constant_rel:g})"))
     depth, removal = columns["depth_mm"], columns["material_removal"]
     deepest = TOLERANCES.removal_depth_mm + UNREMOVED_SCAN_ERROR_MM
-    _check((removal == 1) | (depth <= deepest), lambda row: (
+    refuse_first((removal == 1) | (depth <= deepest), lambda row: (
         f"depth_mm in row {row + 1}{where.of(row)} is {float(depth[row])!r} with material_removal 0; a frame "
         f"that removed nothing is at most {deepest:g} mm deep as measured (the {TOLERANCES.removal_depth_mm:g} mm "
         f"below which nothing counts as removed, plus {UNREMOVED_SCAN_ERROR_MM:g} mm of a scan's error)"))
-
-
-def _check(ok: np.ndarray, message: Callable[[int], str]) -> None:
-    """Raise for the first row where ``ok`` is False, counting the other rows that break it."""
-    bad = np.flatnonzero(~ok)
-    if bad.size:
-        more = bad.size - 1
-        rows = "rows break" if more > 1 else "row breaks"
-        suffix = f" ({more} more {rows} this rule)" if more else ""
-        raise DatasetError(message(int(bad[0])) + suffix)
 
 
 def _sequence(name: str, values, source: str):
@@ -304,19 +297,8 @@ def _sequence(name: str, values, source: str):
     return array
 
 
-_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
-#: Unicode categories never printed as themselves: controls, format characters (U+202E, U+200B,
-#: U+FEFF, ...), line and paragraph separators (U+2028, U+2029).
-_HIDDEN_CATEGORIES = frozenset(("Cc", "Cf", "Zl", "Zp"))
 _INTEGER = re.compile(r"[+-]?[0-9]+")
 _LABEL = re.compile(r"[+-]?[0-9]+(\.0*)?")   # a label may also be written 1.0, as a spreadsheet exports it
-
-
-def _hidden_characters(text: str) -> bool:
-    """Whether ``text`` holds a character that is not printed as itself; ASCII text takes one regex."""
-    if _CONTROL.search(text) is not None:
-        return True
-    return not text.isascii() and any(unicodedata.category(character) in _HIDDEN_CATEGORIES for character in text)
 
 
 def _written_as_integers(raw, pattern: re.Pattern) -> np.ndarray:

@@ -18,6 +18,7 @@ Deeper than the wings the tool is buried: the groove is as wide as the tool, and
 a rectangle of the tool's width above the full segment.
 """
 
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,6 +28,9 @@ from robot_model.errors import RobotModelError
 MAX_WIDTH_MM = 100.0
 """Widest gouge accepted (mm): carving gouges are at most about 60 mm wide, so a plan's tool beyond
 this is a mistake of units or of the file, not a tool (and its force limit would overflow)."""
+_G = r"([0-9]+(?:\.[0-9]+)?(?:e[+-][0-9]+)?)"   # a number as the format spec "g" writes it
+#: The names ``sweep9`` and ``of_size`` give, which state the gouge's size: ``gouge-9-W`` and ``gouge-W-rR``.
+SIZED_NAMES = (re.compile(f"gouge-9-{_G}"), re.compile(f"gouge-{_G}-r{_G}"))
 
 
 @dataclass(frozen=True)
@@ -135,6 +139,21 @@ class Gouge:
     def _clipped(self, depth_mm):
         """Depth limited to the arc (0 to the wing depth), where the segment formulas hold."""
         return np.clip(np.asarray(depth_mm, dtype=float), 0.0, self.wing_depth_mm)
+
+
+def size_in_name(name: str) -> tuple | None:
+    """``(width_mm, radius_mm)`` that a name of `Gouge.sweep9` or `Gouge.of_size` states, or None for
+    another name (which states no size).
+
+    Examples
+    --------
+    >>> size_in_name("gouge-9-20"), size_in_name(Gouge.of_size(12.5, 30.0).name), size_in_name("my gouge")
+    ((20.0, 10.0), (12.5, 30.0), None)
+    """
+    sweep, sized = (pattern.fullmatch(name) for pattern in SIZED_NAMES)
+    if sweep:
+        return float(sweep[1]), float(sweep[1]) / 2
+    return (float(sized[1]), float(sized[2])) if sized else None
 
 
 DEFAULT_GOUGE = Gouge()

@@ -204,16 +204,18 @@ def test_refusals_count_lines_past_blank_lines_and_quoted_line_breaks(tmp_path):
 
 @settings(max_examples=25, derandomize=True, deadline=None)
 @given(floats=st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=12, max_size=12),
-       texts=st.lists(st.text(st.characters(blacklist_categories=("Cs",))), min_size=12,
+       # text extras must print as themselves (control and format characters are refused: test_probe5_data.py)
+       texts=st.lists(st.text(st.characters(blacklist_categories=("Cs", "Cc", "Cf", "Zl", "Zp"))), min_size=12,
                       max_size=12))
 def test_extras_round_trip_any_float_and_any_text(tmp_path_factory, floats, texts):
-    ds = CutDataset({**small_columns(), "x_mm": floats, "note": ["n" + text for text in texts]})
+    # an extra no rule reads (x_mm, y_mm are held to the board: nets/dataset_extras.py)
+    ds = CutDataset({**small_columns(), "reading": floats, "note": ["n" + text for text in texts]})
     path = save_dataset(ds, tmp_path_factory.mktemp("rt") / "runs.csv")
     loaded = load_dataset(path)
     assert loaded["note"].tolist() == ds["note"].tolist()
-    np.testing.assert_array_equal(loaded["x_mm"], ds["x_mm"])  # nan == nan here, -0.0 == 0.0
-    number = ~np.isnan(ds["x_mm"])  # repr writes every nan as "nan", dropping its sign bit
-    assert np.signbit(loaded["x_mm"][number]).tolist() == np.signbit(ds["x_mm"][number]).tolist()
+    np.testing.assert_array_equal(loaded["reading"], ds["reading"])  # nan == nan here, -0.0 == 0.0
+    number = ~np.isnan(ds["reading"])  # repr writes every nan as "nan", dropping its sign bit
+    assert np.signbit(loaded["reading"][number]).tolist() == np.signbit(ds["reading"][number]).tolist()
 
 
 class FailingWriter:
@@ -286,7 +288,7 @@ REFUSALS = {  # case: (changes, message with {src} for the file)
                       "feed_mm_s in row 7 (line 8 of {src}) is -3.0; it must be > 0 mm/s"),
     "zero feed": ({(7, "feed_mm_s"): "0"},
                   "feed_mm_s in row 7 (line 8 of {src}) is 0.0; it must be > 0 mm/s"),
-    "negative force": ({(2, "force_n"): "-1"}, "force_n in row 2 (line 3 of {src}) is -1.0; it must be >= 0 N"),
+    "negative force": ({(2, "force_n"): "-1"}, "force_n in row 2 (line 3 of {src}) is -1.0; it must be in [0, 50000] N"),
     "negative length": ({(4, "length_mm"): "-79"},
                         "length_mm in row 4 (line 5 of {src}) is -79.0; it must be >= 0 mm"),
     "negative target length": ({(4, "target_length_mm"): "-80"},

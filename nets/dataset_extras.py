@@ -1,0 +1,136 @@
+"""The rules for the extra columns of a cut dataset that contract 1 names: what the file says about a cut
+beyond the contract must not contradict it.
+
+Extras are kept as they are (``DESIGN.md``), but those the writers of this project put there (the
+workshop's ``species``, ``tool``, ``board``, ``x_mm``, ``y_mm``; the importer's ``outcome_source``;
+``carve workshop --wood-seed``'s ``wood_seed``) mean something, and a file that holds them must
+hold them consistently: every text cell printable, a cut's ``session`` and per-cut extras the same on
+all its frames, its frames on the board, and its outcomes within what its tool (where ``tool`` names
+its size) can carve.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nets.dataset_cells import PRINTABLE_TEXT, Where, printable_cells, refuse_first
+from robot_model.gouge import MAX_WIDTH_MM, size_in_name
+
+PER_CUT_EXTRAS = ("species", "tool", "board", "wood_seed", "outcome_source")
+"""Extra columns that describe a whole cut: one stroke is made in one wood, with one tool, on one
+board, and measured one way, so they hold one value on every frame of a cut (as ``session`` does)."""
+
+OFF_BOARD_MM = MAX_WIDTH_MM / 2
+"""How far a frame may lie outside the board (mm). A frame is the middle of the edge; a cut along
+the board's edge (a chamfer) holds it off the board by up to half the gouge's width, and no gouge is
+wider than ``MAX_WIDTH_MM``."""
+
+GROOVE_WIDTH_PER_TOOL_WIDTH = 5.0
+"""How many times its tool's width a groove may be. The edge cuts at most its own width; tear-out
+lifts fibres beside it. The virtual workshop's widest grooves, over 60,000 robot-only cuts in every
+species with gouges of 3 to 60 mm, are 3.35 times the tool's width (62 mm from a 20 mm gouge in
+pine, docs/workshop.md section 3); 5 leaves room for real wood beyond that, and still refuses a width
+written in another unit or for another tool."""
+
+GROOVE_DEPTH_PER_TOOL_RADIUS = 20.0
+"""How many times its tool's radius a groove may be deep. A gouge cut deeper than its radius is
+buried (robot_model/gouge.py) and tear-out splits wood below the edge, so depth beyond the radius is
+real: the workshop's deepest, in the runs above, is 8.2 radii (a 3 mm gouge driven 6 mm deep and
+torn out below). 20 leaves room beyond that, and still refuses a depth in another unit (a 20 mm
+gouge's 200 mm is a board's full thickness several times over)."""
+
+
+def check_extras(columns: dict[str, np.ndarray], first: np.ndarray, where: Where) -> None:
+    """The rules of the extra columns this module names, against the converted columns of a dataset;
+    ``first`` is the first row of each row's cut, shape (n_rows,).
+
+    Raises
+    ------
+    DatasetError
+        At the first broken rule, naming the column, the row, the value and the rule.
+    """
+    for name, values in columns.items():
+        if values.dtype == object and name != "cut_id" and name != "session":   # those two: their own rule
+            # A NUL or an escape would be echoed raw into reports and terminals, as in the contract's text.
+            refuse_first(printable_cells(values), lambda row, name=name, values=values: (
+                f"{name} in row {row + 1}{where.of(row)} is {values[row]!r}; it must be {PRINTABLE_TEXT}"))
+    _check_per_cut(columns, first, where)
+    _check_positions(columns, where)
+    _check_outcomes_against_tool(columns, where)
+
+
+def _check_per_cut(columns: dict[str, np.ndarray], first: np.ndarray, where: Where) -> None:
+    cut_id = columns["cut_id"]
+    for name in ("session",) + PER_CUT_EXTRAS:
+        if name not in columns:
+            continue
+        values, expected = columns[name], columns[name][first]
+        same = values == expected
+        if values.dtype != object:
+            same |= np.isnan(values) & np.isnan(expected)   # a cut from a dataset that had no such column
+        refuse_first(same, lambda row, name=name, values=values: (
+            f"{name} of cut {cut_id[row]!r} is {_shown(values[first[row]])} in row {first[row] + 1} but "
+            f"{_shown(values[row])} in row {row + 1}{where.of(first[row], row)}; it describes the whole cut and "
+            "must be the same on every row of a cut"))
+
+
+def _check_positions(columns: dict[str, np.ndarray], where: Where) -> None:
+    """``x_mm`` and ``y_mm`` in the board frame: from the corner at 0 to the board's size where the data
+    give it (``board_length_mm``, ``board_width_mm``), with ``OFF_BOARD_MM`` beyond either edge."""
+    for name, size_name in (("x_mm", "board_length_mm"), ("y_mm", "board_width_mm")):
+        if name not in columns:
+            continue
+        values = columns[name]
+        if values.dtype == object:   # an extra is read as text where one of its cells is not a number
+            numeric = np.fromiter((_is_number(value) for value in values), bool, len(values))
+            refuse_first(numeric, lambda row, name=name, values=values: (
+                f"{name} in row {row + 1}{where.of(row)} is {values[row]!r}; it must be a number (mm), the "
+                "frame's place in the board frame"))
+            values = values.astype(np.float64)
+        # nan is a place not known (a dataset concatenated with one that had no such column).
+        refuse_first(~np.isinf(values), lambda row, name=name, values=values: (
+            f"{name} in row {row + 1}{where.of(row)} is {float(values[row])!r}; it must be a finite number (mm)"))
+        size = columns.get(size_name)
+        high = np.full(len(values), np.inf) if size is None or size.dtype == object else size + OFF_BOARD_MM
+        on_board = np.isnan(values) | ((values >= -OFF_BOARD_MM) & ~(values > high))
+        refuse_first(on_board, lambda row, name=name, values=values, high=high: (
+            f"{name} in row {row + 1}{where.of(row)} is {float(values[row])!r}, off the board: it must be "
+            + (f">= {-OFF_BOARD_MM:g} mm" if np.isinf(high[row]) else
+               f"in [{-OFF_BOARD_MM:g}, {high[row]:g}] mm ({size_name} {float(size[row])!r} + {OFF_BOARD_MM:g})")
+            + f" (the board frame's origin is a corner of the board; a frame may lie up to {OFF_BOARD_MM:g} mm, "
+              "half the widest gouge, beyond its edge)"))
+
+
+def _check_outcomes_against_tool(columns: dict[str, np.ndarray], where: Where) -> None:
+    tool = columns.get("tool")
+    if tool is None or tool.dtype != object:
+        return
+    names = list(dict.fromkeys(tool.tolist()))
+    # A tool whose name states no size (a custom name) is held to nothing here.
+    sizes = np.array([size_in_name(name) or (np.inf, np.inf) for name in names], dtype=np.float64)
+    code = {name: k for k, name in enumerate(names)}
+    index = np.fromiter((code[name] for name in tool), np.int64, len(tool)) if len(names) > 1 else 0
+    width_of, radius_of = (np.broadcast_to(sizes[index, k], tool.shape) for k in (0, 1))
+    for name, bound, per, measure in (("width_mm", GROOVE_WIDTH_PER_TOOL_WIDTH * width_of,
+                                       GROOVE_WIDTH_PER_TOOL_WIDTH, "width"),
+                                      ("depth_mm", GROOVE_DEPTH_PER_TOOL_RADIUS * radius_of,
+                                       GROOVE_DEPTH_PER_TOOL_RADIUS, "radius")):
+        values = columns[name]
+        refuse_first(values <= bound, lambda row, name=name, values=values, bound=bound, per=per, measure=measure: (
+            f"{name} in row {row + 1}{where.of(row)} is {float(values[row])!r}, more than tool {tool[row]!r} "
+            f"carves: it must be <= {bound[row]:g} mm, {per:g} times the tool's {measure} "
+            f"({(width_of if measure == 'width' else radius_of)[row]:g} mm), which tear-out and a buried edge "
+            "stay within"))
+
+
+def _shown(value) -> str:
+    return repr(value) if isinstance(value, str) else repr(float(value))
+
+
+def _is_number(value: str) -> bool:
+    """Whether a cell reads as the dataset reads a number: plain ASCII decimal, no ``_``."""
+    try:
+        float(value)
+    except ValueError:
+        return False
+    return value.isascii() and "_" not in value

@@ -1,0 +1,60 @@
+"""The fifth outside probe's datasets: extra columns the project's writers give a meaning (species,
+tool, board, x_mm, y_mm, session, ...) held to it, and outcomes bounded by physics and the tool,
+each refused in one line naming the column, the row, the value and the rule (nets/dataset_extras.py)."""
+
+import numpy as np
+import pytest
+
+from nets.dataset import load_dataset
+from nets.errors import DatasetError
+from test_dataset import small_columns, write_csv
+
+
+def with_extras(**extras):
+    columns = small_columns()
+    columns.update(extras)
+    return columns
+
+
+@pytest.mark.parametrize("columns, changes, reason", [
+    # outcomes no carver or sensor gives: a force log in mN, a width in another unit
+    (small_columns(), {(2, "force_n"): "60000"}, "force_n in row 2 (line 3 of {src}) is 60000.0; it must be in [0, 50000] N"),
+    (small_columns(), {(3, "width_mm"): "600"}, "width_mm in row 3 (line 4 of {src}) is 600.0; it must be in [0, 500] mm"),
+    # per-cut extras that change within a cut, as session does not
+    (small_columns(), {(2, "species"): "oak, quarter-sawn"},
+     "species of cut 'c0' is 'lime' in row 1 but 'oak, quarter-sawn' in row 2 (lines 2 and 3 of {src}); it "
+     "describes the whole cut"),
+    (small_columns(), {(4, "session"): "robot"}, "session of cut 'c0' is 'human' in row 1 but 'robot' in row 4"),
+    (with_extras(tool=["gouge-9-20"] * 12), {(6, "tool"): "gouge-9-10"}, "tool of cut 'c1' is 'gouge-9-20' in row 5"),
+    # text extras that would print unseen
+    (small_columns(), {(1, "species"): "lime\x1b[31m"}, "species in row 1 (line 2 of {src}) is 'lime\\x1b[31m'; it "
+                                                        "must be text without control or format characters"),
+    # frames off the board, or not a place at all
+    (small_columns(), {(5, "x_mm"): "-51"}, "x_mm in row 5 (line 6 of {src}) is -51.0, off the board: it must be >= -50 mm"),
+    (with_extras(board_length_mm=[300.0] * 12), {(5, "x_mm"): "351"},
+     "x_mm in row 5 (line 6 of {src}) is 351.0, off the board: it must be in [-50, 350] mm (board_length_mm 300.0 + 50)"),
+    (small_columns(), {(5, "x_mm"): "inf"}, "x_mm in row 5 (line 6 of {src}) is inf; it must be a finite number (mm)"),
+    (small_columns(), {(5, "x_mm"): "1_2"}, "x_mm in row 5 (line 6 of {src}) is '1_2'; it must be a number (mm)"),
+    # outcomes beyond what the named tool carves
+    (with_extras(tool=["gouge-9-4"] * 12), {(3, "width_mm"): "21"},
+     "width_mm in row 3 (line 4 of {src}) is 21.0, more than tool 'gouge-9-4' carves: it must be <= 20 mm, 5 times "
+     "the tool's width (4 mm)"),
+    (with_extras(tool=["gouge-9-4"] * 12, material_removal=[1] * 12, tool_damaging=[0] * 12),
+     {(3, "depth_mm"): "41"},
+     "depth_mm in row 3 (line 4 of {src}) is 41.0, more than tool 'gouge-9-4' carves: it must be <= 40 mm, 20 times "
+     "the tool's radius (2 mm)"),
+])
+def test_extras_and_outcomes_at_odds_with_the_cut_are_refused_in_one_line(tmp_path, columns, changes, reason):
+    path = write_csv(tmp_path / "runs.csv", columns, changes)
+    with pytest.raises(DatasetError) as refused:
+        load_dataset(path)
+    assert reason.format(src=path) in str(refused.value)
+    assert "\n" not in str(refused.value)
+
+
+def test_extras_the_writers_mean_are_read_when_consistent(tmp_path):
+    # nan is a place not known, as a dataset concatenated with one without x_mm holds; a custom tool name
+    # states no size and holds the outcomes to nothing more than the contract
+    columns = with_extras(tool=["my 9/20"] * 12, y_mm=[np.nan] * 4 + [10.0] * 8, wood_seed=[3] * 12)
+    loaded = load_dataset(write_csv(tmp_path / "runs.csv", columns))
+    assert len(loaded) == 12 and loaded.n_cuts == 3
