@@ -6,10 +6,11 @@ project, is the planner's expectation of that surface's depth below the board's 
 first pass. The edge's depth below the board's top, which the robot follows, is their sum.
 Fields beyond contract 2 (``surface_mm``, ``planner``, ``notes``, ``simulated``) only add.
 
-Reading a plan holds it to the rules of :mod:`planner.plan_checks`. Keys it does not know are not
-refused: contract 2 lets fields be added, none changing the meaning of another. A change of meaning
-is a new ``version``, which is refused, and ``units``, the one key that could rescale every number,
-must say contract 2's units.
+Reading a plan holds it to the rules of :mod:`planner.plan_checks` and :mod:`planner.plan_fields`. Keys
+it does not know are not refused (contract 2 lets fields be added, none changing the meaning of
+another), except one spelt nearly as a known key, which is taken for its typo. A change of meaning is
+a new ``version``, which is refused, and ``units``, the one key that could rescale every number, must
+say contract 2's units.
 """
 
 import json
@@ -20,8 +21,11 @@ from pathlib import Path
 from nets.workshop.species import SPECIES
 from nets.workshop.woods import WOOD_SEED_MAX
 from planner.errors import PlannerError
-from planner.plan_checks import (MAX_HEADING_DEG, UNITS, check_cut, check_frame, check_robot, check_units, number,
-                                 shown)
+from planner.plan_checks import (MAX_HEADING_DEG, UNITS, check_cut, check_frame, check_robot, check_tool_reach,
+                                 check_tool_name,
+                                 check_units, number, shown)
+from planner.plan_fields import (BOARD_KEYS, CUT_KEYS, FRAME_KEYS, ROBOT_KEYS, TOOL_KEYS, TOP_KEYS, WORKOBJECT_KEYS,
+                                 check_keys, check_notes, check_planner, check_text)
 from targets.board import BOARD_FLOOR_MM, MAX_BOARD_MM, MAX_THICKNESS_MM
 from robot_model.files import atomic_output, bounded_input, missing_folder
 from robot_model.json_input import MAX_JSON_DEPTH, load_json
@@ -106,7 +110,8 @@ class Plan:
             raise PlannerError(f"plan version is {shown(version)}; this release reads version {PLAN_VERSION}, the "
                                "integer")
         check_units(data.get("units"))
-        board = _section(data, "board", ("length_mm", "width_mm", "thickness_mm", "grain_direction_deg"))
+        check_keys(data, TOP_KEYS, "the plan's top level")
+        board = _section(data, "board", ("length_mm", "width_mm", "thickness_mm", "grain_direction_deg"), BOARD_KEYS)
         for key, high in (("length_mm", MAX_BOARD_MM), ("width_mm", MAX_BOARD_MM), ("thickness_mm", MAX_THICKNESS_MM)):
             if not 0 < board[key] <= high:
                 raise PlannerError(f"{key} in plan board is {board[key]!r}; it must be > 0 and <= {high:g} mm")
@@ -119,7 +124,7 @@ class Plan:
                 shown(species) + ("" if isinstance(species, str) else ", not a name")
             raise PlannerError(f"species in plan board is {given}; it must be one of {', '.join(sorted(SPECIES))}")
         _check_wood_seed(board.get("wood_seed"))
-        tool = _section(data, "tool", ("width_mm", "radius_mm"))
+        tool = _section(data, "tool", ("width_mm", "radius_mm"), TOOL_KEYS)
         for key in ("width_mm", "radius_mm"):
             if not 0 < tool[key] <= MAX_TOOL_MM:
                 raise PlannerError(f"{key} in plan tool is {tool[key]!r}; it must be > 0 and <= {MAX_TOOL_MM:g} mm")
@@ -128,17 +133,23 @@ class Plan:
                                f"{tool['width_mm'] / 2:g} mm (an arc cannot be narrower than a semicircle)")
         if not isinstance(tool.get("name", ""), str):
             raise PlannerError(f"name in plan tool is {shown(tool['name'])}; it must be text")
-        check_robot(data.get("robot"))
+        check_text(tool.get("name", ""), "name", "plan tool")
+        check_tool_name(tool)
+        robot = data.get("robot")
+        if isinstance(robot, dict):
+            check_keys(robot, ROBOT_KEYS, "plan robot")
+            if isinstance(robot.get("workobject"), dict):
+                check_keys(robot["workobject"], WORKOBJECT_KEYS, "plan robot workobject")
+        check_robot(robot)
+        planner = check_planner(data)
         cuts = data.get("cuts")
         if not isinstance(cuts, list):
             raise PlannerError("plan has no 'cuts' list")
-        notes = data.get("notes", [])
-        robot = data.get("robot")
-        notes = tuple(n for n in notes if isinstance(n, dict)) if isinstance(notes, list) else ()
+        notes = check_notes(data.get("notes", []))
         for name, part in (("board", board), ("tool", tool), ("cuts", cuts), ("notes", notes), ("robot", robot)):
             _check_finite(part, name)   # what save writes back, as JSON, which has no NaN or infinity
-        parsed = _cuts(cuts, board)   # after: a NaN anywhere is named where it is, before any rule reads it
-        return cls(dict(board), dict(tool), tuple(parsed), str(data.get("planner", "unknown")), notes, robot)
+        parsed = _cuts(cuts, board, tool)   # after: a NaN anywhere is named where it is, before any rule reads it
+        return cls(dict(board), dict(tool), tuple(parsed), planner, notes, robot)
 
     @classmethod
     def load(cls, path) -> "Plan":
@@ -158,43 +169,56 @@ class Plan:
         return cls.from_dict(data)
 
 
-def _section(data, name, required):
+def _section(data, name, required, known):
     section = data.get(name)
     if not isinstance(section, dict):
         raise PlannerError(f"plan has no {name!r} object; contract 2 needs one with {', '.join(required)}")
+    check_keys(section, known, f"plan {name}")
     for key in required:
         number(section, key, f"plan {name}")
     return section
 
 
-def _cuts(cuts, board) -> list:
-    """The plan's cuts as :class:`Cut`, each frame and each cut held to :mod:`planner.plan_checks`."""
+def _cuts(cuts, board, tool) -> list:
+    """The plan's cuts as :class:`Cut`, each frame and each cut held to :mod:`planner.plan_checks`, the
+    cuts in the order of their passes (a program carves them in the plan's order, and a later pass's cut
+    expects the surface an earlier pass leaves)."""
     deepest = board["thickness_mm"] - BOARD_FLOOR_MM
     parsed, seen = [], set()
     for c, cut in enumerate(cuts):
         if not isinstance(cut, dict):
             raise PlannerError(f"cut {c} of the plan is {type(cut).__name__}; it must be an object with an id")
+        check_keys(cut, CUT_KEYS, f"cut {c} of the plan")
         cut_id = cut.get("id")
         if not isinstance(cut_id, str) or not cut_id:
             given = "missing" if "id" not in cut else "empty" if cut_id == "" else f"{shown(cut_id)}, not text"
             raise PlannerError(f"id of cut {c} of the plan is {given}; every cut needs a text id of its own")
+        check_text(cut_id, "id", f"cut {c} of the plan")
         if cut_id in seen:
             raise PlannerError(f"cut id {cut_id!r} appears twice in the plan; ids must be unique")
         seen.add(cut_id)
         pass_index = cut.get("pass", 0)
         if not isinstance(pass_index, int) or isinstance(pass_index, bool) or pass_index < 0:
             raise PlannerError(f"pass of cut {cut_id!r} is {pass_index!r}; it must be an integer >= 0")
+        if parsed and pass_index < parsed[-1].pass_index:
+            raise PlannerError(f"cut {cut_id!r} (cut {c} of the plan) is of pass {pass_index}, after cut "
+                               f"{parsed[-1].id!r} of pass {parsed[-1].pass_index}; a plan lists its cuts pass by "
+                               "pass, as they are carved, and a later pass's cuts expect the surface an earlier "
+                               "pass leaves")
         frames = cut.get("frames")
         if not isinstance(frames, list) or not frames:
             raise PlannerError(f"cut {cut_id!r} has no frames")
         for f, frame in enumerate(frames):
             where = f"frame {f} of cut {cut_id!r}"
+            if isinstance(frame, dict):
+                check_keys(frame, FRAME_KEYS, where)
             check_frame(frame, where, board)
             edge = frame.get("surface_mm", 0.0) + frame["depth_mm"]
             if edge > deepest:
                 raise PlannerError(f"{where} cuts {edge:g} mm below the board's top; the board is "
                                    f"{board['thickness_mm']:g} mm thick and a cut must leave {BOARD_FLOOR_MM:g} mm "
                                    "under it")
+            check_tool_reach(frame, where, board, tool)   # after: a frame past the floor is named as that
             if f and frame["s_mm"] <= frames[f - 1]["s_mm"]:
                 raise PlannerError(f"s_mm in {where} is {frame['s_mm']!r}, not past frame {f - 1}'s "
                                    f"{frames[f - 1]['s_mm']!r}; a cut's frames run forward along it")

@@ -11,8 +11,10 @@ import math
 
 # The executor's own rule and tolerance: evaluate, which carries plans out there, and every
 # command that reads a plan here then refuse the same plans.
+from nets.dataset_extras import GROOVE_WIDTH_PER_TOOL_WIDTH
 from nets.workshop.plan_execution import GRAIN_CONSISTENCY_DEG, grain_angle_deg
 from planner.errors import PlannerError
+from robot_model.gouge import size_in_name
 from robot_model.irb1600 import VARIANTS
 
 UNITS = {"length": "mm", "angle": "deg", "time": "s", "force": "N"}
@@ -64,6 +66,13 @@ PREDICTED_SIZES = ("depth_mm", "width_mm", "length_mm")
 PREDICTION_UNDERSHOOT_MM = 1.0
 """How far below 0 a predicted size may be: a regression net's belief of "almost nothing" lands a
 little under zero (down to -0.16 mm in the rosette plan); 1 mm below is no rounding, a broken plan."""
+MAX_PREDICTED_WIDTH_OVER_TOOL = GROOVE_WIDTH_PER_TOOL_WIDTH
+"""The widest groove a plan may predict, in widths of its tool: as wide as a dataset may record one
+(``nets.dataset_extras``), since a net predicts within what it was trained on. Torn-out fibres widen a
+groove past the gouge (the workshop's widest, 3.35 times, in pine); five tools is no groove that gouge cut."""
+NAME_DIGITS_REL = 1e-5
+"""How closely a size a tool's name states (written with 6 significant digits, the format spec "g")
+must match the tool's own."""
 MAX_ORIGIN_MM = 10000.0
 """|origin_mm| of a plan's work object, each axis, as the CLI's ``--board-origin-mm``."""
 
@@ -123,8 +132,22 @@ def check_robot(robot):
                            f"[{-MAX_HEADING_DEG:g}, {MAX_HEADING_DEG:g}] deg")
 
 
+def check_tool_name(tool):
+    """A tool named as ``Gouge.sweep9`` or ``Gouge.of_size`` names it (``gouge-9-20``) must be that size:
+    the workshop takes a known name for that gouge, and a reader takes the name for what it says."""
+    stated = size_in_name(tool.get("name", ""))
+    if stated is None:
+        return
+    if not all(math.isclose(tool[key], size, rel_tol=NAME_DIGITS_REL) for key, size in zip(("width_mm", "radius_mm"),
+                                                                                           stated)):
+        raise PlannerError(f"name in plan tool is {shown(tool['name'])}, a gouge {stated[0]:g} mm wide of radius "
+                           f"{stated[1]:g} mm, but the tool's width_mm is {tool['width_mm']!r} and radius_mm "
+                           f"{tool['radius_mm']!r}; a tool's name must state its size (or name it otherwise)")
+
+
 def check_frame(frame, where, board):
-    """One frame's fields: numbers, in their ranges, and on ``board``'s footprint."""
+    """One frame's fields: numbers, in their ranges, and on ``board``'s footprint (against its tool:
+    `check_tool_reach`)."""
     if not isinstance(frame, dict):
         raise PlannerError(f"{where} is not an object")
     for key in FRAME_FIELDS:
@@ -148,7 +171,6 @@ def check_frame(frame, where, board):
                            f"{MAX_FEED_MM_S:g}] mm/s")
     if frame["target_length_mm"] <= 0:
         raise PlannerError(f"target_length_mm in {where} is {frame['target_length_mm']!r}; it must be > 0 mm")
-    _check_predicted(frame.get("predicted"), where)
 
 
 def check_cut(frames, cut_id, board):
@@ -280,9 +302,24 @@ def _check_descent(frames, cut_id):
                                f"{after['tool_angle_deg']:g} deg (steeper, the gouge's heel ploughs in before its edge)")
 
 
-def _check_predicted(predicted, where):
+def check_tool_reach(frame, where, board, tool):
+    """A frame against its tool, once it is known to be on its board and above its floor: no deeper than
+    the gouge's radius (past it no part of the edge is above the wood and the shank ploughs), and what
+    the nets predicted, where given: see `_check_predicted`."""
+    # A flatter gouge's wings are buried sooner (its wing depth); the workshop judges that as a stall.
+    if frame["depth_mm"] > tool["radius_mm"]:
+        raise PlannerError(f"depth_mm in {where} is {frame['depth_mm']!r}; it must be <= the tool's radius_mm "
+                           f"{tool['radius_mm']:g} mm (deeper, the whole edge is buried and the shank ploughs)")
+    _check_predicted(frame, where, board, tool)
+
+
+def _check_predicted(frame, where, board, tool):
     """What the nets predicted, where given: numbers, probabilities in [0, 1], sizes not below 0 (less
-    the undershoot of a regression net). Other keys are left to the finite-number check."""
+    the undershoot of a regression net) and within what the wood and the tool allow: a depth within the
+    wood under the surface the cut meets, a width of at most `MAX_PREDICTED_WIDTH_OVER_TOOL` tools, a
+    carved length at most the commanded one and a split run out to the board's far corner. Other keys are
+    left to the finite-number check."""
+    predicted = frame.get("predicted")
     if predicted is None:
         return
     where = f"predicted of {where}"
@@ -298,6 +335,15 @@ def _check_predicted(predicted, where):
         if key in PREDICTED_SIZES and value < -PREDICTION_UNDERSHOOT_MM:
             raise PlannerError(f"{key} in {where} is {value!r}; it must be >= {-PREDICTION_UNDERSHOOT_MM:g} mm "
                                "(a size, less a net's undershoot of 0)")
+    highest = {"depth_mm": (board["thickness_mm"] - frame.get("surface_mm", 0.0),
+                            "the wood under the surface the cut meets"),
+               "width_mm": (MAX_PREDICTED_WIDTH_OVER_TOOL * tool["width_mm"],
+                            f"{MAX_PREDICTED_WIDTH_OVER_TOOL:g} times the tool's width_mm {tool['width_mm']:g}"),
+               "length_mm": (frame["target_length_mm"] + math.hypot(board["length_mm"], board["width_mm"]),
+                             "the commanded length, and a split run out across the board")}
+    for key, (high, meaning) in highest.items():
+        if _is_number(predicted.get(key)) and predicted[key] > high:
+            raise PlannerError(f"{key} in {where} is {predicted[key]!r}; it must be <= {high:g} mm ({meaning})")
 
 
 def number(mapping, key, where):

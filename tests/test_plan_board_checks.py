@@ -25,7 +25,7 @@ def changed(edit):
 
 
 @pytest.mark.parametrize("edit, reason", [
-    (lambda p: p["cuts"][0]["frames"][2].update(depth_mm=100.0),
+    (lambda p: p["cuts"][0]["frames"][2].update(surface_mm=99.0),   # a cut deeper than the gouge: test_probe5_inputs
      "frame 2 of cut 'c1' cuts 100 mm below the board's top; the board is 40 mm thick and a cut must leave 2 mm"),
     (lambda p: p["cuts"][0]["frames"][1].update(surface_mm=38.5),
      "frame 1 of cut 'c1' cuts 39.5 mm below the board's top"),
@@ -43,16 +43,16 @@ def test_a_plan_at_odds_with_its_board_is_refused_as_it_is_read(edit, reason):
     assert reason in str(refused.value)
 
 
-def test_the_floor_is_the_only_depth_limit():
-    deepest = PLAN["board"]["thickness_mm"] - BOARD_FLOOR_MM
-    Plan.from_dict(changed(lambda p: p["cuts"][0]["frames"][0].update(depth_mm=deepest)))
+def test_the_floor_is_the_only_limit_of_the_edges_depth_below_the_top():
+    deepest = PLAN["board"]["thickness_mm"] - BOARD_FLOOR_MM   # the cut into its surface is held to the gouge
+    Plan.from_dict(changed(lambda p: p["cuts"][0]["frames"][0].update(surface_mm=deepest - 1.0)))
 
 
 @pytest.mark.parametrize("command", [["rapid", "--out", "{folder}/p.mod"], ["check-rapid", "{folder}/p.mod", "--plan"],
                                      ["evaluate", "--target", "pattern:flutes"]])
 def test_every_command_refuses_a_plan_100_mm_into_a_40_mm_board(tmp_path, command):
     path = tmp_path / "plan.json"
-    path.write_text(json.dumps(changed(lambda p: p["cuts"][0]["frames"][2].update(depth_mm=100.0))))
+    path.write_text(json.dumps(changed(lambda p: p["cuts"][0]["frames"][2].update(surface_mm=99.0))))
     (tmp_path / "p.mod").write_text("MODULE p\nENDMODULE\n")
     argv = [a.format(folder=tmp_path) for a in command]
     argv = argv[:1] + ([str(path)] if argv[0] != "check-rapid" else []) + argv[1:] + \

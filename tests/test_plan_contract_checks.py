@@ -118,8 +118,11 @@ def test_a_plan_breaking_contract_2_is_refused_in_one_line(edit, reason):
 
 def test_a_plan_within_every_rule_is_read():
     assert Plan.from_dict(PLAN).n_frames == 4
-    # Keys a reader does not know only add (contract 2: more fields may be added).
-    Plan.from_dict(changed(lambda p: (p.update(zzz=1), p["board"].update(colour="red"), frame(0)(p).update(spin=3))))
+    # Keys a reader does not know only add (contract 2: more fields may be added); a near spelling of a known
+    # key is refused as its typo (tests/test_probe5_inputs.py).
+    Plan.from_dict(changed(lambda p: (p.update(zzz=1), p["board"].update(colour="red"), frame(0)(p).update(spin=3),
+                                      frame(0)(p)["predicted"].update(p_roughness=0.2),
+                                      frame(0)(p).update(measured={"depth_mm": 1.0}))))
     # A curve's frames lead their travel within the limit; a net's prediction of nothing may undershoot 0.
     Plan.from_dict(changed(lambda p: (frame(1)(p).update(heading_deg=44.0, grain_angle_deg=44.0),
                                       frame(0)(p)["predicted"].update(depth_mm=-0.5))))

@@ -48,11 +48,11 @@ def plan_dict(frames):
 
 def test_a_dive_steeper_than_the_shaft_is_refused_and_a_gentle_one_read():
     frames = copy.deepcopy(list(FRAMES))
-    frames[2]["depth_mm"] = 37.9   # the probe's pit: 36.9 mm down over 5 mm
+    frames[2]["surface_mm"] = 36.9   # the probe's pit: 36.9 mm down over 5 mm (as a chip, past the gouge)
     with pytest.raises(PlannerError, match=r"frame 2 of cut 'c1' goes 36.9 mm deeper than frame 1 over 5 mm, a 82.3 deg "
                                            r"dive; the edge may go down at most at the tool angle, 30 deg"):
         Plan.from_dict(plan_dict(frames))
-    frames[2]["depth_mm"] = 3.5    # 26.6 deg, within the 30 deg shaft
+    frames[2]["surface_mm"] = 2.5    # 26.6 deg, within the 30 deg shaft
     assert Plan.from_dict(plan_dict(frames)).n_frames == 5
 
 

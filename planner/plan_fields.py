@@ -1,0 +1,97 @@
+"""What a plan may name: its keys, its text and its planner, held as it is read (``Plan.from_dict``).
+
+Contract 2 lets a writer add fields (``DESIGN.md``: "More fields may be added"), so a key this release
+does not know is kept unread, not refused. A key that is a near spelling of a known one is refused,
+naming the one it likely means: a typo of an optional key (``surfce_mm``, ``pas``, ``wood_sed``) would
+otherwise leave what it meant at its default and carve elsewhere than the file says. The nets' outputs
+under ``predicted`` and the measurements under ``measured`` are the bundle's and the scan's to name,
+so their keys are not looked at here (their numbers are checked).
+"""
+
+import difflib
+import unicodedata
+
+from planner.errors import PlannerError
+from planner.plan_checks import FRAME_FIELDS, shown
+
+TOP_KEYS = ("version", "units", "simulated_predictions", "planner", "board", "tool", "cuts", "notes", "robot")
+BOARD_KEYS = ("length_mm", "width_mm", "thickness_mm", "grain_direction_deg", "species", "wood_seed")
+TOOL_KEYS = ("name", "width_mm", "radius_mm")
+CUT_KEYS = ("id", "pass", "frames")
+FRAME_KEYS = FRAME_FIELDS + ("surface_mm", "predicted", "measured")
+NOTE_KEYS = ("stroke", "action", "reason")
+ROBOT_KEYS = ("variant", "workobject")
+WORKOBJECT_KEYS = ("origin_mm", "yaw_deg")
+MAX_PLANNER_CHARACTERS = 100
+"""The longest ``planner`` name read: a name (``learned``, ``reconstructed``, another program's), not a text."""
+TYPO_CUTOFF = 0.85
+"""How alike (difflib's ratio, case aside) an unknown key and a known one must be for the unknown key to be
+taken for a typo and refused: a letter swapped, missing or doubled (``dpeth_mm`` 0.88, ``pas`` 0.86,
+``surfce_mm`` 0.95, ``feed_mm`` 0.88). A field a writer adds with a name of its own stays under it, and is
+kept (``depth_std_mm`` against ``depth_mm`` 0.80, ``colour`` against ``species`` 0.15)."""
+UNSEEN_CATEGORIES = ("Cc", "Cf", "Zl", "Zp")
+"""Unicode categories refused in a plan's text: control characters (a newline or escape that reaches a
+terminal, a log line or a RAPID comment), format characters (bidirectional overrides that show text in
+another order) and line and paragraph separators."""
+
+
+def check_keys(section, known, where):
+    """Refuse a key of the mapping ``section`` that is not in ``known`` but spelt within `TYPO_CUTOFF` of a
+    known key, naming it, ``where`` it is, and the key it likely misspells. Other unknown keys are kept.
+
+    Examples
+    --------
+    >>> check_keys({"id": "c1", "colour": "red"}, CUT_KEYS, "cut 'c1'")   # a field a writer added
+    >>> check_keys({"id": "c1", "pas": 1}, CUT_KEYS, "cut 'c1'")
+    Traceback (most recent call last):
+    ...
+    planner.errors.PlannerError: cut 'c1' has the key 'pas', which contract 2 does not define there; did you mean 'pass'? ...
+    """
+    for key in section:
+        if key in known:
+            continue
+        close = difflib.get_close_matches(str(key).lower(), known, n=1, cutoff=TYPO_CUTOFF)
+        if close:
+            raise PlannerError(f"{where} has the key {shown(key)}, which contract 2 does not define there; did you "
+                               f"mean {close[0]!r}? A key this reader does not know is kept unread, so a misspelt "
+                               f"one would leave {close[0]!r} at its default (the keys there are {', '.join(known)})")
+
+
+def check_text(value, what, where):
+    """Refuse text holding a character of `UNSEEN_CATEGORIES`, naming it and its position."""
+    for k, character in enumerate(value):
+        if unicodedata.category(character) in UNSEEN_CATEGORIES:
+            raise PlannerError(f"{what} in {where} holds {unicodedata.name(character, 'the control character')} "
+                               f"(U+{ord(character):04X}) at character {k}: {shown(value)}; plan text must be "
+                               "printable, as it reaches terminals, logs and RAPID comments")
+
+
+def check_planner(data):
+    """The plan's ``planner``, if given: printable text of at most `MAX_PLANNER_CHARACTERS`. Contract 2 has
+    no ``planner``; this project writes its planners' names there and another program may write its own,
+    so the name is not held to a list. Returns it, ``unknown`` when absent."""
+    planner = data.get("planner", "unknown")
+    if not isinstance(planner, str) or not planner or len(planner) > MAX_PLANNER_CHARACTERS:
+        raise PlannerError(f"planner of the plan is {shown(planner)}; it must be a name, text of 1 to "
+                           f"{MAX_PLANNER_CHARACTERS} characters")
+    check_text(planner, "planner", "the plan")
+    return planner
+
+
+def check_notes(notes) -> tuple:
+    """The plan's ``notes``: a list of objects of `NOTE_KEYS`, their text printable. Returns them as a tuple."""
+    if not isinstance(notes, list):
+        raise PlannerError(f"notes of the plan is {shown(notes)}; it must be a list of objects with "
+                           f"{', '.join(NOTE_KEYS)}")
+    for k, note in enumerate(notes):
+        where = f"note {k} of the plan"
+        if not isinstance(note, dict):
+            raise PlannerError(f"{where} is {shown(note)}; a note is an object with {', '.join(NOTE_KEYS)}")
+        check_keys(note, NOTE_KEYS, where)
+        for key, value in note.items():
+            if value is not None and not isinstance(value, str):
+                raise PlannerError(f"{key} in {where} is {shown(value)}; it must be text (or null for a note on "
+                                   "the whole plan)")
+            if value is not None:
+                check_text(value, key, where)
+    return tuple(notes)
