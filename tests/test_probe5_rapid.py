@@ -4,16 +4,21 @@ The modules are the fourth probe's two-cut program (``test_probe4_rapid``), edit
 edited it: a frame target moved across the board, a work object whose oframe moves every target while
 its uframe still reads as the plan's, a main that moves nothing, data of a type the checker does not
 read, a program named .prg or .sys, a part of a program checked alone or a part that is a pipe, and a
-board thickness given beside a plan of another. Each test asserts the one-line message and its check.
+board thickness given beside a plan of another; a robconf out of range or not whole, blamed on the
+pose; two statements on a line, a tab or a lower-case keyword, blamed by rapidchecker on indentation
+or a missing ';'; and a fan of calls ending in a move. Each test asserts the one-line message and its
+check.
 """
 
 import dataclasses
 import os
 import re
+import time
 
 import pytest
 
 from planner.cli import main
+from planner.rapid.calls import MAX_RUN_CALLS
 from planner.rapid.checker import check_rapid
 from planner.rapid.reader import RapidSyntaxError
 from planner.rapid.writer import RapidSettings, rapid_program
@@ -143,3 +148,66 @@ def test_the_cli_refuses_both_thicknesses_in_one_line(tmp_path, capsys):
                  "--board-thickness-mm", "60"]) == 1
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "given as 60 mm (--board-thickness-mm), but the plan's board is 40 mm thick" in err
+
+
+# ---- messages that named the wrong cause -----------------------------------------------------------
+
+TARGET = "c0001_001 := [[60, 100, -1], [0, 0.8660254, 0, 0.5], [-1, 0, 0, 0]"
+
+
+@pytest.mark.parametrize("robconf, message", [
+    ("[-1, 0, 0, 9]", "robconf cfx is 9; it must be 0 to 7, one of the eight arm configurations ABB numbers for the "
+                      "IRB 1600"),
+    ("[-1, 0, 0, -1]", "robconf cfx is -1; it must be 0 to 7, one of the eight arm configurations ABB numbers for the "
+                       "IRB 1600"),
+    ("[-1, 0, 0.5, 0]", "robconf cf6 is 0.5; cf1, cf4, cf6 and cfx must be whole numbers"),
+    ("[-1, 0, TRUE, 0]", "robconf is [-1, 0, TRUE, 0]; a robtarget's robconf must be [cf1, cf4, cf6, cfx], four whole "
+                         "numbers"),
+    ("[-1, 0, 0]", "robconf is [-1, 0, 0]; a robtarget's robconf must be [cf1, cf4, cf6, cfx], four whole numbers"),
+])
+def test_a_bad_robconf_is_named_as_such_not_as_a_pose_out_of_reach(robconf, message, tmp_path):
+    text = edited(TARGET, TARGET.replace("[-1, 0, 0, 0]", robconf))
+    assert issues(report_on(text, tmp_path)) == [("data", f"robtarget c0001_001 (probe.mod line "
+                                                          f"{line_of(text, 'c0001_001 :=')}) {message}")]
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("    Cut0001;\n", "    Cut0001; Cut0001;\n",
+     "'Cut0001' after the ';' that ends Cut0001 on the same line; carve rapid writes one statement or declaration a "
+     "line (column 14)"),
+    ("  CONST speeddata vAir := [100, 500, 5000, 1000];", "  CONST speeddata vAir := [100, 500, 5000, 1000]; CONST",
+     "'CONST' after the ';' that ends the declaration of vAir on the same line; carve rapid writes one statement or "
+     "declaration a line (column 51)"),
+    ("    MoveL c0001_000", "\tMoveL c0001_000",
+     "a tab in the indentation; carve rapid indents with spaces, two a level (rapidchecker counts a tab as 8 columns, "
+     "and would name it as bad indentation) (column 1)"),
+    ("  ENDPROC", "  EndProc",
+     "'EndProc' is the keyword ENDPROC not in upper case; carve rapid writes keywords in upper case, the only case "
+     "rapidchecker reads them in (column 3)"),
+])
+def test_line_structure_the_grammar_check_blames_on_indentation_is_named_by_the_reader_first(old, new, message,
+                                                                                            tmp_path):
+    text = edited(old, new)
+    found = issues(report_on(text, tmp_path))
+    assert found[0] == ("syntax", f"probe.mod line {line_of(text, new.lstrip())}: syntax: {message}"), found
+
+
+def test_a_statement_over_two_lines_is_still_read(tmp_path):
+    text = edited("    MoveL c0001_000, vFeed15_0, fine,", "    MoveL c0001_000, vFeed15_0,\n      fine,")
+    report = report_on(text, tmp_path)
+    assert report.is_success(), report.summary()
+
+
+# ---- calls in a wide fan-out -----------------------------------------------------------------------
+
+def test_a_fan_of_calls_ending_in_a_move_is_refused_by_the_call_bound_in_one_line(tmp_path):
+    """Thirty routines each calling the next three times, the last one moving: 3^29 moves from 2 kB."""
+    fan = "".join(f"  PROC Fan{k}()\n" + f"    Fan{k + 1};\n" * 3 + "  ENDPROC\n\n" for k in range(29))
+    fan += "  PROC Fan29()\n    MoveL c0001_000, vFeed15_0, fine, tGouge \\WObj:=wBoard;\n  ENDPROC\n\n"
+    text = edited("\n  PROC Cut0001()", "\n" + fan + "  PROC Cut0001()", edited(CALLS, "    Fan0;\n" + CALLS))
+    started = time.perf_counter()
+    found = issues(report_on(text, tmp_path))
+    assert time.perf_counter() - started < 10.0
+    assert found == [("structure", f"PROC main calls Fan0, call 1 from main, and Fan0 makes more than {MAX_RUN_CALLS} "
+                                   f"calls in turn; the checker follows at most {MAX_RUN_CALLS} calls from main, and "
+                                   "checks no move")]

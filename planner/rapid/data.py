@@ -34,6 +34,12 @@ LAYOUTS = {
     "zonedata": (("bool",) + ("num",) * 6, "[finep, pzone_tcp, pzone_ori, pzone_eax, zone_ori, zone_leax, zone_reax]"),
 }
 """Each motion data type's value layout, and that layout in words for messages."""
+ROBTARGET_FIELDS = ("trans", "rot", "robconf", "extax")
+ROBTARGET_WORDS = ("[x, y, z], three numbers", "[q1, q2, q3, q4], four numbers",
+                   "[cf1, cf4, cf6, cfx], four whole numbers", "[eax_a, ..., eax_f], six numbers")
+"""A robtarget's four parts, and each part's layout in words, for messages."""
+MAX_CFX = 7
+"""The largest cfx: ``4 a + 2 b + c`` of three yes-or-no questions (``robconf``; ABB's confdata, rows 0 to 7)."""
 ZONE_FIELDS = (("pzone_tcp", "mm"), ("pzone_ori", "mm"), ("pzone_eax", "mm"), ("zone_ori", "deg"),
                ("zone_leax", "mm"), ("zone_reax", "deg"))
 """A zonedata's sizes after finep, with their units. Each is a size, so >= 0, and the reorientation and
@@ -130,14 +136,21 @@ def typed(declaration: Declaration):
         raise RapidDataError(f"{at}: {declaration.type} is no data type this checker reads; carve rapid declares "
                              f"only {', '.join(LAYOUTS)}")
     layout, words = LAYOUTS[kind]
+    if kind == "robtarget" and isinstance(value, tuple) and len(value) == len(layout):
+        for field, item, part, part_words in zip(ROBTARGET_FIELDS, value, layout, ROBTARGET_WORDS):
+            if not _fits(item, part):   # named alone: the whole 18-number target hides which part is wrong
+                raise RapidDataError(f"{at} {field} is {_text(item)}; a robtarget's {field} must be {part_words}")
     if not _fits(value, layout):
         raise RapidDataError(f"{at} is {_text(value)}; a {kind} must be {words}")
     if kind == "robtarget":
-        conf = value[2]
-        if not all(float(c).is_integer() for c in conf):
-            raise RapidDataError(f"{at} robconf is {_text(conf)}; cf1, cf4, cf6 and cfx must be whole numbers")
+        for field, c in zip(("cf1", "cf4", "cf6", "cfx"), value[2]):
+            if not c.is_integer():
+                raise RapidDataError(f"{at} robconf {field} is {c:g}; cf1, cf4, cf6 and cfx must be whole numbers")
+        if not 0 <= value[2][3] <= MAX_CFX:   # else read as bits, 9 would pass as 1 and -1 as 7
+            raise RapidDataError(f"{at} robconf cfx is {value[2][3]:g}; it must be 0 to {MAX_CFX}, one of the eight "
+                                 "arm configurations ABB numbers for the IRB 1600")
         _check_unit(value[1], f"{at} orientation")
-        return Robtarget(declaration.name, np.array(value[0]), np.array(value[1]), tuple(int(c) for c in conf),
+        return Robtarget(declaration.name, np.array(value[0]), np.array(value[1]), tuple(int(c) for c in value[2]),
                          value[3], at)
     if kind == "speeddata":
         return SpeedData(declaration.name, *value, at)

@@ -1,6 +1,6 @@
 """Reading RAPID modules back: the subset of RAPID that ``carve rapid`` writes, parsed as RAPID.
 
-The grammar read (RAPID kernel syntax, keywords in any case since RAPID is case-insensitive)::
+The grammar read (RAPID kernel syntax)::
 
     module     MODULE name [(options)]  {data}  {routine}  ENDMODULE
     data       [LOCAL|TASK] CONST|PERS|VAR type name [:= value] ;
@@ -9,7 +9,10 @@ The grammar read (RAPID kernel syntax, keywords in any case since RAPID is case-
     argument   value | \\option[:= value]
     value      number | - number | "string" | TRUE | FALSE | name | [value {, value}]
 
-Comments (``!`` to the end of the line) are skipped. Anything else (expressions, IF, loops,
+Comments (``!`` to the end of the line) are skipped. Keywords must be in upper case, and each
+statement and declaration on a line of its own, indented with spaces (RAPID reads them otherwise too,
+but rapidchecker does not, and would name the wrong cause: a keyword's case as a missing ``;``, a
+second statement or a tab as bad indentation). Anything else (expressions, IF, loops,
 assignments, routines with parameters) is refused with the line and column it is on: the checker
 re-checks this project's own modules, and says so rather than guess at code it does not read. So
 are, though some are RAPID, what ``carve rapid`` never writes and a reader could misread:
@@ -186,6 +189,13 @@ class _Parser:
             if kind == "bad_number":
                 self.fail(f"{match.group()!r} is not a number this reader reads: carve writes ASCII decimal digits, an "
                           "optional point and an exponent (no hex, no '_' between digits)", at)
+            if kind == "space" and position == line_start and "\t" in match.group() \
+                    and text[match.end():match.end() + 1] not in ("!", "\n", ""):   # rapidchecker skips comments
+                self.fail("a tab in the indentation; carve rapid indents with spaces, two a level (rapidchecker "
+                          "counts a tab as 8 columns, and would name it as bad indentation)", at)
+            if kind == "name" and match.group().upper() in RESERVED_WORDS and not match.group().isupper():
+                self.fail(f"{match.group()!r} is the keyword {match.group().upper()} not in upper case; carve rapid "
+                          "writes keywords in upper case, the only case rapidchecker reads them in", at)
             if kind == "newline":
                 line, line_start = line + 1, match.end()
             elif kind not in ("space", "comment"):
@@ -219,6 +229,14 @@ class _Parser:
     def expect(self, symbol: str, what: str):
         if not self.accept(symbol):
             self.fail(f"expected {symbol!r} {what}, found {self.peek()[1]!r}")
+
+    def end_of_line(self, what: str):
+        """Refuse a token after the ``;`` just taken on its line: one statement or declaration a line, as
+        carve rapid writes them (rapidchecker would name the second as badly indented)."""
+        line = self.tokens[self.i - 1][2]
+        if self.peek()[0] != "end" and self.peek()[2] == line:
+            self.fail(f"{self.peek()[1]!r} after the ';' that ends {what} on the same line; carve rapid writes one "
+                      "statement or declaration a line")
 
     def keyword(self, word: str, what: str):
         if not self.is_keyword(word):
@@ -267,6 +285,7 @@ class _Parser:
         name = self.identifier(f"the {type_name}")
         value = self.value() if self.accept(":=") else None
         self.expect(";", f"after the declaration of {name}")
+        self.end_of_line(f"the declaration of {name}")
         return Declaration(storage, type_name, name, value, line, self.path)
 
     def routine(self, local: int) -> Routine:
@@ -300,6 +319,7 @@ class _Parser:
                 arguments.append(self.value())
             if not (self.accept(",") or self.peek()[:2] in (("symbol", ";"), ("symbol", "\\"))):
                 self.fail(f"expected ',' or ';' in {name}, found {self.peek()[1]!r}")
+        self.end_of_line(name)
         return Statement(name, tuple(arguments), tuple(options), line)
 
     def value(self, depth: int = 0):
