@@ -6,8 +6,12 @@ pass carves towards there (its floor): the centre lines of the region's deepest 
 within a quarter of the deepest floor nearby), thinned to a skeleton, traced, smoothed and moved
 across onto the middle of the floor. Not the lines of what the pass removes: on a pass after the
 first that is the stock the earlier passes left, whose middle is off the groove's wherever they
-carved off it. Strokes are laid along them: one stroke per line where that reaches every
-pixel of the region (a groove of the gouge's own section takes one), and lines offset to either
+carved off it. Where that band breaks into pieces shorter than a cut (a row of overlapping
+scoops, shallower where one meets the next), the lines run instead along the valleys' bottoms: where
+the floor bends across more tightly than along, at its deepest across, found between pixels.
+Strokes are laid along them: one stroke per line where that reaches every pixel of the region (a
+groove of the gouge's own section takes one), each asked for the pixels nearer it than any other
+line (so that a valley beside it does not set its depth), and lines offset to either
 side as well, at most a stepover apart (on odd passes half a spacing out of step, so that they
 run over the ridges the pass before left); a judge chooses between the two and the straight runs.
 
@@ -35,6 +39,12 @@ _SMOOTHING_PIXELS = 1.5
 """Standard deviation of the Gaussian that smooths a traced line, in pixels along it."""
 _RECENTRE_STEPS = 3
 """Times a traced line is moved onto the middle of the floor and smoothed again."""
+_BOTTOM_BEND = 0.25
+"""A valley's bottom line is traced where the floor bends across it at least this share of the
+gouge section's curvature (1 / radius)."""
+_BOTTOM_ELONGATION = 2.0
+"""... and, where it also bends down along it, at least this many times more tightly across (a line,
+not a bowl's centre)."""
 _ACROSS_DEG = 1.0
 """A heading this close to across the grain is taken as across it (deg)."""
 _EXTENSION_TURN_DEG = 30.0
@@ -88,7 +98,7 @@ def form_layouts(target, current, floor, rows, cols, stepover_mm, index, number,
         The ``"valley"`` layout (one stroke per line, every pixel of the region in its band;
         only where nine in ten of its pixels lie within the gouge's half width of a line), then
         the ``"offset"`` one; empty
-        where the region has no valley line ``min_cut_mm`` long
+        where the region has no valley line ``min_cut_mm`` long, of its deepest band or of its bottoms
         (a dish, whose deepest band is one point; a leftover a stroke or two long). A judge
         chooses between them (``targets.layout``).
 
@@ -122,15 +132,25 @@ def form_layouts(target, current, floor, rows, cols, stepover_mm, index, number,
     # the middle of the groove. On a first pass the two are the same.
     lines = _valley_lines(np.where(region, floor, 0.0), region, rows, cols, p, gouge.radius_mm)
     if not lines or max(length for _, _, length in lines) < settings.min_cut_mm:
+        # The deepest band breaks a valley whose floor rises and falls along it (a row of scoops
+        # that overlap) into pieces shorter than a cut; its bottom line runs on through them.
+        lines = _valley_lines(np.where(region, floor, 0.0), region, rows, cols, p, gouge.radius_mm, bottoms=True)
+    if not lines or max(length for _, _, length in lines) < settings.min_cut_mm:
         return ()   # no form to follow: a dish, a leftover a stroke or two long
     centres = [(points, closed) for points, closed, _ in lines]
     tree = cKDTree(np.concatenate([points for points, _ in centres]))
-    distance = tree.query(np.column_stack([(cols + 0.5) * p, (rows + 0.5) * p]))[0]
+    distance, nearest = tree.query(np.column_stack([(cols + 0.5) * p, (rows + 0.5) * p]))
     reach = float(distance.max()) + 0.5 * p
     lay = _Laying(target, current, wanted, gouge, settings, index, number)
     layouts = []
     if 2.0 * np.percentile(distance, 90) <= gouge.width_mm:   # wider, one stroke per line reaches too little
-        layouts.append(lay.layout("valley", [lay.frames(points, closed, 2.0 * reach) for points, closed in centres]))
+        # Each pixel is the work of the line nearest it: a band as wide as the farthest pixel from any
+        # line reaches, beside a line, into the next line's valley, and would cut this one as deep as that.
+        owner = np.repeat(np.arange(len(centres)), [len(points) for points, _ in centres])[nearest]
+        layouts.append(lay.layout("valley", [lay.frames(points, closed, 2.0 * reach, _own(wanted, current, rows[mine],
+                                                                                         cols[mine]))
+                                             for k, (points, closed) in enumerate(centres)
+                                             for mine in [owner == k]]))
     phase = 0.5 * (index % 2)
     n_lines = max(1, int(np.ceil(reach / stepover_mm - 0.5 + phase - 1e-9)))
     spacing = reach / (n_lines + 0.5 - phase)
@@ -145,6 +165,13 @@ def form_layouts(target, current, floor, rows, cols, stepover_mm, index, number,
     return tuple(layouts) + (lay.layout("offset", paths),)
 
 
+def _own(wanted, current, rows, cols):
+    """``wanted`` at the pixels ``rows, cols`` and what is removed so far elsewhere (asking for nothing)."""
+    own = current.depth_mm.copy()
+    own[rows, cols] = wanted[rows, cols]
+    return own
+
+
 @dataclass(frozen=True)
 class _PathFrames:
     """Frames every ``frame_spacing_mm`` along one path, with what their bands ask for."""
@@ -154,6 +181,7 @@ class _PathFrames:
     band_mm: float
     needed: np.ndarray
     limit: np.ndarray
+    wanted: np.ndarray | None = None   # what its band asks for, where not the region's floor
 
 
 class _Laying:
@@ -163,15 +191,16 @@ class _Laying:
         self.target, self.current, self.wanted = target, current, wanted
         self.gouge, self.settings, self.index, self.number = gouge, settings, index, number
 
-    def depths(self, xy, heading, band_mm):
-        return band_depths(self.target, self.current, self.wanted, xy[:, 0], xy[:, 1], heading, band_mm,
-                           self.gouge, self.settings)
+    def depths(self, xy, heading, band_mm, wanted=None):
+        return band_depths(self.target, self.current, self.wanted if wanted is None else wanted, xy[:, 0], xy[:, 1],
+                           heading, band_mm, self.gouge, self.settings)
 
-    def frames(self, points, closed, band_mm) -> _PathFrames:
+    def frames(self, points, closed, band_mm, wanted=None) -> _PathFrames:
+        """Frames along a path whose band asks for ``wanted`` (the region's floor where None)."""
         if closed:
             points = _start_across_the_grain(points, self.target.board.grain_direction_deg)
         xy, heading = _chord_frames(points, closed, self.settings.frame_spacing_mm)
-        return _PathFrames(xy, heading, band_mm, *self.depths(xy, heading, band_mm))
+        return _PathFrames(xy, heading, band_mm, *self.depths(xy, heading, band_mm, wanted), wanted)
 
     def layout(self, lines, paths) -> FormLayout:
         strokes, notes = [], []
@@ -199,7 +228,7 @@ class _Laying:
         half = 0.5 * settings.frame_spacing_mm
         ends = np.array([[x[0] - half * np.cos(heading[0]), y[0] - half * np.sin(heading[0])],
                          [x[-1] + half * np.cos(heading[-1]), y[-1] + half * np.sin(heading[-1])]])
-        end_needed, end_limit = self.depths(ends, heading[[0, -1]], path.band_mm)
+        end_needed, end_limit = self.depths(ends, heading[[0, -1]], path.band_mm, path.wanted)
         allowance = settings.sparse_overcut_mm
         depth = np.minimum(path.needed[frames], path.limit[frames] + allowance)
         heading_deg = np.mod(np.rad2deg(heading), 360.0)
@@ -235,8 +264,9 @@ def _with_the_grain(heading_rad, board):
     return [(piece, bool(sense[piece[0]] < 0)) for piece in np.split(np.arange(sense.size), cuts)], heading
 
 
-def _valley_lines(floor, region, rows, cols, p, radius_mm):
-    """The centre lines of the deepest band of the region's ``floor`` (mm, 0 outside the region):
+def _valley_lines(floor, region, rows, cols, p, radius_mm, bottoms=False):
+    """The centre lines of the deepest band of the region's ``floor`` (mm, 0 outside the region), or
+    with ``bottoms`` the lines along its valleys' bottoms (`_valley_bottoms`):
     ``(points (m, 2) mm, closed, length_mm)`` per line, the length before the line is carried on
     past its ends.
 
@@ -251,8 +281,16 @@ def _valley_lines(floor, region, rows, cols, p, radius_mm):
     box = np.s_[r0:int(rows.max()) + half + 2, c0:int(cols.max()) + half + 2]
     region, floor = region[box], floor[box]
     origin = np.array([c0, r0]) * p
-    nearby = ndimage.maximum_filter(np.where(region, floor, 0.0), size=2 * half + 1)
-    band = region & (floor >= (1.0 - _BAND_FRACTION) * nearby)
+    if bottoms:
+        band = region & ndimage.binary_dilation(_valley_bottoms(floor, p, radius_mm), np.ones((3, 3)))
+        # The bottoms of one valley, a pixel or two apart, enclose specks whose skeleton is a loop; a
+        # hole as wide as the gouge is the inside of a ring, and stays.
+        holes, n_holes = ndimage.label(ndimage.binary_fill_holes(band) & ~band)
+        small = np.flatnonzero(np.bincount(holes.ravel(), minlength=n_holes + 1)[1:] < (radius_mm / p) ** 2) + 1
+        band |= np.isin(holes, small)
+    else:
+        nearby = ndimage.maximum_filter(np.where(region, floor, 0.0), size=2 * half + 1)
+        band = region & (floor >= (1.0 - _BAND_FRACTION) * nearby)
     labels, _ = ndimage.label(band, structure=np.ones((3, 3)))
     lines = []
     for chain, closed in _trace(_thin(band)):
@@ -265,12 +303,42 @@ def _valley_lines(floor, region, rows, cols, p, radius_mm):
     out = []
     for points, closed, length, label in lines:
         if len(points) >= 2 and (length >= radius_mm or length == longest[label]):
-            points = _recentre(_smooth(points, closed, p), closed, floor, p, radius_mm)
+            points = _smooth(points, closed, p)
+            # The floor beside a bottom line may run on into the next valley (overlapping rows), whose
+            # weight would pull a centroid off this one; the bottom itself is found between pixels.
+            points = _to_bottom(points, closed, floor, p) if bottoms else _recentre(points, closed, floor, p, radius_mm)
             length = float(np.hypot(*np.diff(points, axis=0).T).sum()) if len(points) >= 2 else 0.0
             if length >= 2 * p:
                 points = points if closed else _extend(points, floor, p, radius_mm)
                 out.append((points + origin, closed, length))
     return out
+
+
+def _valley_bottoms(floor, p, radius_mm):
+    """Pixels on the bottom line of a valley: deepest across the floor's strongest bend, where that bend
+    is at least ``_BOTTOM_BEND`` as tight as the gouge's section and much tighter than the bend along it.
+
+    The deepest band alone breaks a valley whose floor rises and falls along it (a row of scoops
+    that overlap, each shallower where the next begins) into pieces each shorter than a cut; its
+    bottom line runs on through the shallow parts. The bend is the Hessian of the floor smoothed
+    over a pixel (a ridge detector in the sense of Eberly et al., "Ridges for image analysis", 1994).
+    """
+    smooth = ndimage.gaussian_filter(floor, 1.0)
+    gy, gx = np.gradient(smooth, p)
+    gyy, gyx = np.gradient(gy, p)
+    gxy, gxx = np.gradient(gx, p)
+    twist = 0.5 * (gxy + gyx)
+    mean, spread = 0.5 * (gxx + gyy), np.hypot(0.5 * (gxx - gyy), twist)
+    across, along = mean - spread, mean + spread          # the bends across and along the valley (1/mm)
+    angle = 0.5 * np.arctan2(2.0 * twist, gxx - gyy) + 0.5 * np.pi   # the direction of the bend across
+    rows, cols = np.indices(floor.shape)
+    step = [np.sin(angle), np.cos(angle)]
+    ahead = ndimage.map_coordinates(smooth, [rows + step[0], cols + step[1]], order=1, mode="nearest")
+    behind = ndimage.map_coordinates(smooth, [rows - step[0], cols - step[1]], order=1, mode="nearest")
+    # Along the valley the floor may bend either way: up into a dip between two scoops, which the
+    # bottom line runs through, or down less tightly than across (a bowl bends alike both ways).
+    bent = (across < -_BOTTOM_BEND / radius_mm) & (along > across / _BOTTOM_ELONGATION)
+    return bent & (smooth >= ahead) & (smooth >= behind)
 
 
 def _thin(mask):
@@ -397,6 +465,23 @@ def _recentre(points, closed, floor, p, reach_mm):
         shift = np.divide((weight * across).sum(axis=1), total, out=np.zeros(len(measured)), where=total > 0)
         shift = np.interp(np.arange(len(points)), measured, np.clip(shift, -p, p))
         points = _smooth(points + shift[:, None] * normal, closed, p)
+    return points
+
+
+def _to_bottom(points, closed, floor, p):
+    """The line moved across onto the deepest point of the floor, between pixels: each point by the
+    vertex of the parabola through the floor a pixel either side of it along its normal (a traced
+    pixel centre is up to half a pixel off the bottom, and a gouge cut that far off a valley of its
+    own section leaves one side short or overcuts the other)."""
+    for _ in range(_RECENTRE_STEPS):
+        t = _tangents(points, closed)
+        normal = np.column_stack([-t[:, 1], t[:, 0]])
+        at = points[:, None, :] + np.array([-p, 0.0, p])[None, :, None] * normal[:, None, :]
+        before, here, after = ndimage.map_coordinates(floor, [at[..., 1] / p - 0.5, at[..., 0] / p - 0.5],
+                                                      order=1, mode="nearest").T
+        bend = before - 2.0 * here + after   # < 0 at a bottom (the floor is the depth, deepest there)
+        shift = np.divide(0.5 * p * (before - after), bend, out=np.zeros(len(points)), where=bend < 0.0)
+        points = _smooth(points + np.clip(shift, -p, p)[:, None] * normal, closed, p)
     return points
 
 

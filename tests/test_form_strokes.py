@@ -221,3 +221,25 @@ def test_the_built_in_curved_groove_is_followed():
     straight, form = lay_out(target, settings=STRAIGHT), lay_out(target, settings=FORM)
     assert region_rmse(form, target) < 0.6 * region_rmse(straight, target)
     assert all(np.all(s.grain_angles_deg <= 90.0 + 1e-9) for s in form.strokes)
+
+
+def scoop_row(y_mm, phase_mm, depth_mm=2.5, board=Board(160, 80, 40), pixel_mm=2.0):
+    """Strokes of a row of short scoops (a half sine 40 mm long every 30 mm) along x at ``y_mm``."""
+    s = np.linspace(0.0, 40.0, 17)
+    return [Stroke.of_gouge(x0 + s, np.full_like(s, y_mm), depth_mm * np.sin(np.pi * s / 40.0), DEFAULT_GOUGE)
+            for x0 in np.arange(15.0 + phase_mm, board.length_mm - 55.0, 30.0)]
+
+
+def test_rows_of_overlapping_scoops_are_carved_along_their_bottoms():
+    # The deepest band of each row breaks at the shallow dips where scoops overlap (under a cut
+    # long); the bottom line runs through them, a pixel's fraction off the row's middle at most.
+    board = Board(160, 80, 40)
+    rows_y = (28.0, 40.0, 52.0)
+    target = carve(Heightfield.flat(board, 2.0), [s for k, y in enumerate(rows_y) for s in scoop_row(y, 15.0 * (k % 2))])
+    straight, form = lay_out(target, settings=STRAIGHT), lay_out(target, settings=FORM)
+    along_rows = [s for s in form.strokes if np.ptp(s.x_mm) > 60.0]
+    assert len(along_rows) == 3
+    assert sorted(float(np.abs(s.y_mm - np.array(rows_y)[:, None]).min(axis=0).max()) for s in along_rows)[-1] < 0.3
+    # as the built-in curved groove is followed (below), and in fewer strokes than the straight runs take
+    assert region_rmse(form, target) < 0.6 * region_rmse(straight, target)
+    assert len(form.strokes) < len(straight.strokes)
