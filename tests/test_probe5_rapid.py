@@ -174,10 +174,10 @@ def test_a_bad_robconf_is_named_as_such_not_as_a_pose_out_of_reach(robconf, mess
 @pytest.mark.parametrize("old, new, message", [
     ("    Cut0001;\n", "    Cut0001; Cut0001;\n",
      "'Cut0001' after the ';' that ends Cut0001 on the same line; carve rapid writes one statement or declaration a "
-     "line (column 14)"),
+     "line (rapidchecker would name the second as badly indented) (column 14)"),
     ("  CONST speeddata vAir := [100, 500, 5000, 1000];", "  CONST speeddata vAir := [100, 500, 5000, 1000]; CONST",
      "'CONST' after the ';' that ends the declaration of vAir on the same line; carve rapid writes one statement or "
-     "declaration a line (column 51)"),
+     "declaration a line (rapidchecker would name the second as badly indented) (column 51)"),
     ("    MoveL c0001_000", "\tMoveL c0001_000",
      "a tab in the indentation; carve rapid indents with spaces, two a level (rapidchecker counts a tab as 8 columns, "
      "and would name it as bad indentation) (column 1)"),

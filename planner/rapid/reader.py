@@ -236,7 +236,7 @@ class _Parser:
         line = self.tokens[self.i - 1][2]
         if self.peek()[0] != "end" and self.peek()[2] == line:
             self.fail(f"{self.peek()[1]!r} after the ';' that ends {what} on the same line; carve rapid writes one "
-                      "statement or declaration a line")
+                      "statement or declaration a line (rapidchecker would name the second as badly indented)")
 
     def keyword(self, word: str, what: str):
         if not self.is_keyword(word):
