@@ -211,3 +211,12 @@ def test_a_fan_of_calls_ending_in_a_move_is_refused_by_the_call_bound_in_one_lin
     assert found == [("structure", f"PROC main calls Fan0, call 1 from main, and Fan0 makes more than {MAX_RUN_CALLS} "
                                    f"calls in turn; the checker follows at most {MAX_RUN_CALLS} calls from main, and "
                                    "checks no move")]
+
+
+@pytest.mark.parametrize("name", ["carving.prg", "carving.sys", "carving"])
+def test_carve_rapid_writes_only_what_check_rapid_reads(tmp_path, capsys, name):
+    plan_path = tmp_path / "plan.json"
+    PLAN.save(plan_path)
+    assert main(["rapid", str(plan_path), "--out", str(tmp_path / name)]) != 0
+    assert f"--out {tmp_path / name} is not named .mod" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.json"]

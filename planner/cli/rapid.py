@@ -5,6 +5,7 @@ from pathlib import Path
 
 from planner.errors import PlannerError
 from planner.plan import Plan
+from planner.rapid.reader import MODULE_SUFFIX
 from planner.rapid.writer import ISO_REDUCED_SPEED_MM_S, RapidSettings, write_rapid
 from planner.cli.robot_options import add_robot_options, robot_cell
 from planner.cli import ranges
@@ -34,6 +35,10 @@ def add_parser(commands):
 
 def run(args):
     refuse_overwriting_plan(args.plan, args.out)
+    if Path(args.out).suffix.lower() != MODULE_SUFFIX:   # what check-rapid reads, and what a controller loads
+        raise PlannerError(f"--out {args.out} is not named {MODULE_SUFFIX}; the program is written as a RAPID "
+                           f"module, FILE{MODULE_SUFFIX} (parts FILE_2{MODULE_SUFFIX}, ...), as check-rapid and a "
+                           "controller's module loader read it (a .prg or .sys is another kind of file)")
     plan = Plan.load(args.plan)
     air = min(RapidSettings.air_speed_mm_s, args.max_speed_mm_s)   # a lower limit slows the air moves too
     settings = RapidSettings(max_speed_mm_s=args.max_speed_mm_s, air_speed_mm_s=air, max_lines=args.max_lines)
