@@ -361,6 +361,11 @@ def _read_csv(path: Path, source: str) -> tuple[list[str], list[tuple[str, ...]]
             if not header:
                 raise DatasetError(f"{source} is empty; contract 1 needs a header row naming the "
                                    "columns and at least one data row")
+            unnamed = [k for k, name in enumerate(header, start=1) if not name]
+            if unnamed:   # a trailing comma on every line makes one; its cells would be kept as a column ''
+                raise DatasetError(f"the header of {source} has no name for column {unnamed[0]} of {len(header)}"
+                                   f"{' (its last)' if unnamed[0] == len(header) else ''}; every column needs a name "
+                                   "(a comma at the end of each line makes an unnamed column)")
             repeated = sorted({name for name in header if header.count(name) > 1})
             if repeated:
                 raise DatasetError(f"the header of {source} names column {repeated[0]!r} more "

@@ -20,6 +20,12 @@ PER_CUT_EXTRAS = ("species", "tool", "board", "wood_seed", "outcome_source")
 """Extra columns that describe a whole cut: one stroke is made in one wood, with one tool, on one
 board, and measured one way, so they hold one value on every frame of a cut (as ``session`` does)."""
 
+NUMERIC_EXTRAS = {"x_mm": "mm", "y_mm": "mm", "heading_deg": "deg", "time_s": "s", "board_length_mm": "mm",
+                  "board_width_mm": "mm"}
+"""Extra columns that the workshop and the importer write as measured numbers, with their units: where a file
+holds one, every cell is a number, finite, or nan on every row of a cut (a cut from a dataset that had no such
+column, as `CutDataset.concat` fills it). A nan among a cut's values is a value lost, not a column absent."""
+
 OFF_BOARD_MM = MAX_WIDTH_MM / 2
 """How far a frame may lie outside the board (mm). A frame is the middle of the edge; a cut along
 the board's edge (a chamfer) holds it off the board by up to half the gouge's width, and no gouge is
@@ -55,6 +61,7 @@ def check_extras(columns: dict[str, np.ndarray], first: np.ndarray, where: Where
             refuse_first(printable_cells(values), lambda row, name=name, values=values: (
                 f"{name} in row {row + 1}{where.of(row)} is {values[row]!r}; it must be {PRINTABLE_TEXT}"))
     _check_per_cut(columns, first, where)
+    _check_numbers(columns, first, where)
     _check_positions(columns, where)
     _check_outcomes_against_tool(columns, where)
 
@@ -74,24 +81,49 @@ def _check_per_cut(columns: dict[str, np.ndarray], first: np.ndarray, where: Whe
             "must be the same on every row of a cut"))
 
 
-def _check_positions(columns: dict[str, np.ndarray], where: Where) -> None:
-    """``x_mm`` and ``y_mm`` in the board frame: from the corner at 0 to the board's size where the data
-    give it (``board_length_mm``, ``board_width_mm``), with ``OFF_BOARD_MM`` beyond either edge."""
-    for name, size_name in (("x_mm", "board_length_mm"), ("y_mm", "board_width_mm")):
+def _check_numbers(columns: dict[str, np.ndarray], first: np.ndarray, where: Where) -> None:
+    """`NUMERIC_EXTRAS` numbers, finite, nan only on a whole cut; per-cut numbers (``board``, ``wood_seed``)
+    finite or nan (the per-cut rule already holds nan to every row of the cut or none)."""
+    cut_id = columns["cut_id"]
+    for name in PER_CUT_EXTRAS:
+        values = columns.get(name)
+        if values is not None and values.dtype != object:
+            refuse_first(~np.isinf(values), lambda row, name=name, values=values: (
+                f"{name} in row {row + 1}{where.of(row)} is {float(values[row])!r}; it must be a finite number"))
+    for name, unit in NUMERIC_EXTRAS.items():
         if name not in columns:
             continue
         values = columns[name]
         if values.dtype == object:   # an extra is read as text where one of its cells is not a number
             numeric = np.fromiter((_is_number(value) for value in values), bool, len(values))
-            refuse_first(numeric, lambda row, name=name, values=values: (
-                f"{name} in row {row + 1}{where.of(row)} is {values[row]!r}; it must be a number (mm), the "
-                "frame's place in the board frame"))
+            refuse_first(numeric, lambda row, name=name, values=values, unit=unit: (
+                f"{name} in row {row + 1}{where.of(row)} is {values[row]!r}; it must be a number ({unit})"))
             values = values.astype(np.float64)
-        # nan is a place not known (a dataset concatenated with one that had no such column).
-        refuse_first(~np.isinf(values), lambda row, name=name, values=values: (
-            f"{name} in row {row + 1}{where.of(row)} is {float(values[row])!r}; it must be a finite number (mm)"))
+        refuse_first(~np.isinf(values), lambda row, name=name, values=values, unit=unit: (
+            f"{name} in row {row + 1}{where.of(row)} is {float(values[row])!r}; it must be a finite number ({unit})"))
+        unknown = np.isnan(values)
+        if not unknown.any():
+            continue
+        known_row = np.full(len(values), -1)   # a row of each cut with a value, by the cut's first row
+        given = np.flatnonzero(~unknown)[::-1]   # reversed, so that each cut keeps its first such row
+        known_row[first[given]] = given
+        lost = unknown & (known_row[first] >= 0)
+        refuse_first(~lost, lambda row, name=name, values=values, known=known_row[first]: (
+            f"{name} in row {row + 1}{where.of(row)} is nan, but cut {cut_id[row]!r} gives it on other rows "
+            f"({float(values[known[row]])!r} in row {known[row] + 1}); nan stands for a column the cut's dataset did "
+            "not have, so it must be nan on every row of the cut or on none"))
+
+
+def _check_positions(columns: dict[str, np.ndarray], where: Where) -> None:
+    """``x_mm`` and ``y_mm`` in the board frame: from the corner at 0 to the board's size where the data
+    give it (``board_length_mm``, ``board_width_mm``), with ``OFF_BOARD_MM`` beyond either edge; nan, a cut
+    whose place is not known, is held to nothing (`_check_numbers` has held it to whole cuts)."""
+    for name, size_name in (("x_mm", "board_length_mm"), ("y_mm", "board_width_mm")):
+        if name not in columns:
+            continue
+        values = columns[name]
         size = columns.get(size_name)
-        high = np.full(len(values), np.inf) if size is None or size.dtype == object else size + OFF_BOARD_MM
+        high = np.full(len(values), np.inf) if size is None else np.where(np.isnan(size), np.inf, size + OFF_BOARD_MM)
         on_board = np.isnan(values) | ((values >= -OFF_BOARD_MM) & ~(values > high))
         refuse_first(on_board, lambda row, name=name, values=values, high=high: (
             f"{name} in row {row + 1}{where.of(row)} is {float(values[row])!r}, off the board: it must be "

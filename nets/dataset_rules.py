@@ -218,10 +218,18 @@ def _converted(rule: ColumnRule, raw, where: Where) -> np.ndarray:
         mantissa = raw[row].lower().split("e")[0] if isinstance(raw[row], str) else ""
         if parsed[row] and values[row] == 0.0 and any(d in mantissa for d in "123456789"):
             return f"{_quoted(raw[row])} (0.0 as read: smaller than any double holds)"   # 1e-400 underflows
+        if parsed[row] and np.isinf(values[row]) and isinstance(raw[row], str) and "inf" not in raw[row].lower():
+            # 400 digits (or 1e400) read as inf: say what was written, not a word it does not hold
+            text = raw[row].strip()
+            written = _quoted(text) if len(text) <= 24 else f"{text[:12]!r}...{text[-4:]!r} ({len(text)} characters)"
+            return f"{written} (past the largest double, {np.finfo(np.float64).max:.3g})"
         return repr(float(values[row])) if parsed[row] and not misspelled[row] else _quoted(raw[row])
 
     if rule.is_count:
-        refuse_unless(parsed & rule.allows(values) & ~misspelled, shown, rule.requirement)
+        # a count past its bound (400 digits read as inf among them) is refused by the bound, not as no integer
+        refuse_first(parsed & rule.allows(values) & ~misspelled, lambda row: (
+            f"{rule.name} in row {row + 1}{where.of(row)} is {shown(row)}; it must be {rule.requirement}"
+            + (f" <= {rule.high:.0f}" if parsed[row] and values[row] > rule.high else "")))
     else:
         refuse_unless(parsed, shown, f"a number ({rule.unit})")
         refuse_unless(np.isfinite(values), shown, f"a finite number ({rule.unit})")
