@@ -58,3 +58,106 @@ def test_a_frame_of_400_digits_is_shown_as_written_and_held_to_the_bound(tmp_pat
     assert message.startswith(f"frame in row 1 (line 2 of {path}) is '999999999999'...'9999' (400 characters) (past "
                               "the largest double")
     assert message.endswith("it must be a non-negative integer <= 9007199254740992")
+
+
+# --- target files -------------------------------------------------------------------------------------------
+
+import json
+import struct
+
+from planner.cli import main
+from targets.errors import TargetError
+from targets.io import load_target, save_target
+from targets.patterns import pattern
+from cli_refusal import refusal
+
+
+def glb_with_json(path, edit):
+    """A GLB of a small target whose JSON chunk is ``edit(text)``, every length kept true to the file."""
+    save_target(pattern("groove", pixel_mm=10.0), path)
+    data = path.read_bytes()
+    json_length = struct.unpack("<I", data[12:16])[0]
+    text = edit(data[20:20 + json_length].decode().rstrip(" "))
+    chunk = text.encode() + b" " * (-len(text.encode()) % 4)
+    rest = data[20 + json_length:]
+    body = struct.pack("<I", len(chunk)) + b"JSON" + chunk + rest
+    path.write_bytes(data[:8] + struct.pack("<I", 12 + len(body)) + body)
+    return path
+
+
+def with_buffer_length(text, length):
+    document = json.loads(text)
+    document["buffers"][0]["byteLength"] = length
+    return json.dumps(document)
+
+
+@pytest.mark.parametrize("edit, reason", [
+    (lambda text: with_buffer_length(text, 2 ** 40), "buffer 0 of {src} claims a byteLength of 1099511627776, but the "
+                                                     "file's BIN chunk holds "),
+    (lambda text: text[:-1] + ',"buffers":[{"byteLength":1}]}', "the JSON chunk of {src} has the key 'buffers' twice "
+                                                                "in its top level"),
+    (lambda text: text[:-1] + ',"extras":' + "[" * 100_000 + "]" * 100_000 + "}",
+     "the JSON chunk of {src} nests arrays and objects deeper than 64 levels"),
+])
+def test_a_glb_whose_json_lies_about_its_layout_is_refused(tmp_path, edit, reason):
+    path = glb_with_json(tmp_path / "t.glb", edit)
+    with pytest.raises(TargetError) as refused:
+        load_target(path, pixel_mm=10.0)
+    assert str(refused.value).startswith(reason.format(src=path))
+    assert "RecursionError" not in str(refused.value)
+
+
+def test_a_true_glb_still_loads(tmp_path):
+    path = glb_with_json(tmp_path / "t.glb", lambda text: text)
+    assert load_target(path, pixel_mm=10.0).shape == (20, 30)
+
+
+@pytest.mark.parametrize("w, reason", [("0", "a weight w that is 0, a point at infinity"),
+                                       ("2", "a weight w that is not divided through here")])
+def test_an_obj_vertex_of_weight_other_than_1_is_refused(tmp_path, w, reason):
+    corners = [(0, 0, 0), (100, 0, -1), (100, 100, -1), (0, 100, 0)]
+    path = tmp_path / "w.obj"
+    path.write_text("".join(f"v {x} {y} {z} {w}\n" for x, y, z in corners) + "f 1 2 3\nf 1 3 4\n")
+    with pytest.raises(TargetError) as refused:
+        load_target(path, pixel_mm=4.0)
+    assert str(refused.value).startswith(f"line 1 of {path} ('v 0 0 0 {w}') gives vertex 1 {reason}")
+    path.write_text("".join(f"v {x} {y} {z} 1\n" for x, y, z in corners) + "f 1 2 3\nf 1 3 4\n")
+    assert load_target(path, pixel_mm=4.0).shape == (25, 25)
+
+
+@pytest.mark.parametrize("binary", [False, True])
+def test_a_ply_claiming_more_vertices_than_it_holds_names_the_counts(tmp_path, binary):
+    header = ("ply\nformat {} 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\nproperty float z\n"
+              "element face 2\nproperty list uchar int vertex_indices\nend_header\n")
+    corners = [0, 0, 0, 100, 0, -1, 100, 100, -1, 0, 100, 0]
+    path = tmp_path / "big.ply"
+    if binary:
+        faces = b"\x03" + struct.pack("<3i", 0, 1, 2) + b"\x03" + struct.pack("<3i", 0, 2, 3)
+        path.write_bytes(header.format("binary_little_endian").encode() + struct.pack("<12f", *corners) + faces)
+        held = "at least 48000000002 bytes, but the file holds 74 bytes"
+    else:
+        path.write_text(header.format("ascii") + "0 0 0\n100 0 -1\n100 100 -1\n0 100 0\n3 0 1 2\n3 0 2 3\n")
+        held = "one line each (4000000002 lines), but the file holds 6 lines"
+    with pytest.raises(TargetError) as refused:
+        load_target(path, pixel_mm=4.0)
+    assert str(refused.value).startswith(f"the header of {path} claims 4000000000 vertices and 2 faces, {held} of "
+                                         "data after its header")
+
+
+def test_a_png_named_npy_is_named_a_png_not_pickled_data(tmp_path, capsys):
+    png = save_target(pattern("groove", pixel_mm=10.0), tmp_path / "t.png")
+    disguised = tmp_path / "t.npy"
+    disguised.write_bytes(png.read_bytes())
+    message = refusal(["target", disguised, "--pixel-mm", "10", "--out", tmp_path / "o.npy"], capsys)
+    assert "(it is a PNG image)" in message and "pickle" not in message
+    assert not (tmp_path / "o.npy").exists()
+
+
+def test_a_file_name_holding_an_escape_is_shown_escaped(tmp_path, capsys):
+    missing = tmp_path / "bad\x1b[31m.npy"
+    message = refusal(["target", missing, "--pixel-mm", "4", "--out", tmp_path / "o.npy"], capsys)
+    assert "\x1b" not in message and "bad\\x1b[31m.npy" in message
+    garbage = tmp_path / "g\x1b]0;TITLE\x07.npy"
+    garbage.write_bytes(b"garbage")
+    message = refusal(["target", garbage, "--pixel-mm", "4", "--out", tmp_path / "o.npy"], capsys)
+    assert "\x1b" not in message and "\x07" not in message and "g\\x1b]0;TITLE\\x07.npy" in message

@@ -81,6 +81,30 @@ def load_target(source, pixel_mm: float | None = None, depth_mm: float | None = 
         from targets.patterns import pattern
         return pattern(source[len(PATTERN_PREFIX):], pixel_mm=pixel_mm, depth_mm=depth_mm, board=board)
     path = Path(source)
+    try:
+        return _read_file(path, pixel_mm, depth_mm, board, invert)
+    except TargetError as error:
+        if str(path).isprintable():
+            raise
+        # A name that does not print as itself (an escape, a NUL, a line break) would reach the terminal raw
+        # from every reader's message, which names the file as given: shown escaped instead.
+        raise TargetError(str(error).replace(str(path), shown_name(path))) from None
+
+
+def shown_name(path) -> str:
+    r"""A file name as a message shows it: as it is where it prints as itself, else as its ``repr``, every
+    control or format character escaped.
+
+    Examples
+    --------
+    >>> shown_name("relief.png"), shown_name("bad\x1b[31m.npy")
+    ('relief.png', "'bad\\x1b[31m.npy'")
+    """
+    text = str(path)
+    return text if text.isprintable() else repr(text)
+
+
+def _read_file(path: Path, pixel_mm, depth_mm, board, invert) -> Heightfield:
     if path.is_dir():   # before its suffix: a folder named like a file format is still no target file
         raise TargetError(f"target {path} is a folder, not a file; give a target file ({', '.join(READERS)}) or "
                           "pattern:NAME (carve batch plans every target in a folder)")

@@ -15,6 +15,7 @@ import numpy as np
 import trimesh
 
 from robot_model.files import atomic_output
+from robot_model.json_input import load_json
 from robot_model.tolerances import TOLERANCES
 from targets.board import Board
 from targets.errors import TargetError
@@ -31,6 +32,8 @@ PIXEL_ROUNDING = 1e-3
 #: A GLB file begins with a 12-byte header: magic "glTF", version and the file's total length in bytes,
 #: each a little-endian uint32 (glTF 2.0 specification, "Binary glTF Layout", Header).
 GLB_MAGIC = b"glTF"
+#: The chunk types of a GLB's first (JSON) and second (binary) chunks, as they stand in the file.
+GLB_JSON, GLB_BIN = b"JSON", b"BIN\x00"
 MAX_COORDINATE_MM = 1e6
 """Largest |coordinate| of a mesh target's corner: a kilometre from the board's corner is no carving, and
 trimesh's vertex merging casts coordinates to integers, which overflows (with numpy warnings) near 1e10 mm."""
@@ -177,9 +180,11 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
     """Read an STL, OBJ, PLY or GLB mesh (every geometry in it, placed by its scene graph) and sample it."""
     file_type = path.suffix.lower().lstrip(".")
     if file_type == "obj":
-        _check_obj_faces(path)
+        _check_obj_lines(path)
     elif file_type == "glb":
-        _check_glb_length(path)
+        _check_glb(path)
+    elif file_type == "ply":
+        _check_ply_counts(path)
     try:
         # Placing the geometries by the scene graph is part of the reading: a damaged file can parse
         # into geometry that cannot be placed (an OBJ vertex of one coordinate, say).
@@ -245,12 +250,26 @@ def _ascii_stl_problem(path) -> str | None:
     return None
 
 
-def _check_obj_faces(path) -> None:
-    """Refuse a face line naming vertex 0: OBJ counts vertices from 1 (or back from -1), and trimesh
-    reads a 0 as -1, the last vertex, so the face would be sampled as if it were whole."""
+def _check_obj_lines(path) -> None:
+    """Refuse what trimesh would read as something else: a face naming vertex 0 (OBJ counts vertices from 1,
+    or back from -1, and trimesh reads a 0 as -1, the last vertex, so the face would be sampled as if it were
+    whole), and a vertex with a weight ``w`` other than 1 (``v x y z w``: trimesh drops ``w``, so a point at
+    infinity, w = 0, or a point to be divided through by its w would be read as the plain x, y, z)."""
+    vertex = 0
     with open(path, "rb") as file:
         for number, raw in enumerate(file, start=1):
             words = raw.split()
+            if words[:1] == [b"v"]:
+                vertex += 1
+                # four numbers are x y z w; six (x y z r g b) carry a colour, which trimesh reads as one
+                if len(words) == 5 and _weight(words[4]) != 1.0:
+                    shown = raw.decode("ascii", errors="replace").strip()[:60]
+                    w = _weight(words[4])
+                    meaning = ("is no number" if w is None else "is 0, a point at infinity" if w == 0.0 else
+                               "is not divided through here")
+                    raise TargetError(f"line {number} of {path} ({shown!r}) gives vertex {vertex} a weight w that "
+                                      f"{meaning}; a target's OBJ vertices are points in mm: give x y z, or w = 1")
+                continue
             if words[:1] != [b"f"]:
                 continue
             for corner in words[1:]:
@@ -259,6 +278,62 @@ def _check_obj_faces(path) -> None:
                     shown = raw.decode("ascii", errors="replace").strip()[:60]
                     raise TargetError(f"line {number} of {path} ({shown!r}) names vertex 0; OBJ vertex indices "
                                       "start at 1 (or count back from -1)")
+
+
+#: Bytes of each PLY scalar type (PLY format, Greg Turk's specification and its sized aliases).
+PLY_TYPE_BYTES = {"char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort": 2, "int16": 2, "uint16": 2,
+                  "int": 4, "uint": 4, "int32": 4, "uint32": 4, "float": 4, "float32": 4, "double": 8, "float64": 8}
+#: How far into a PLY file its header is looked for (bytes); a header is a few hundred.
+PLY_HEADER_BYTES = 64 * 1024
+
+
+def _check_ply_counts(path) -> None:
+    """Refuse a PLY whose header claims more elements than its data holds: trimesh reads what is there and
+    names no mismatch, so 4,000,000,000 vertices claimed and 4 given would be refused as "no triangles".
+    An ASCII PLY holds one element a line; a binary one at least its scalar properties' bytes (and a list's
+    count) an element."""
+    with open(path, "rb") as file:
+        head = file.read(PLY_HEADER_BYTES)
+        end = head.find(b"end_header")
+        if not head.startswith(b"ply") or end < 0:
+            return   # not a PLY header trimesh would read: it says why
+        start = head.find(b"\n", end) + 1 or len(head)
+        elements, form = [], None
+        for line in head[:end].decode("ascii", errors="replace").splitlines():
+            words = line.split()
+            if words[:1] == ["format"] and len(words) > 1:
+                form = words[1]
+            elif words[:1] == ["element"] and len(words) == 3 and words[2].isdigit():
+                elements.append([words[1], int(words[2]), 0])
+            elif words[:1] == ["property"] and elements:
+                kind = words[2] if words[1:2] == ["list"] and len(words) > 2 else words[1] if len(words) > 1 else ""
+                elements[-1][2] += PLY_TYPE_BYTES.get(kind, 1)
+        if not elements:
+            return
+        file.seek(start)
+        if form == "ascii":
+            present, needed = sum(1 for line in file if line.strip()), sum(count for _, count, _ in elements)
+            need, hold = f"one line each ({needed} lines)", f"{present} lines"
+        else:
+            present, needed = path.stat().st_size - start, sum(count * size for _, count, size in elements)
+            need, hold = f"at least {needed} bytes", f"{present} bytes"
+    if needed > present:
+        claimed = " and ".join(f"{count} {_ply_plural(name, count)}" for name, count, _ in elements)
+        raise TargetError(f"the header of {path} claims {claimed}, {need}, but the file holds {hold} of data after "
+                          "its header; the counts of a PLY header must be those of its data")
+
+
+def _ply_plural(name: str, count: int) -> str:
+    plural = {"vertex": "vertices", "face": "faces"}.get(name, f"{name} elements")
+    return plural if count != 1 else {"vertex": "vertex", "face": "face"}.get(name, f"{name} element")
+
+
+def _weight(word: bytes) -> float | None:
+    """An OBJ vertex's w as a number (None for a word that is none: trimesh's own reader says what is wrong)."""
+    try:
+        return float(word)
+    except ValueError:
+        return None
 
 
 def _is_number(text: str) -> bool:
@@ -329,18 +404,57 @@ def _check_on_board(mesh: trimesh.Trimesh, grid: Heightfield, source: str) -> No
                       "the board frame (the origin at a corner of its top), and what lies off it would be dropped")
 
 
-def _check_glb_length(path) -> None:
-    """Refuse a GLB whose header's length is not the file's: by the glTF 2.0 specification it is the
-    total length of the file in bytes, and a file that lies about it is damaged or cut short."""
+def _check_glb(path) -> None:
+    """Refuse a GLB that lies about its own layout, before trimesh reads it (glTF 2.0 specification,
+    "Binary glTF Layout"): the header's length must be the file's; the JSON chunk is read as every JSON
+    input of the project is (:func:`robot_model.json_input.load_json`: nesting within 64 levels, no key
+    twice in an object); and each embedded buffer's ``byteLength`` must fit in the BIN chunk that holds it,
+    as each buffer view must fit in its buffer, or the geometry read is not the geometry the file claims."""
     with open(path, "rb") as file:
-        header = file.read(12)
-    if len(header) < 12 or header[:4] != GLB_MAGIC:
-        return   # not a GLB at all: trimesh says so in its own words
-    declared, actual = int.from_bytes(header[8:12], "little"), path.stat().st_size
-    if declared != actual:
-        raise TargetError(f"the GLB header of {path} gives the file's length as {declared} bytes, but the file is "
-                          f"{actual} bytes; the glTF 2.0 specification makes the header's length the total length "
-                          "of the file")
+        header = file.read(20)
+        if len(header) < 12 or header[:4] != GLB_MAGIC:
+            return   # not a GLB at all: trimesh says so in its own words
+        declared, actual = int.from_bytes(header[8:12], "little"), path.stat().st_size
+        if declared != actual:
+            raise TargetError(f"the GLB header of {path} gives the file's length as {declared} bytes, but the file is "
+                              f"{actual} bytes; the glTF 2.0 specification makes the header's length the total "
+                              "length of the file")
+        if len(header) < 20 or header[16:20] != GLB_JSON:
+            return   # trimesh refuses a GLB without its JSON chunk first
+        json_bytes = int.from_bytes(header[12:16], "little")
+        text = file.read(json_bytes)
+        binary = file.read(8)
+        binary_bytes = int.from_bytes(binary[:4], "little") if binary[4:8] == GLB_BIN else 0
+    try:
+        document = load_json(text.decode("utf-8"), f"the JSON chunk of {path}", TargetError)
+    except UnicodeDecodeError as error:
+        raise TargetError(f"the JSON chunk of {path} is not UTF-8 text ({error.reason} at byte {error.start}); "
+                          "the glTF 2.0 specification makes it UTF-8 JSON") from None
+    if not isinstance(document, dict):
+        return   # trimesh refuses a document that is no object
+    buffers = document.get("buffers") if isinstance(document.get("buffers"), list) else []
+    for k, buffer in enumerate(buffers):
+        if not isinstance(buffer, dict) or "uri" in buffer:
+            continue   # a buffer in another file is refused by the resolver
+        length = buffer.get("byteLength")
+        if not isinstance(length, int) or isinstance(length, bool) or length < 0 or length > binary_bytes:
+            raise TargetError(f"buffer {k} of {path} claims a byteLength of {str(length)[:40]}, but the file's BIN "
+                              f"chunk holds {binary_bytes} bytes; an embedded buffer must fit in the BIN chunk "
+                              "(glTF 2.0, Binary glTF Layout)")
+    views = document.get("bufferViews") if isinstance(document.get("bufferViews"), list) else []
+    for k, view in enumerate(views):
+        if not isinstance(view, dict) or not isinstance(view.get("buffer"), int):
+            continue
+        owner = view["buffer"]
+        if not 0 <= owner < len(buffers) or not isinstance(buffers[owner], dict):
+            raise TargetError(f"bufferView {k} of {path} names buffer {owner}, but the file has {len(buffers)} "
+                              "buffers")
+        size = buffers[owner].get("byteLength")
+        offset, length = view.get("byteOffset", 0), view.get("byteLength")
+        if all(isinstance(n, int) and not isinstance(n, bool) for n in (size, offset, length)) \
+                and not (offset >= 0 and length >= 0 and offset + length <= size):
+            raise TargetError(f"bufferView {k} of {path} spans bytes {offset} to {offset + length} of buffer "
+                              f"{owner}, which holds {size}; a buffer view must lie within its buffer")
 
 
 def _gltf_from_board(vertices: np.ndarray) -> np.ndarray:

@@ -30,6 +30,7 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
     Heightfield
         Depth (mm), shape (n_rows, n_columns) as stored.
     """
+    _check_signature(path)
     try:
         # Never unpickle: a target file may come from anywhere.
         depth = np.load(path, allow_pickle=False)
@@ -54,6 +55,29 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
     if board is None:
         board = Board(depth.shape[1] * pixel_mm, depth.shape[0] * pixel_mm)
     return Heightfield(depth, pixel_mm, board)
+
+
+NPY_MAGIC = b"\x93NUMPY"
+"""The first bytes of every ``.npy`` file (numpy's format, version 1 to 3)."""
+ZIP_MAGIC = b"PK\x03\x04"
+"""The first bytes of an ``.npz`` archive, which numpy opens and this reader refuses by name."""
+#: First bytes of other files a ``.npy`` name may be given to, and what they are.
+OTHER_FORMATS = ((b"\x89PNG\r\n\x1a\n", "a PNG image"), (b"glTF", "a GLB mesh"), (b"ply", "a PLY mesh"),
+                 (b"solid", "an ASCII STL mesh"), (b"3D Geometry File Format", "a Rhino .3dm file"),
+                 (b"\x80", "a Python pickle"))
+
+
+def _check_signature(path) -> None:
+    """Refuse a file that does not start as a ``.npy`` does, naming what it is where its first bytes tell:
+    numpy would otherwise take it for pickled data and advise loading it unsafely."""
+    with open(path, "rb") as file:
+        head = file.read(32)
+    if head.startswith((NPY_MAGIC, ZIP_MAGIC)):
+        return
+    found = next((name for magic, name in OTHER_FORMATS if head.startswith(magic)), None)
+    what = f"it is {found}" if found else f"its first bytes are {head[:8]!r}" if head else "it is empty"
+    raise TargetError(f"cannot read {path} as a .npy array: it does not start with the .npy signature {NPY_MAGIC!r} "
+                      f"({what}); a .npy target must hold a 2-D array of numbers (depth in mm), saved by numpy.save")
 
 
 def write(heightfield: Heightfield, path) -> None:
