@@ -173,7 +173,7 @@ def test_learned_planner_on_a_tiny_board(server):
 
 
 @pytest.mark.parametrize("body, reason", [
-    ({"pattern": "rosette", "pixel_mm": 0}, "pixel_mm: Input should be greater than 0"),
+    ({"pattern": "rosette", "pixel_mm": 0}, "pixel_mm: Input should be greater than or equal to 0.01"),
     ({"pattern": "rosette", "pixel_mm": 9}, "pixel_mm: Input should be less than or equal to 5"),
     ({"pattern": "rosette", "pixel_mm": "fine"}, "pixel_mm: Input should be a valid number"),
     ({"pattern": "rosette", "planner": "fast"}, "planner: Input should be 'learned', 'boolean' or 'constant'"),

@@ -93,7 +93,9 @@ MODULE_LINES = number(int, 100, 10**8)
 PORT = number(int, 0, 65535)
 RATE_PER_MINUTE = number(int, 0, 10**6)
 QUEUE = number(int, 0, 100000)
-UPLOAD_MIB = number(float, 0.0, 4096.0, "MiB", above=True)
+UPLOAD_MIB = number(float, 0.001, 4096.0, "MiB")
+"""The largest upload: at least 0.001 MiB (1049 bytes, as the service counts whole bytes); a smaller one
+rounds to no byte at all."""
 JOB_TIME_S = number(float, 0.0, 86400.0, "s", above=True)
 COUNT = number(int, 1, 10**6)
 FRAMES = number(int, 1, 10**4)

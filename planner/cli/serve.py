@@ -22,7 +22,8 @@ def add_parser(commands):
     parser.add_argument("--workers", type=ranges.WORKERS, default=None,
                         help="jobs planned at once, one core each (default: all cores)")
     parser.add_argument("--queue", type=ranges.QUEUE, default=16, help="jobs that may wait for a worker; more get 503")
-    parser.add_argument("--max-upload-mb", type=ranges.UPLOAD_MIB, default=20.0, help="largest target file accepted (MiB)")
+    parser.add_argument("--max-upload-mb", type=ranges.UPLOAD_MIB, default=20.0,
+                        help="largest target file accepted (MiB, from 0.001 to 4096)")
     parser.add_argument("--job-timeout-s", type=ranges.JOB_TIME_S, default=300.0,
                         help="longest a job may plan before it is stopped and reads 'timeout' (s)")
     parser.add_argument("--max-jobs", type=ranges.COUNT, default=100,
@@ -90,7 +91,28 @@ def proxy_addresses(text: str) -> str:
     return ",".join(addresses)
 
 
-LOOPBACK = ("127.0.0.1", "localhost", "::1")
+def is_loopback(host: str) -> bool:
+    """Whether ``--host`` serves this machine alone: ``localhost`` (the name, in any case) or a loopback
+    address (all of 127.0.0.0/8, ``::1``, and IPv4 loopback written as IPv6). Any other name is taken to
+    serve beyond: it is not looked up, and what a resolver makes of it is not this check's to trust.
+
+    Examples
+    --------
+    >>> [is_loopback(host) for host in ("127.0.0.2", "LOCALHOST", "::1", "::ffff:127.0.0.1")]
+    [True, True, True, True]
+    >>> [is_loopback(host) for host in ("0.0.0.0", "0", "localhost.example", "128.0.0.1")]
+    [False, False, False, False]
+    """
+    import ipaddress
+
+    if host.lower() == "localhost":
+        return True
+    try:
+        address = ipaddress.ip_address(host)
+    except ValueError:
+        return False
+    mapped = getattr(address, "ipv4_mapped", None)   # ::ffff:127.0.0.1, which Python 3.11 calls not loopback
+    return (mapped or address).is_loopback
 
 
 def read_api_key(path) -> str:
@@ -115,8 +137,9 @@ def run(args):
         raise PlannerError(f"the HTTP service needs {', '.join(missing)}, not installed; install the serve extra "
                            "with pip install 'adaptive-carving[serve]'")
     key = read_api_key(args.api_key_file) if args.api_key_file else None
-    if key is None and args.host not in LOOPBACK:
-        raise PlannerError(f"--host {args.host} serves beyond this machine: give --api-key-file FILE, so that only "
+    if key is None and not is_loopback(args.host):
+        shown = args.host if args.host.isprintable() else repr(args.host[:60])
+        raise PlannerError(f"--host {shown} serves beyond this machine: give --api-key-file FILE, so that only "
                            "clients with the key are served (docs/http.md, 'The key')")
     import uvicorn
 

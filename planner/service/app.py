@@ -5,12 +5,13 @@ Every error answers ``{"detail": "one line"}`` with one of the documented status
 """
 
 import asyncio
+from collections import Counter
 from contextlib import asynccontextmanager
 from dataclasses import replace
 from importlib import metadata
 from pathlib import Path
 
-from fastapi import FastAPI, Request
+from fastapi import Depends, FastAPI, HTTPException, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.openapi.utils import get_openapi
 from fastapi.responses import JSONResponse
@@ -74,7 +75,7 @@ def create_app(settings: ServiceSettings | None = None) -> FastAPI:
 
     # No redirects: '/jobs/ID/' or an encoded '../' is no route (404), not a 307 to somewhere else.
     app = FastAPI(title="adaptive-carving", version=_version(), description=DESCRIPTION, lifespan=lifespan,
-                  redirect_slashes=False)
+                  redirect_slashes=False, dependencies=[Depends(_each_query_parameter_once)])
     app.state.settings, app.state.runner = settings, JobRunner(settings)
     app.add_middleware(BodyLimit, max_bytes=settings.max_upload_bytes + FORM_OVERHEAD_BYTES,
                        message=too_large_message(settings.max_upload_bytes))
@@ -93,6 +94,17 @@ def create_app(settings: ServiceSettings | None = None) -> FastAPI:
 
     app.openapi = lambda: _openapi(app)
     return app
+
+
+def _each_query_parameter_once(request: Request):
+    """422 for a query parameter given twice (``?seed=1&seed=2``): FastAPI reads one of them, the last, as
+    a form or a JSON body would keep one of a repeated field or key, and the service refuses those too."""
+    counts = Counter(name for name, _ in request.query_params.multi_items())
+    repeated = next((name for name, count in counts.items() if count > 1), None)
+    if repeated is not None:
+        shown = repeated if repeated.isidentifier() else repr(repeated[:40])
+        raise HTTPException(422, f"{shown}: the query parameter is given {counts[repeated]} times; give each "
+                                 "parameter once")
 
 
 async def _invalid_request(request: Request, error: RequestValidationError):

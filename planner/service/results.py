@@ -30,13 +30,20 @@ JOB_ID = re.compile(r"[0-9a-f]{32}")
 #: The RAPID main module's name, and so its file's: carve.mod (parts carve_2.mod, ...).
 MODULE_NAME = "carve"
 RESULTS_PER_JOB = 16
+#: The workshop's wood seeds: numpy's are 32-bit.
+MAX_SEED = 2 ** 32 - 1
 router = APIRouter()
 
 
 def _decimal_digits(text):
-    """A query's whole number as decimal digits only: ``int`` would also read ``1_0`` as 10."""
-    if isinstance(text, str) and not re.fullmatch(r"[0-9]{1,10}", text):
+    """A query's seed as decimal digits only (``int`` would also read ``1_0`` as 10), within the seeds' range:
+    a seed of 26 digits, or a negative one, is a number too large or too small, not one badly written."""
+    if not isinstance(text, str):
+        return text
+    if not re.fullmatch(r"-?[0-9]+", text):
         raise ValueError("must be a whole number written in decimal digits")
+    if text.startswith("-") or len(text.lstrip("0")) > len(str(MAX_SEED)) or int(text) > MAX_SEED:
+        raise ValueError(f"must be a whole number from 0 to {MAX_SEED}")
     return text
 
 
@@ -44,8 +51,8 @@ def job_or_404(request: Request, job_id: str):
     """The job with this id; 404 for anything that is not the id of a job kept in memory."""
     job = request.app.state.runner.get(job_id) if JOB_ID.fullmatch(job_id) else None
     if job is None:
-        raise HTTPException(404, f"no job {job_id[:40]!r}: job ids are 32 hex digits, and the service keeps only "
-                                 f"its {request.app.state.settings.max_jobs} most recent jobs")
+        raise HTTPException(404, f"no job {job_id[:40]!r}: job ids are 32 lower-case hex digits, and the service "
+                                 f"keeps only its {request.app.state.settings.max_jobs} most recent jobs")
     return job
 
 
@@ -86,7 +93,7 @@ async def plan(request: Request, job_id: str):
 @router.get("/plans/{job_id}/evaluation", responses=error_responses(404, 409, 422, 504),
             summary="The plan carved on the virtual workshop (simulated), against its target")
 async def evaluation(request: Request, job_id: str,
-                     seed: Annotated[int, Query(ge=0, le=2 ** 32 - 1, description="fixes the workshop's wood"),
+                     seed: Annotated[int, Query(ge=0, le=MAX_SEED, description="fixes the workshop's wood"),
                                      BeforeValidator(_decimal_digits)] = 0):
     job = finished_job(request, job_id)
     carving = job.carving

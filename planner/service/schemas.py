@@ -12,6 +12,8 @@ from nets.dataset_rules import plain_decimal_text
 from nets.workshop.species import SPECIES
 from planner.panel import PLANNERS
 from targets.board import Board
+from targets.heightfield import MIN_PIXEL_MM
+from targets.metrics import REGION_TOLERANCE_MM
 from targets.patterns import PATTERNS
 
 MAX_PIXEL_MM = 5.0
@@ -40,12 +42,23 @@ class PlanOptions(BaseModel):
     """How to plan, for a pattern or an uploaded file (contract 3's options)."""
 
     model_config = _STRICT
-    pixel_mm: float | None = Field(None, gt=0, le=MAX_PIXEL_MM,
+    # The targets' own pixel floor, checked first: a finer pixel was refused as a grid of 300-digit cells.
+    pixel_mm: float | None = Field(None, ge=MIN_PIXEL_MM, le=MAX_PIXEL_MM,
                                    description="grid pixel size (mm); patterns default to 0.5, meshes need it")
-    depth_mm: float | None = Field(None, gt=0, le=MAX_DEPTH_MM,
-                                   description="a pattern's depth, or the depth of black in a PNG (mm)")
+    depth_mm: float | None = Field(None, le=MAX_DEPTH_MM, json_schema_extra={"exclusiveMinimum": REGION_TOLERANCE_MM},
+                                   description="a pattern's depth, or the depth of black in a PNG (mm); more than "
+                                               f"the {REGION_TOLERANCE_MM:g} mm region tolerance")
     planner: Literal[PLANNERS] = "learned"
     board: BoardOptions | None = None
+
+    @field_validator("depth_mm")
+    @classmethod
+    def _deeper_than_the_region(cls, value):
+        """A target no deeper than the region tolerance has no pixel in its region: a job for nothing."""
+        if value is not None and not value > REGION_TOLERANCE_MM:
+            raise ValueError(f"must be more than {REGION_TOLERANCE_MM:g} mm, the region tolerance "
+                             "(targets/metrics.py): no pixel of a shallower target is deep enough to carve")
+        return value
 
 
 class PatternRequest(PlanOptions):
@@ -123,7 +136,7 @@ def validation_message(errors) -> str:
     ...     PatternRequest(pattern="rosette", pixel_mm=0)
     ... except ValidationError as error:
     ...     print(validation_message(error.errors()))
-    pixel_mm: Input should be greater than 0 (got 0)
+    pixel_mm: Input should be greater than or equal to 0.01 (got 0)
     """
     parts = []
     for item in errors:
