@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nets.dataset_rules import MAX_FORCE_N
 from nets.errors import RecordingError
 from nets.recordings.csv_cells import (is_blank, numeric_cells, read_csv_rows, refuse_repeated_columns,
                                        rows_fitted_to_header)
@@ -85,7 +86,8 @@ def read_force_log(path) -> ForceLog:
     ------
     RecordingError
         When a column is missing, a row has more or fewer cells than the header, a cell is
-        empty or not a number, time does not strictly increase, or the log has fewer than two
+        empty or not a number, a force (a component or the resultant) is over
+        ``MAX_FORCE_N``, time does not strictly increase, or the log has fewer than two
         samples.
 
     Examples
@@ -127,8 +129,32 @@ def read_force_log(path) -> ForceLog:
         i = int(np.flatnonzero(step <= 0)[0])
         raise RecordingError(f"time_s in line {data_lines[i + 1]} of force log {source} is {float(time_s[i + 1])!r} s, "
                              f"not after {float(time_s[i])!r} s in line {data_lines[i]}; time must strictly increase")
-    force = np.sqrt(values["fx_n"] ** 2 + values["fy_n"] ** 2 + values["fz_n"] ** 2)
+    force = _bounded_resultant(values, header, data, data_lines, source)
     return ForceLog(time_s, force, source)
+
+
+def _bounded_resultant(values: dict, header: list[str], data: list[list[str]], data_lines: list[int],
+                       source: str) -> np.ndarray:
+    """The resultant of each sample (N), every component and resultant at most ``MAX_FORCE_N``.
+
+    The dataset holds a frame's force to that bound, and a sample beyond it is no cut's force but
+    a sensor's fault; refused by its line, before it is squared (1e308 N overflowed to inf, and
+    the clock search then called the log flat).
+    """
+    limit = f"a force sample must be at most {MAX_FORCE_N:g} N (MAX_FORCE_N, the most a dataset frame records)"
+    for name in FORCE_COLUMNS[1:]:
+        over = np.flatnonzero(np.abs(values[name]) > MAX_FORCE_N)
+        if over.size:
+            i, j = int(over[0]), header.index(name)
+            raise RecordingError(f"{name} in line {data_lines[i]}, column {j + 1} of force log {source} is "
+                                 f"{data[i][j].strip()[:40]!r} N; {limit}")
+    force = np.sqrt(values["fx_n"] ** 2 + values["fy_n"] ** 2 + values["fz_n"] ** 2)
+    over = np.flatnonzero(force > MAX_FORCE_N)
+    if over.size:
+        i = int(over[0])
+        raise RecordingError(f"the resultant force in line {data_lines[i]} of force log {source} is "
+                             f"{force[i]:.6g} N; {limit}")
+    return force
 
 
 def write_force_log(path, time_s: np.ndarray, force_xyz_n: np.ndarray, torque_xyz_n_m: np.ndarray | None = None):

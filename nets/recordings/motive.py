@@ -32,6 +32,10 @@ LENGTH_UNITS_MM = {"Millimeters": 1.0, "Centimeters": 10.0, "Meters": 1000.0}
 _ROTATION_AXES = ("X", "Y", "Z", "W")
 _POSITION_AXES = ("X", "Y", "Z")
 _HEADER_ROWS_AT_MOST = 20
+MAX_REACH_MM = 100_000.0
+"""How far from Motive's origin a rigid body may be (mm): 100 m, past the largest capture volumes
+(tens of metres across). A take of millimetres marked ``Meters`` puts its bodies hundreds of metres
+out, and its marker noise, magnified a thousandfold, was blamed on the board moving."""
 
 
 def read_motive_csv(path) -> MocapRecording:
@@ -103,6 +107,7 @@ def read_motive_csv(path) -> MocapRecording:
             numeric_cells(columns[layout["Rotation", axis]], described("Rotation", axis),
                           layout["Rotation", axis], data_lines, source, allow_empty=True)
             for axis in _ROTATION_AXES])
+        _check_reach(position, name, layout, settings["Length Units"], scale_mm, data_lines, source)
         check_unit_quaternions(quaternion, name, data_lines, source)
         bodies[name] = PoseTrack(name, position, quaternion)
     return MocapRecording(time_s, rate, bodies, source)
@@ -186,6 +191,21 @@ def _length_scale(settings: dict, source: str) -> float:
         raise RecordingError(f"Length Units in line 1 of {source} is {units!r}; it must be one of "
                              f"{', '.join(LENGTH_UNITS_MM)}")
     return LENGTH_UNITS_MM[units]
+
+
+def _check_reach(position_mm: np.ndarray, name: str, layout: dict, units: str, scale_mm: float,
+                 data_lines: list[int], source: str) -> None:
+    """Refuse a body beyond any capture volume (``MAX_REACH_MM``), naming the Length Units that put it there."""
+    far = np.abs(position_mm) > MAX_REACH_MM   # NaN (a dropped frame) is not far
+    if not far.any():
+        return
+    i, k = (int(index[0]) for index in np.nonzero(far))
+    axis = _POSITION_AXES[k]
+    raise RecordingError(f"Position {axis} of rigid body {name!r} in line {data_lines[i]}, column "
+                         f"{layout['Position', axis] + 1} of {source} is {position_mm[i, k] / scale_mm:.6g} {units} "
+                         f"({position_mm[i, k]:.6g} mm) by line 1's Length Units; a capture volume reaches at most "
+                         f"{MAX_REACH_MM / 1000:g} m from Motive's origin, so the take's positions are not in {units}: "
+                         "export it again with the Length Units it was captured in (e.g. Millimeters)")
 
 
 def _frame_rate(settings: dict, source: str) -> float | None:
