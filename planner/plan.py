@@ -21,9 +21,8 @@ from pathlib import Path
 from nets.workshop.species import SPECIES
 from nets.workshop.woods import WOOD_SEED_MAX
 from planner.errors import PlannerError
-from planner.plan_checks import (MAX_HEADING_DEG, UNITS, check_cut, check_frame, check_robot, check_tool_reach,
-                                 check_tool_name,
-                                 check_units, number, shown)
+from planner.plan_checks import (MAX_HEADING_DEG, MAX_PASS_INDEX, UNITS, check_cut, check_frame, check_robot,
+                                 check_tool_reach, check_tool_name, check_units, number, shown)
 from planner.plan_fields import (BOARD_KEYS, CUT_KEYS, FRAME_KEYS, ROBOT_KEYS, TOOL_KEYS, TOP_KEYS, WORKOBJECT_KEYS,
                                  check_keys, check_notes, check_planner, check_text)
 from targets.board import BOARD_FLOOR_MM, MAX_BOARD_MM, MAX_THICKNESS_MM
@@ -67,6 +66,8 @@ class Plan:
     robot : dict or None
         The robot cell the plan was checked against while planning (``variant`` and
         ``workobject``: ``origin_mm``, ``yaw_deg``), or None when it was not.
+    units_stated : bool
+        Whether the file the plan was read from said its ``units`` (see `reading_notes`).
     """
 
     board: dict
@@ -75,6 +76,16 @@ class Plan:
     planner: str = "learned"
     notes: tuple = field(default=())
     robot: dict | None = None
+    units_stated: bool = field(default=True, compare=False)
+
+    @property
+    def reading_notes(self) -> tuple:
+        """What reading the plan assumed, one line each, for a command to print: a plan that states no
+        ``units`` (contract 2 shows them in every plan, this project writes them; another tool may not) is
+        read in contract 2's."""
+        if self.units_stated:
+            return ()
+        return (f"the plan states no units; it is read in contract 2's ({', '.join(UNITS.values())})",)
 
     @property
     def n_frames(self) -> int:
@@ -110,6 +121,10 @@ class Plan:
             raise PlannerError(f"plan version is {shown(version)}; this release reads version {PLAN_VERSION}, the "
                                "integer")
         check_units(data.get("units"))
+        simulated = data.get("simulated_predictions", True)
+        if not isinstance(simulated, bool):
+            raise PlannerError(f"simulated_predictions of the plan is {shown(simulated)}; it must be true or false "
+                               "(whether the predictions come from the simulated workshop's nets)")
         check_keys(data, TOP_KEYS, "the plan's top level")
         board = _section(data, "board", ("length_mm", "width_mm", "thickness_mm", "grain_direction_deg"), BOARD_KEYS)
         for key, high in (("length_mm", MAX_BOARD_MM), ("width_mm", MAX_BOARD_MM), ("thickness_mm", MAX_THICKNESS_MM)):
@@ -149,7 +164,7 @@ class Plan:
         for name, part in (("board", board), ("tool", tool), ("cuts", cuts), ("notes", notes), ("robot", robot)):
             _check_finite(part, name)   # what save writes back, as JSON, which has no NaN or infinity
         parsed = _cuts(cuts, board, tool)   # after: a NaN anywhere is named where it is, before any rule reads it
-        return cls(dict(board), dict(tool), tuple(parsed), planner, notes, robot)
+        return cls(dict(board), dict(tool), tuple(parsed), planner, notes, robot, units_stated="units" in data)
 
     @classmethod
     def load(cls, path) -> "Plan":
@@ -163,8 +178,7 @@ class Plan:
             raise PlannerError(f"plan {path} does not exist") from None
         except IsADirectoryError:
             raise PlannerError(f"plan {path} is a folder, not a JSON file") from None
-        # ValueError: also a number of more than 4300 digits, which Python will not read as an int
-        except (UnicodeDecodeError, ValueError) as error:
+        except UnicodeDecodeError as error:
             raise PlannerError(f"plan {path} is not valid JSON: {error}") from None
         return cls.from_dict(data)
 
@@ -198,8 +212,9 @@ def _cuts(cuts, board, tool) -> list:
             raise PlannerError(f"cut id {cut_id!r} appears twice in the plan; ids must be unique")
         seen.add(cut_id)
         pass_index = cut.get("pass", 0)
-        if not isinstance(pass_index, int) or isinstance(pass_index, bool) or pass_index < 0:
-            raise PlannerError(f"pass of cut {cut_id!r} is {pass_index!r}; it must be an integer >= 0")
+        if not isinstance(pass_index, int) or isinstance(pass_index, bool) or not 0 <= pass_index <= MAX_PASS_INDEX:
+            raise PlannerError(f"pass of cut {cut_id!r} is {shown(pass_index)}; it must be an integer in "
+                               f"[0, {MAX_PASS_INDEX}] (a pass is a layer of the board)")
         if parsed and pass_index < parsed[-1].pass_index:
             raise PlannerError(f"cut {cut_id!r} (cut {c} of the plan) is of pass {pass_index}, after cut "
                                f"{parsed[-1].id!r} of pass {parsed[-1].pass_index}; a plan lists its cuts pass by "

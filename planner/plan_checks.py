@@ -75,6 +75,29 @@ NAME_DIGITS_REL = 1e-5
 must match the tool's own."""
 MAX_ORIGIN_MM = 10000.0
 """|origin_mm| of a plan's work object, each axis, as the CLI's ``--board-origin-mm``."""
+MAX_PASS_INDEX = 1000
+"""The highest ``pass`` a cut may be of. A pass takes one layer off the board: the thickest board a plan may
+hold (1000 mm, ``targets.board.MAX_THICKNESS_MM``) in layers of 1 mm, twenty-five times finer than the
+planner's roughing cut (2.5 mm), is 1000 passes; the planner writes at most its layout's ``max_passes`` (20).
+A writer may number passes with gaps, but a pass of 10^30 is no layer of any board."""
+MAX_TOOL_ANGLE_STEP_DEG = 10.0
+"""How far the tool angle may change between neighbouring frames of a cut. The gouge rides its bevel: a
+carver holds the tool 4 to 9 deg above the bevel angle (``nets.workshop.sessions.SkilledCarver``), and a
+turn past that whole band within one frame's travel lifts the bevel off the wood (the edge dives) or bears
+the heel on it (the edge lifts out): the rake changes mid-cut by more than the chip follows, and it breaks.
+10 deg is also the largest change over a whole cut in the sessions the nets learn from (the robot-only
+session's ``angle_change_deg``). The planner's own rate limit is 3 deg a frame (``planner.stroke.constraints
+.RateLimits``). Measured on ``pattern:rosette``, ``groove`` and ``flutes``: at most 3.0 deg on the learned
+plans, 1.1 on the reconstructed, 0 on the Boolean and constant."""
+MAX_FEED_ACCELERATION_MM_S2 = 1000.0
+"""How fast a cut's feed may change along it: |feed_b^2 - feed_a^2| / (2 step of ``s_mm``), the TCP's
+acceleration along the path were it to reach each frame's feed within the frame's travel. The robot's
+path accuracy is specified at steady speed; while it speeds up or slows down in the wood the edge lags its
+path and the chip's thickness with it. 1000 mm/s^2 (0.1 g) is a fifth of what the IRB 1600's arm joints give
+at the board (300 deg/s^2 at about 0.9 m, 4.7 m/s^2), leaving the rest to the turns of the wrist, and feeds
+from 20 to 100 mm/s within 5 mm of travel. The planner's learned plans of ``pattern:rosette``, ``groove``
+and ``flutes`` change at most at 37 mm/s^2 (its rate limit, 8 mm/s a frame); its Boolean, constant and
+reconstructed plans hold one feed along a cut."""
 
 
 def check_units(units):
@@ -176,8 +199,9 @@ def check_frame(frame, where, board):
 def check_cut(frames, cut_id, board):
     """Rules between a cut's frames: a path of at least ``MIN_CUT_FRAMES``, one target length, positions
     ``s_mm`` that keep up with the x, y travel and stay within that length, ends no farther from the end
-    frames than ``RUN_PAST_END_FRAMES_STEPS``, headings that lead the cut's travel, and grain angles that
-    agree with the headings on ``board`` (the rule evaluate's executor holds plans to). ``frames`` have
+    frames than ``RUN_PAST_END_FRAMES_STEPS``, headings that lead the cut's travel, no jump of the tool angle
+    or the feed between frames (`MAX_TOOL_ANGLE_STEP_DEG`, `MAX_FEED_ACCELERATION_MM_S2`), and grain angles
+    that agree with the headings on ``board`` (the rule evaluate's executor holds plans to). ``frames`` have
     passed :func:`check_frame`.
 
     ``s_mm`` is held to the path from below (a step no shorter than the chord, less
@@ -228,6 +252,7 @@ def check_cut(frames, cut_id, board):
                                    f"it must be within {MAX_HEADING_OFF_TRAVEL_DEG:g} deg, the gouge driven edge first")
     _check_ends(frames, cut_id)
     _check_descent(frames, cut_id)
+    _check_steps(frames, cut_id)
     grain_direction_deg = board["grain_direction_deg"]
     expected = grain_angle_deg([frame["heading_deg"] for frame in frames], grain_direction_deg)
     for f, frame in enumerate(frames):
@@ -300,6 +325,29 @@ def _check_descent(frames, cut_id):
             raise PlannerError(f"frame {f} of cut {cut_id!r} goes {drop:.4g} mm deeper than frame {f - 1} over {chord:.4g} "
                                f"mm, a {descent:.1f} deg dive; the edge may go down at most at the tool angle, "
                                f"{after['tool_angle_deg']:g} deg (steeper, the gouge's heel ploughs in before its edge)")
+
+
+def _check_steps(frames, cut_id):
+    """No jump of the tool angle or the feed between neighbouring frames: the angle changes by at most
+    `MAX_TOOL_ANGLE_STEP_DEG` a frame, the feed at most at `MAX_FEED_ACCELERATION_MM_S2` along the cut."""
+    for f in range(1, len(frames)):
+        before, after = frames[f - 1], frames[f]
+        turn = after["tool_angle_deg"] - before["tool_angle_deg"]
+        if abs(turn) > MAX_TOOL_ANGLE_STEP_DEG:
+            raise PlannerError(f"tool_angle_deg in frame {f} of cut {cut_id!r} is {after['tool_angle_deg']!r}, "
+                               f"{abs(turn):.4g} deg from frame {f - 1}'s {before['tool_angle_deg']!r}; it may change "
+                               f"by at most {MAX_TOOL_ANGLE_STEP_DEG:g} deg between neighbouring frames (a larger turn "
+                               "mid-cut lifts the bevel off the wood or bears its heel, and the chip breaks)")
+        step = after["s_mm"] - before["s_mm"]   # > 0: frames run forward, checked as the plan is read
+        acceleration = abs(after["feed_mm_s"] ** 2 - before["feed_mm_s"] ** 2) / (2.0 * step)
+        if acceleration > MAX_FEED_ACCELERATION_MM_S2:
+            reach = 2.0 * MAX_FEED_ACCELERATION_MM_S2 * step
+            low = math.sqrt(max(before["feed_mm_s"] ** 2 - reach, 0.0))
+            high = math.sqrt(before["feed_mm_s"] ** 2 + reach)
+            raise PlannerError(f"feed_mm_s in frame {f} of cut {cut_id!r} is {after['feed_mm_s']!r}, after frame "
+                               f"{f - 1}'s {before['feed_mm_s']!r} over {step:.4g} mm of the cut: the TCP would change "
+                               f"speed at {acceleration:.4g} mm/s^2; a cut's feed may change at most at "
+                               f"{MAX_FEED_ACCELERATION_MM_S2:g} mm/s^2 (here: from {low:.4g} to {high:.4g} mm/s)")
 
 
 def check_tool_reach(frame, where, board, tool):

@@ -50,6 +50,8 @@ def run(args):
     over = f"; {lifted} move(s) between cuts go over a transfer height, clear of the board" if lifted else ""
     print(f"wrote {Path(args.out)}{parts}: {len(program.cuts)} cuts, {n_frames} frames on {program.robot}, "
           f"every target in reach and limits{over}")
+    for note in plan.reading_notes:
+        print(f"  plan: {note}")
     from planner.motion import time_plan
 
     timing = time_plan(plan, robot=cell.robot, workobject=cell.workobject)
