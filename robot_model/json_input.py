@@ -13,9 +13,14 @@ A key given twice in one object is refused too: Python keeps the last, other rea
 """
 
 import json
+import re
 
 MAX_JSON_DEPTH = 64
 """Levels of arrays and objects a JSON input may nest (a plan nests five)."""
+MAX_INT_DIGITS = 1000
+"""Digits a JSON integer may have: far past any number of the project's contracts (the longest, a wood
+seed, has 20), and below Python's own limit on reading an int (4300 by default, an interpreter setting),
+so that a longer one is refused here, in these words, whatever that setting is."""
 
 
 def nesting_depth(data) -> int:
@@ -41,6 +46,29 @@ class _NotJsonNumber(Exception):
     pass
 
 
+class _TooManyDigits(Exception):
+    pass
+
+
+def _bounded_int(digits: str) -> int:
+    if len(digits.lstrip("-")) > MAX_INT_DIGITS:
+        raise _TooManyDigits(digits)
+    return int(digits)
+
+
+def _too_many_digits(text: str, digits: str, what: str) -> str:
+    """The refusal of an integer of too many ``digits``, placed by line and column: the first run of
+    digits in ``text`` that is that integer (the parser reads in order, so it is the one it reached)."""
+    place = ""
+    for run in re.finditer(r"-?[0-9]+", text):   # linear: each run is matched once
+        if run.group() == digits:
+            line, line_start = text.count("\n", 0, run.start()) + 1, text.rfind("\n", 0, run.start()) + 1
+            place = f" at line {line}, column {run.start() - line_start + 1}"
+            break
+    return (f"{what} holds an integer of {len(digits.lstrip('-'))} digits{place} ({digits[:12]}...); a number may "
+            f"have at most {MAX_INT_DIGITS} digits")
+
+
 def _refuse_constant(name):
     raise _NotJsonNumber(name)
 
@@ -49,7 +77,7 @@ def load_json(text: str, what: str, error, allow_nan: bool = False):
     """``text`` parsed as JSON; ``error`` in one line naming ``what`` for JSON that is invalid, nests
     deeper than :data:`MAX_JSON_DEPTH`, holds a key twice in one object (naming the key and the
     object's path), or (unless ``allow_nan``, for a reader that checks every value itself) holds NaN
-    or Infinity, which strict JSON has no word for.
+    or Infinity, which strict JSON has no word for, or an integer of more than :data:`MAX_INT_DIGITS` digits.
 
     Examples
     --------
@@ -77,12 +105,14 @@ def load_json(text: str, what: str, error, allow_nan: bool = False):
         return item
 
     try:
-        data = json.loads(text, parse_constant=None if allow_nan else _refuse_constant, object_pairs_hook=unique_keys)
+        data = json.loads(text, parse_constant=None if allow_nan else _refuse_constant, object_pairs_hook=unique_keys,
+                          parse_int=_bounded_int)
     except RecursionError:   # the C parser's own guard, far past MAX_JSON_DEPTH
         raise error(too_deep) from None
     except _NotJsonNumber as constant:
         raise error(f"{what} holds {constant}, which is not JSON; every number must be finite") from None
-    # ValueError: also a number of more than 4300 digits, which Python will not read as an int
+    except _TooManyDigits as long:
+        raise error(_too_many_digits(text, str(long), what)) from None
     except (TypeError, ValueError) as failure:
         raise error(f"{what} is not valid JSON: {failure}") from None
     if nesting_depth(data) > MAX_JSON_DEPTH:

@@ -151,7 +151,8 @@ def test_grids_beyond_the_cell_limit_and_odd_options(tmp_path):
 
 @pytest.mark.parametrize("text, reason", [
     (json.dumps(PLAN).replace('"length_mm": 300', '"length_mm": 1' + "0" * 400), "is 1000000000000000000000"),
-    (json.dumps(PLAN).replace('"length_mm": 300', '"length_mm": 1' + "0" * 5000), "Exceeds the limit"),
+    (json.dumps(PLAN).replace('"length_mm": 300', '"length_mm": 1' + "0" * 5000),
+     "holds an integer of 5001 digits at line 1, column 39 .*; a number may have at most 1000 digits"),
     ("[" * 100_000, "nests arrays and objects deeper than 64 levels"),
     (json.dumps(PLAN).replace('"x_mm": 10', '"x_mm": NaN'), "holds NaN, which is not JSON"),
 ])
@@ -217,7 +218,7 @@ def test_a_manifest_nested_deep_or_with_a_huge_number(tmp_path):
     with pytest.raises(NetsError, match="nests arrays and objects deeper than 64 levels"):
         ModelBundle.load(folder)
     (folder / MANIFEST).write_text(text.replace('"members": 3', '"members": 1' + "0" * 5000, 1))
-    with pytest.raises(NetsError, match="is not valid JSON: Exceeds the limit"):
+    with pytest.raises(NetsError, match="holds an integer of 5001 digits at line .*; a number may have at most 1000"):
         ModelBundle.load(folder)
 
 
