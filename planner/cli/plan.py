@@ -57,9 +57,9 @@ def add_parser(commands):
     add_robot_options(parser, allow_none=True)
     add_wood_seed_option(parser, "write wood N of the board's species into the plan's board, the wood carve "
                                  "evaluate judges it on (default: none, the species' nominal wood)")
-    parser.add_argument("--avoid-label", nargs="+", default=(), metavar="LABEL",
+    parser.add_argument("--avoid-label", nargs="+", default=(), type=ranges.label, metavar="LABEL",
                         help="designer labels to keep off, e.g. rough_surface: every ensemble member's logit <= -margin")
-    parser.add_argument("--want-label", nargs="+", default=(), metavar="LABEL",
+    parser.add_argument("--want-label", nargs="+", default=(), type=ranges.label, metavar="LABEL",
                         help="designer labels to keep on, e.g. crisp_edge: every ensemble member's logit >= margin")
     parser.add_argument("--label-margin", type=_margin, default=1.0, metavar="M",
                         help="the designer labels' margin in logits (default 1; 'off' for no margin constraint)")

@@ -1,4 +1,5 @@
-"""Numeric options checked where they are parsed, so that a bad value never reaches the work.
+"""Numeric options checked where they are parsed, so that a bad value never reaches the work (and the
+names of designer labels, `label`, printable before any message repeats them).
 
 Each option's type is a :func:`number` with its range: argparse then refuses a value outside it
 in one line that names the option, the value and the range, e.g.
@@ -9,6 +10,9 @@ fullwidth digits, and ``float`` takes ``nan`` and ``inf``, none of which a user 
 
 import argparse
 import re
+import unicodedata
+
+from planner.plan_fields import UNSEEN_CATEGORIES
 
 _INTEGER = re.compile(r"[+-]?[0-9]+", re.ASCII)
 _DECIMAL = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?", re.ASCII)
@@ -99,3 +103,31 @@ rounds to no byte at all."""
 JOB_TIME_S = number(float, 0.0, 86400.0, "s", above=True)
 COUNT = number(int, 1, 10**6)
 FRAMES = number(int, 1, 10**4)
+MAX_LABEL_CHARACTERS = 100
+"""The longest designer label read: a column name of the data (``rough_surface``), not a text."""
+
+
+def label(text: str) -> str:
+    """An argparse type: a designer label, a column name of the data: 1 to `MAX_LABEL_CHARACTERS`
+    characters, none of them a control, format or separator character (``UNSEEN_CATEGORIES``), which
+    every message naming the label would otherwise print to the terminal as they are.
+
+    Examples
+    --------
+    >>> label("rough_surface")
+    'rough_surface'
+    >>> label("rough\x1b[2J")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: 'rough\\x1b[2J' holds the control character (U+001B) at character 5; a designer label is a column name of the data, printable text
+    """
+    if not 1 <= len(text) <= MAX_LABEL_CHARACTERS:
+        shown = repr(text) if len(text) <= 40 else repr(text[:37]) + "..."
+        raise argparse.ArgumentTypeError(f"{shown} is {len(text)} characters long; a designer label is a column name "
+                                         f"of the data, 1 to {MAX_LABEL_CHARACTERS} characters")
+    for k, character in enumerate(text):
+        if unicodedata.category(character) in UNSEEN_CATEGORIES:
+            raise argparse.ArgumentTypeError(f"{text!r} holds {unicodedata.name(character, 'the control character')} "
+                                             f"(U+{ord(character):04X}) at character {k}; a designer label is a column "
+                                             "name of the data, printable text")
+    return text

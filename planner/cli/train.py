@@ -28,7 +28,7 @@ def add_parser(commands):
     parser.add_argument("--out", required=True, metavar="DIR", help="the bundle folder to write")
     parser.add_argument("--folds", type=ranges.FOLDS, default=5, help="cross-validation folds (default 5, as the paper)")
     parser.add_argument("--seed", type=ranges.SEED, default=0, help="seeds the folds and the networks")
-    parser.add_argument("--labels", nargs="+", default=(), metavar="LABEL",
+    parser.add_argument("--labels", nargs="+", default=(), type=ranges.label, metavar="LABEL",
                         help="extra 0/1 columns of the data to learn as designer labels (every file must hold "
                              "them, with only 0 and 1)")
     parser.set_defaults(run=run)
