@@ -268,7 +268,17 @@ def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, pla
     return n_targets, len(moves), tuple(record.v_tcp_mm_s for record in speeds)
 
 
+_LOCAL_ROUTINE = re.compile(r"^( *)LOCAL +(?=(?:PROC|FUNC|TRAP)\b)", re.MULTILINE)
+"""``LOCAL`` before a routine: RAPID's own word for a routine seen only in its module (Technical reference
+manual, RAPID kernel: the scope of a routine), which this package's reader reads but rapidchecker's grammar
+does not (it takes a local data declaration only, and names a ``LOCAL PROC`` as "Bad indentation" at
+column 3)."""
+
+
 def _rapidchecker(text: str, path: Path) -> list:
+    # rapidchecker reads each routine without its LOCAL: the line and the routine's indentation are
+    # unchanged, only a column after it on that line moves (the reader has already read the line).
+    text = _LOCAL_ROUTINE.sub(r"\1", text)
     # Imported here: rapidchecker turns on pyparsing's packrat cache for the whole process, and reads
     # its settings from a rapidchecker.toml in the working folder, when it is imported. Its calls of
     # pyparsing's deprecated names warn about nothing a user of carve can change.

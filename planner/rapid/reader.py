@@ -126,6 +126,7 @@ def program_paths(path) -> list:
     RapidSyntaxError for a program not named ``.mod``.
     """
     path = Path(path)
+    bounded_input(path, MAX_MODULE_BYTES, "RAPID module", RapidSyntaxError)   # a device named as one, whatever its name
     if path.suffix.lower() != MODULE_SUFFIX:
         kind = f"a {path.suffix} file" if path.suffix else "a file without a suffix"
         raise RapidSyntaxError(f"{path.name} is {kind}; check-rapid reads a program as carve rapid writes it, "
