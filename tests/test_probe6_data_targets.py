@@ -66,7 +66,9 @@ import json
 import struct
 
 from planner.cli import main
+from targets.board import Board
 from targets.errors import TargetError
+from targets.heightfield import Heightfield
 from targets.io import load_target, save_target
 from targets.patterns import pattern
 from cli_refusal import refusal
@@ -161,3 +163,32 @@ def test_a_file_name_holding_an_escape_is_shown_escaped(tmp_path, capsys):
     garbage.write_bytes(b"garbage")
     message = refusal(["target", garbage, "--pixel-mm", "4", "--out", tmp_path / "o.npy"], capsys)
     assert "\x1b" not in message and "\x07" not in message and "g\\x1b]0;TITLE\\x07.npy" in message
+
+
+@pytest.mark.parametrize("option, value", [("--pixel-mm", "5"), ("--depth-mm", "9")])
+def test_an_option_at_odds_with_a_pngs_own_fields_is_refused_naming_both(tmp_path, capsys, option, value):
+    png = save_target(Heightfield(np.array([[0.0, 3.0, 1.0], [0.5, 0.0, 0.0]]), 10.0, Board(30.0, 20.0)),
+                      tmp_path / "t.png")
+    out = tmp_path / "o.npy"
+    message = refusal(["target", png, option, value, "--out", out], capsys)
+    quantity, stored, field = (("pixel size", "10", "pixel_mm") if option == "--pixel-mm" else
+                               ("full-scale depth", "3", "full_scale_depth_mm"))
+    assert message == (f"carve target: {quantity} is given as {value} mm ({option}), but {png} says {stored} mm in its "
+                       f"text field adaptive-carving:{field}, so which is meant is ambiguous: give the file's value, "
+                       f"or leave {option} out")
+    assert not out.exists()
+    # an option that agrees with the file, or a PNG that states nothing, is read as before
+    assert main(["target", png, option, stored, "--out", out]) == 0
+    assert load_target(out, pixel_mm=10.0).shape == (2, 3)
+
+
+def test_the_upload_route_holds_pixel_mm_to_the_pngs_field(tmp_path):
+    from planner.service.settings import ServiceSettings
+    from test_http import UNLIMITED, live_server
+
+    png = save_target(pattern("groove", pixel_mm=10.0), tmp_path / "t.png").read_bytes()
+    with live_server(ServiceSettings(workers=1, queue_size=1, **UNLIMITED)) as (_, client):
+        response = client.post("/plans", files={"file": ("t.png", png)}, data={"pixel_mm": "2", "planner": "boolean"})
+    assert response.status_code == 422
+    assert response.json()["detail"].startswith("pixel size is given as 2 mm (pixel_mm), but the uploaded .png file "
+                                                "says 10 mm in its text field adaptive-carving:pixel_mm")

@@ -75,16 +75,16 @@ def read(path, pixel_mm: float | None = None, depth_mm: float | None = None, boa
                           "decoded at 8 bits a channel, dropping the low byte of every depth: give a 16-bit grayscale "
                           "PNG without alpha (colour type 0)")
     fields = {key[len(KEY):]: value for key, value in getattr(image, "text", {}).items() if key.startswith(KEY)}
-    if pixel_mm is None:
-        pixel_mm = _field(fields, "pixel_mm", path)
-        if pixel_mm is not None and not MIN_PIXEL_MM <= pixel_mm <= MAX_PIXEL_MM:
-            raise TargetError(f"pixel size is {pixel_mm!r} mm (text field {KEY}pixel_mm of {path}); it must be from "
-                              f"{MIN_PIXEL_MM:g} to {MAX_PIXEL_MM:g} mm")
-    if depth_mm is None:
-        depth_mm = _field(fields, "full_scale_depth_mm", path)
-        if depth_mm is not None and not (math.isfinite(depth_mm) and depth_mm > 0):
-            raise TargetError(f"full-scale depth is {depth_mm!r} mm (text field {KEY}full_scale_depth_mm of {path}); "
-                              "it must be a finite number > 0 mm")
+    stored_pixel_mm = _field(fields, "pixel_mm", path)
+    if stored_pixel_mm is not None and not MIN_PIXEL_MM <= stored_pixel_mm <= MAX_PIXEL_MM:
+        raise TargetError(f"pixel size is {stored_pixel_mm!r} mm (text field {KEY}pixel_mm of {path}); it must be "
+                          f"from {MIN_PIXEL_MM:g} to {MAX_PIXEL_MM:g} mm")
+    stored_depth_mm = _field(fields, "full_scale_depth_mm", path)
+    if stored_depth_mm is not None and not (math.isfinite(stored_depth_mm) and stored_depth_mm > 0):
+        raise TargetError(f"full-scale depth is {stored_depth_mm!r} mm (text field {KEY}full_scale_depth_mm of "
+                          f"{path}); it must be a finite number > 0 mm")
+    pixel_mm = agreed(pixel_mm, stored_pixel_mm, "pixel size", "--pixel-mm", "pixel_mm", path)
+    depth_mm = agreed(depth_mm, stored_depth_mm, "full-scale depth", "--depth-mm", "full_scale_depth_mm", path)
     if pixel_mm is None:
         raise TargetError(f"a .png target needs --pixel-mm (its pixel size in mm): {path} does not carry one")
     if depth_mm is None:
@@ -107,6 +107,41 @@ def read(path, pixel_mm: float | None = None, depth_mm: float | None = None, boa
         except TargetError as error:   # a thickness or grain of the text fields: say where it came from
             raise TargetError(f"the board in the text fields of {path}: {error}") from None
     return Heightfield(depth, pixel_mm, board)
+
+
+AGREEMENT_REL = 1e-9
+"""How far (relative) a value given beside a PNG may lie from its text field's and still be the same: the field
+holds every digit of a float (`write` writes it by ``repr``), so only a value retyped from it, or the float
+rounding of its digits, is this near."""
+
+
+def agreed(given, stored, quantity: str, option: str, field: str, path):
+    """The value a PNG is read with: ``given`` (an option) or ``stored`` (its text field ``field``), either
+    alone, or both where they agree; where they differ, which the grid or depth is would be ambiguous, and
+    a TargetError names both.
+
+    Examples
+    --------
+    >>> agreed(2.0, None, "pixel size", "--pixel-mm", "pixel_mm", "t.png"), agreed(None, 4.0, "", "", "", "")
+    (2.0, 4.0)
+    >>> agreed(2.0, 4.0, "pixel size", "--pixel-mm", "pixel_mm", "t.png")
+    Traceback (most recent call last):
+    ...
+    targets.errors.TargetError: pixel size is given as 2 mm (--pixel-mm), but t.png says 4 mm in its text field adaptive-carving:pixel_mm, so which is meant is ambiguous: give the file's value, or leave --pixel-mm out
+    """
+    if given is None or stored is None:
+        return stored if given is None else given
+    if isinstance(given, numbers.Real) and math.isclose(given, stored, rel_tol=AGREEMENT_REL, abs_tol=0.0):
+        return stored
+    raise TargetError(f"{quantity} is given as {_digits(given)} mm ({option}), but {path} says {_digits(stored)} mm in "
+                      f"its text field {KEY}{field}, so which is meant is ambiguous: give the file's value, or leave "
+                      f"{option} out")
+
+
+def _digits(value) -> str:
+    """A number as short as it reads back: ``2`` for 2.0, every digit where ``:g`` would drop some."""
+    short = f"{value:g}"
+    return short if float(short) == value else repr(float(value))
 
 
 def write(heightfield: Heightfield, path, colour: bool = False) -> None:
