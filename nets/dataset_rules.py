@@ -229,7 +229,7 @@ def _converted(rule: ColumnRule, raw, where: Where) -> np.ndarray:
         # a count past its bound (400 digits read as inf among them) is refused by the bound, not as no integer
         refuse_first(parsed & rule.allows(values) & ~misspelled, lambda row: (
             f"{rule.name} in row {row + 1}{where.of(row)} is {shown(row)}; it must be {rule.requirement}"
-            + (f" <= {rule.high:.0f}" if parsed[row] and values[row] > rule.high else "")))
+            + (f" <= {rule.high:.0f}" if rule.unit == "int" and parsed[row] and values[row] > rule.high else "")))
     else:
         refuse_unless(parsed, shown, f"a number ({rule.unit})")
         refuse_unless(np.isfinite(values), shown, f"a finite number ({rule.unit})")

@@ -28,6 +28,7 @@ from targets.board import Board
 from targets.carving import Stroke, carve
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
+from targets.metrics import REGION_TOLERANCE_MM
 
 DEFAULT_PIXEL_MM = 0.5
 _MARGIN_MM = 15.0
@@ -51,11 +52,20 @@ def pattern(name: str, pixel_mm: float | None = None, depth_mm: float | None = N
     depth = default_depth if depth_mm is None else depth_mm
     if not np.isfinite(depth) or depth <= 0:
         raise TargetError(f"pattern depth is {depth!r}; it must be a finite number > 0 mm")
+    if depth <= REGION_TOLERANCE_MM:
+        raise TargetError(f"pattern depth (--depth-mm) is {depth!r} mm; it must be more than {REGION_TOLERANCE_MM:g} mm, "
+                          "the depth below which a pixel is not part of the target (targets.metrics."
+                          "REGION_TOLERANCE_MM): a shallower pattern carves nothing")
     for size, name_ in ((board.length_mm, "length"), (board.width_mm, "width")):
         if not np.isfinite(pixel) or pixel <= 0 or abs(size / pixel - round(size / pixel)) > 1e-6:
             raise TargetError(f"pixel size {pixel!r} mm must be > 0 and divide the board's {name_} ({size:g} mm)")
     flat = Heightfield.flat(board, pixel)
-    return build(flat, depth)
+    built = build(flat, depth)
+    if built.max_depth_mm <= REGION_TOLERANCE_MM:   # a depth just above it that no pixel centre reaches
+        raise TargetError(f"pattern:{name} at depth {depth!r} mm is at most {built.max_depth_mm:g} mm deep at its pixel "
+                          f"centres, none deeper than {REGION_TOLERANCE_MM:g} mm (targets.metrics.REGION_TOLERANCE_MM), "
+                          "so it carves nothing: give a larger --depth-mm")
+    return built
 
 
 def flutes(flat: Heightfield, depth_mm: float, spacing_mm: float = 30.0, ramp_mm: float = 15.0) -> Heightfield:

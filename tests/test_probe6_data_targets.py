@@ -69,6 +69,7 @@ from planner.cli import main
 from targets.board import Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
+from targets.metrics import REGION_TOLERANCE_MM
 from targets.io import load_target, save_target
 from targets.patterns import pattern
 from cli_refusal import refusal
@@ -182,13 +183,27 @@ def test_an_option_at_odds_with_a_pngs_own_fields_is_refused_naming_both(tmp_pat
     assert load_target(out, pixel_mm=10.0).shape == (2, 3)
 
 
-def test_the_upload_route_holds_pixel_mm_to_the_pngs_field(tmp_path):
+def test_the_service_holds_pixel_mm_to_the_pngs_field_and_a_patterns_depth_to_the_region(tmp_path):
     from planner.service.settings import ServiceSettings
     from test_http import UNLIMITED, live_server
 
     png = save_target(pattern("groove", pixel_mm=10.0), tmp_path / "t.png").read_bytes()
     with live_server(ServiceSettings(workers=1, queue_size=1, **UNLIMITED)) as (_, client):
-        response = client.post("/plans", files={"file": ("t.png", png)}, data={"pixel_mm": "2", "planner": "boolean"})
-    assert response.status_code == 422
-    assert response.json()["detail"].startswith("pixel size is given as 2 mm (pixel_mm), but the uploaded .png file "
-                                                "says 10 mm in its text field adaptive-carving:pixel_mm")
+        upload = client.post("/plans", files={"file": ("t.png", png)}, data={"pixel_mm": "2", "planner": "boolean"})
+        shallow = client.post("/plans", json={"pattern": "groove", "pixel_mm": 5, "depth_mm": 1e-300})
+    assert upload.status_code == 422
+    assert upload.json()["detail"].startswith("pixel size is given as 2 mm (pixel_mm), but the uploaded .png file "
+                                              "says 10 mm in its text field adaptive-carving:pixel_mm")
+    assert shallow.status_code == 422
+    # refused by the pattern's own floor (targets/patterns.py), or by the request's schema before it
+    assert "1e-300" in shallow.json()["detail"] and "more than 0.1 mm" in shallow.json()["detail"]
+
+
+@pytest.mark.parametrize("depth", ["1e-300", "0.1"])
+def test_a_pattern_too_shallow_to_carve_is_refused_naming_the_floor(tmp_path, capsys, depth):
+    out = tmp_path / "o.npy"
+    message = refusal(["target", "pattern:groove", "--pixel-mm", "4", "--depth-mm", depth, "--out", out], capsys)
+    assert message.startswith(f"carve target: pattern depth (--depth-mm) is {float(depth)!r} mm; it must be more than "
+                              f"{REGION_TOLERANCE_MM:g} mm")
+    assert not out.exists()
+    assert pattern("groove", pixel_mm=4.0, depth_mm=0.2).max_depth_mm > REGION_TOLERANCE_MM

@@ -43,9 +43,11 @@ def load_target(source, pixel_mm: float | None = None, depth_mm: float | None = 
         A ``.npy``, ``.png``, ``.stl``, ``.obj``, ``.ply``, ``.glb`` or ``.3dm`` file (suffix
         in any case), or ``"pattern:NAME"``.
     pixel_mm : float, optional
-        Grid pixel size (mm). Needed by every file, except a PNG written by `save_target`.
+        Grid pixel size (mm). Needed by every file, except a PNG written by `save_target`,
+        whose text field it must then agree with.
     depth_mm : float, optional
-        Depth of black in a PNG (mm), or a pattern's depth; refused for other sources,
+        Depth of black in a PNG (mm; it must agree with the PNG's own field where it has one),
+        or a pattern's depth (more than ``REGION_TOLERANCE_MM``); refused for other sources,
         which carry their own depths.
     board : Board, optional
         The board; by default it is the size of the grid (``.npy``, PNG) or reaches from the

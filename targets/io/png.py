@@ -4,7 +4,8 @@ The image is laid out like the ``.npy``: pixel ``[i, j]`` (row i from the top of
 covers x in [j p, (j + 1) p), y in [i p, (i + 1) p). A PNG written here carries its pixel size,
 full-scale depth and board in text fields under ``adaptive-carving:``, so it loads back
 without options; a field there given twice (in any of tEXt, zTXt, iTXt), or not one of
-`FIELDS`, is refused. Grey of 1 to 16 bits is read at its depth, and colour or alpha images whose
+`FIELDS`, is refused, and so is a pixel size or full-scale depth given beside the file (an option,
+a form field) that differs from its field (`agreed`). Grey of 1 to 16 bits is read at its depth, and colour or alpha images whose
 channels are equal and opaque at 8 bits; 16-bit colour or grey+alpha, which Pillow decodes at 8
 bits, is refused, as is a transparent pixel, by alpha or by a tRNS colour key.
 """
