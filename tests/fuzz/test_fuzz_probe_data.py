@@ -10,7 +10,9 @@ the row and column, the line, or the triangle and its corner (`fuzz_harness.must
 
 import csv
 import io
+import json
 import math
+import struct
 import tempfile
 from pathlib import Path
 
@@ -117,9 +119,24 @@ def meshes_with_broken_corners(draw):
 
 
 def _glb_as_is(vertices, faces) -> bytes:
-    """A GLB holding the vertices as they are, NaN and infinities too (board mm to glTF metres, y up)."""
+    """A GLB holding the vertices as they are, NaN and infinities too (board mm to glTF metres, y up).
+
+    Its binary buffer keeps them; the accessors' ``min`` and ``max`` in its JSON chunk, which trimesh
+    writes from the same vertices, are set to 0 where they are not finite, as JSON has no NaN (a JSON
+    chunk that holds one is refused as such, before any vertex is read)."""
     gltf = np.column_stack([vertices[:, 0], vertices[:, 2], -vertices[:, 1]]) / 1000.0
-    return trimesh.Scene(trimesh.Trimesh(gltf, faces, process=False)).export(file_type="glb")
+    data = trimesh.Scene(trimesh.Trimesh(gltf, faces, process=False)).export(file_type="glb")
+    json_length = struct.unpack_from("<I", data, 12)[0]
+    document = json.loads(data[20:20 + json_length])
+    for accessor in document.get("accessors", []):
+        for key in ("min", "max"):
+            if key in accessor:
+                accessor[key] = [v if math.isfinite(v) else 0.0 for v in accessor[key]]
+    chunk = json.dumps(document, separators=(",", ":")).encode()
+    chunk += b" " * (-len(chunk) % 4)
+    rest = data[20 + json_length:]
+    return struct.pack("<III", 0x46546C67, 2, 12 + 8 + len(chunk) + len(rest)) + struct.pack("<I", len(chunk)) + \
+        data[16:20] + chunk + rest
 
 
 def _rhino(vertices, faces) -> bytes:
