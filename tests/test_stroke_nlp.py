@@ -125,6 +125,28 @@ def test_the_disagreement_term_is_the_members_variance(bundle):
     assert value > 0
 
 
+def test_the_angle_robustness_term_is_the_depths_change_over_one_sd_of_the_angle(bundle):
+    """Oracle: the ensemble's mean depth at the angle one SD steeper and flatter, in numpy."""
+    from planner.stroke import AngleRobustness
+
+    term = AngleRobustness(weight=1.0, angle_sd_deg=1.5)
+    problem = StrokeProblem(bundle, 4, costs=(term,))
+    stroke = request(3, depth=1.0)
+    angle, depth, feed = np.array([24.0, 40.0, 55.0]), np.array([0.5, 1.5, 3.0]), np.array([10.0, 30.0, 58.0])
+    pad = lambda v: np.r_[v, v[-1]]
+    value = problem.evaluate(np.r_[pad(angle), pad(depth), pad(feed)], stroke)["terms"][0, 0]
+    forward = bundle["forward"]
+
+    def depth_at(angles):
+        inputs = {"tool_angle_deg": angles, "grain_angle_deg": stroke.grain_angle_deg, "feed_mm_s": feed,
+                  "target_depth_mm": depth, "target_length_mm": np.full(3, stroke.target_length_mm), "s_mm": stroke.s_mm}
+        return forward.predict(np.column_stack([inputs[name] for name in forward.inputs]))[:, list(forward.outputs).index("depth_mm")]
+
+    expected = np.mean((0.5 * (depth_at(angle + 1.5) - depth_at(angle - 1.5))) ** 2)
+    assert value == pytest.approx(expected, rel=1e-6)
+    assert value > 0
+
+
 def test_the_force_margin_holds_every_members_force_below_its_share_of_the_stall_force(bundle):
     """A roughing stroke that removes the most leans on the gouge; the margin caps the force it may predict."""
     stroke = request(8, depth=3.3, limit=3.6, finishing=False)

@@ -7,10 +7,11 @@ tuned and reported on its own.
 
 from planner.stroke.constraints import (ClassifierMargin, DesignerLabelMargin, DomainDensity, ForceMargin, NoOvercut,
                                        RateLimits)
-from planner.stroke.costs import CycleTime, DesignerLabelPenalty, Disagreement, RemovalReward, Smoothness, Tracking
+from planner.stroke.costs import (AngleRobustness, CycleTime, DesignerLabelPenalty, Disagreement, RemovalReward,
+                                  Smoothness, Tracking)
 from planner.stroke.problem import StrokeProblem, StrokeRequest, ToolBounds
 from planner.stroke.result import StrokeSolution
 
-__all__ = ["ClassifierMargin", "DesignerLabelMargin", "DomainDensity", "ForceMargin", "NoOvercut", "RateLimits", "CycleTime", "Disagreement",
+__all__ = ["AngleRobustness", "ClassifierMargin", "DesignerLabelMargin", "DomainDensity", "ForceMargin", "NoOvercut", "RateLimits", "CycleTime", "Disagreement",
            "DesignerLabelPenalty", "RemovalReward", "Smoothness", "Tracking", "StrokeProblem", "StrokeRequest",
            "ToolBounds", "StrokeSolution"]

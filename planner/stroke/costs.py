@@ -114,6 +114,27 @@ class Disagreement:
 
 
 @dataclass(frozen=True)
+class AngleRobustness:
+    """Cuts whose depth hangs on the tool angle: the depth the nets predict if the edge meets the wood
+    ``angle_sd_deg`` steeper or flatter than commanded, half the difference, squared, in mm^2.
+
+    The angle at which the edge meets the wood is not the commanded one: the bevel's grind, the edge's
+    wear and the slope of the surface it meets shift it by a degree or so from cut to cut. Near the
+    clearance at which the heel starts to ride the wood, a degree turns a full cut into none (a drawn
+    lime: 1.43 mm at 31 deg, nothing at 28 deg), and an optimiser that steers the depth by the angle
+    there finds a plan the wood does not follow. Mean over frames, in the units of :class:`Tracking`.
+    """
+
+    weight: float = 1.0
+    angle_sd_deg: float = 1.0
+    name: str = "angle_robustness"
+
+    def expression(self, c):
+        change = 0.5 * (c.depth_at_angle_offset(self.angle_sd_deg) - c.depth_at_angle_offset(-self.angle_sd_deg))
+        return ca.sum2(c.mask * change ** 2) / c.n_active
+
+
+@dataclass(frozen=True)
 class DesignerLabelPenalty:
     """A designer label's predicted probability, averaged over the frames: to avoid it (the
     default, e.g. ``rough_surface``) or, with ``avoid=False``, one minus it, to want it.

@@ -96,6 +96,7 @@ class Context:
                   "target_depth_mm": self.command, "target_length_mm": ca.repmat(self.target_length, 1, n),
                   "s_mm": self.s}
         forward = bundle["forward"]
+        self._forward, self._inputs, self._shifted = forward, inputs, {}
         X = ca.vertcat(*[inputs[name] for name in forward.inputs])
         mean, members = _inline(forward.to_casadi(n), X)
         outputs = {name: mean[k, :] for k, name in enumerate(forward.outputs)}
@@ -119,6 +120,16 @@ class Context:
             Xg = ca.vertcat(*[inputs[name] for name in designer.inputs])
             self.designer_mean, self.designer_members = _inline(designer.to_casadi(n), Xg)
             self.n_designer_members = len(designer.members)
+
+    def depth_at_angle_offset(self, offset_deg: float):
+        """The forward ensemble's mean depth with every frame's tool angle ``offset_deg`` off its own (1 x n):
+        what the cut carves if the edge meets the wood at another angle than commanded."""
+        if offset_deg not in self._shifted:
+            inputs = {**self._inputs, "tool_angle_deg": self.angle + offset_deg}
+            X = ca.vertcat(*[inputs[name] for name in self._forward.inputs])
+            mean, _ = _inline(self._forward.to_casadi(self.n), X)
+            self._shifted[offset_deg] = mean[list(self._forward.outputs).index("depth_mm"), :]
+        return self._shifted[offset_deg]
 
     def designer_mean_logit(self, label: str) -> ca.MX:
         """The designer net's ensemble-mean logit of ``label`` at every frame, (1 x n)."""
