@@ -240,6 +240,36 @@ def test_rapidchecker_finds_on_one_line_of_each_form_what_it_finds_on_the_whole_
     assert refused >= 8   # most edits break the line, so the test can tell
 
 
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")   # rapidchecker's calls of pyparsing's old names
+def test_rapidchecker_finds_in_a_routine_of_a_form_seen_before_what_it_finds_on_the_whole_module(tmp_path):
+    """Oracle: rapidchecker on the whole module. The second cut's routine has the first's form, so it is
+    left out; each edit breaks one of its lines (its name, its comment, a move, its end), and the reduced
+    text must be refused exactly when the whole one is, at the same line."""
+    from planner.rapid.same_form import first_of_each_form
+
+    plan = hand_plan(Cut("p0-c0001", 0, frames(60.0, n=5)), Cut("p0-c0002", 0, frames(90.0, n=7)))
+    module = write_rapid(plan, tmp_path / "two.mod").modules[0]
+    lines = module.split("\n")
+    second = next(k for k, line in enumerate(lines) if line.strip() == "PROC Cut0002()")
+    reduced = first_of_each_form(module)[0].split("\n")
+    assert all(not line for line in reduced[second:second + 4])   # the second routine is left out
+    assert check_format("\n".join(reduced)) == check_format(module) == []
+    edits = [(0, lambda s: s.replace("PROC", "PRC")), (0, lambda s: s.replace("()", "(")), (1, lambda s: s.replace("!", "")),
+             (2, lambda s: s.replace(",", "", 1)), (3, lambda s: s.replace(";", "")), (3, lambda s: " " + s),
+             (4, lambda s: s.replace("MoveL", "MoveX"))]
+    end = next(k for k in range(second, len(lines)) if lines[k].strip() == "ENDPROC")
+    edits.append((end - second, lambda s: s.replace("ENDPROC", "ENDPRO")))
+    refused = 0
+    for offset, edit in edits:
+        broken = list(lines)
+        broken[second + offset] = edit(lines[second + offset])
+        text = "\n".join(broken)
+        whole = [(e.lineno, str(e)) for e in check_format(text)]
+        assert [(e.lineno, str(e)) for e in check_format(first_of_each_form(text)[0])] == whole, broken[second + offset]
+        refused += bool(whole)
+    assert refused >= 6   # most edits break the routine, so the test can tell
+
+
 @pytest.mark.parametrize("depth, fan_out, expected", [
     (1000, 1, "PROC p63 calls p64 65 calls deep from main; the checker follows at most 64"),
     (21, 2, "p0 makes more than 500000 calls in turn"),   # 2**21 calls, refused before its 2**20 moves

@@ -16,7 +16,12 @@ on the line's form and its place only:
 - inside one unbroken run of such lines nothing changes the indentation the grammar expects.
 
 So within each run rapidchecker sees the first line of each form, and the others are blanked
-(their lines kept, so that every line number it reports is still the file's). Every line is
+(their lines kept, so that every line number it reports is still the file's). The same holds one
+level up: a routine stands alone in its module's ``ZeroOrMore`` of routines, and one whose lines,
+so reduced, have the forms of an earlier routine's in the same order (its name, like every
+identifier, differing in digits only; its whole-line comments in their text, which the grammar
+reads to the end of the line whatever it holds; blank lines, which it skips) is read as that one
+was, so it is blanked too (a plan's cuts: 185 routines of a few forms in the demo's module). Every line is
 still read, in full, by the project's own reader, and the whitespace check sees the file as is.
 """
 
@@ -61,7 +66,44 @@ def first_of_each_form(text: str) -> tuple:
         else:
             seen.add(form)
             out.append(line)
+    blanked += _blank_repeated_routines(out)
     return "\n".join(out), blanked
+
+
+_ROUTINE_START = re.compile(r"^ *(?:LOCAL +)?(?:PROC|FUNC|TRAP)\b")
+_ROUTINE_END = re.compile(r"^ *END(?:PROC|FUNC|TRAP)\b")
+_COMMENT_LINE = re.compile(r"^( *)!.*$")
+
+
+def _blank_repeated_routines(lines: list) -> int:
+    """Blank, in place, every routine of ``lines`` whose non-blank lines have the forms of an earlier
+    routine's, in order; returns the number of lines blanked."""
+    seen, blanked, start = set(), 0, None
+    for k, line in enumerate(lines):
+        if start is None:
+            start = k if _ROUTINE_START.match(line) else None
+            continue
+        if _ROUTINE_START.match(line):   # a routine opened inside another: leave both to the grammar
+            start = None
+            continue
+        if not _ROUTINE_END.match(line):
+            continue
+        form = tuple(_line_form(text) for text in lines[start:k + 1] if text.strip())
+        if form in seen:
+            blanked += sum(1 for text in lines[start:k + 1] if text)
+            lines[start:k + 1] = [""] * (k + 1 - start)
+        else:
+            seen.add(form)
+        start = None
+    return blanked
+
+
+def _line_form(line: str) -> str:
+    """A routine's line with what the grammar reads alike made alike: its digits, a whole-line comment's
+    text, and, in a one-line declaration or move (where a minus can only sign a number), its signs."""
+    if _ONE_LINER.match(line):
+        return _DIGITS.sub("0", _SIGN.sub("", _DECLARED_NAME.sub(r"\1n", line)))
+    return _DIGITS.sub("0", _COMMENT_LINE.sub(r"\1!", line))
 
 
 def too_many_forms(reduced: str, path_name: str) -> str | None:
