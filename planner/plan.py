@@ -23,7 +23,7 @@ from nets.workshop.woods import WOOD_SEED_MAX
 from planner.errors import PlannerError
 from planner.plan_checks import (MAX_HEADING_DEG, MAX_PASS_INDEX, UNITS, check_cut, check_frame, check_robot,
                                  check_tool_reach, check_tool_name, check_units, number, shown)
-from planner.plan_fields import (BOARD_KEYS, CUT_KEYS, FRAME_KEYS, ROBOT_KEYS, TOOL_KEYS, TOP_KEYS, WORKOBJECT_KEYS,
+from planner.plan_fields import (MAX_CUT_ID_CHARACTERS, BOARD_KEYS, CUT_KEYS, FRAME_KEYS, ROBOT_KEYS, TOOL_KEYS, TOP_KEYS, WORKOBJECT_KEYS,
                                  check_keys, check_notes, check_planner, check_text)
 from targets.board import BOARD_FLOOR_MM, MAX_BOARD_MM, MAX_THICKNESS_MM
 from robot_model.files import atomic_output, bounded_input, missing_folder
@@ -208,6 +208,9 @@ def _cuts(cuts, board, tool) -> list:
             given = "missing" if "id" not in cut else "empty" if cut_id == "" else f"{shown(cut_id)}, not text"
             raise PlannerError(f"id of cut {c} of the plan is {given}; every cut needs a text id of its own")
         check_text(cut_id, "id", f"cut {c} of the plan")
+        if len(cut_id) > MAX_CUT_ID_CHARACTERS:
+            raise PlannerError(f"id of cut {c} of the plan is {len(cut_id)} characters long ({shown(cut_id)}); a cut "
+                               f"id is a name of at most {MAX_CUT_ID_CHARACTERS} characters")
         if cut_id in seen:
             raise PlannerError(f"cut id {cut_id!r} appears twice in the plan; ids must be unique")
         seen.add(cut_id)

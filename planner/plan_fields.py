@@ -24,6 +24,9 @@ FRAME_KEYS = FRAME_FIELDS + ("surface_mm", "predicted", "measured")
 NOTE_KEYS = ("stroke", "action", "reason")
 ROBOT_KEYS = ("variant", "workobject")
 WORKOBJECT_KEYS = ("origin_mm", "yaw_deg")
+MAX_CUT_ID_CHARACTERS = 100
+"""The longest cut id read: a name (``p0-c0001-2``; the planner's are 12 characters), written into the
+comment line of its RAPID routine and into every refusal that names the cut, not a text."""
 MAX_PLANNER_CHARACTERS = 100
 """The longest ``planner`` name read: a name (``learned``, ``reconstructed``, another program's), not a text."""
 TYPO_CUTOFF = 0.85

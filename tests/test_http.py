@@ -558,5 +558,10 @@ def test_carve_serve_beyond_loopback_without_a_key_is_refused(tmp_path, capsys):
     assert main(["serve", "--host", "0.0.0.0", "--port", "0"]) == 1
     assert "--host 0.0.0.0 serves beyond this machine: give --api-key-file FILE" in capsys.readouterr().err
     (tmp_path / "key").write_text("short\n")
+    (tmp_path / "key").chmod(0o644)   # as a default umask leaves it: readable by everyone on the machine
+    assert main(["serve", "--host", "0.0.0.0", "--api-key-file", str(tmp_path / "key")]) == 1
+    assert f"may be read or written by others (mode 644); make it the owner's alone: chmod 600 {tmp_path / 'key'}" in \
+        capsys.readouterr().err
+    (tmp_path / "key").chmod(0o600)
     assert main(["serve", "--host", "0.0.0.0", "--api-key-file", str(tmp_path / "key")]) == 1
     assert "api_key must be at least 16 printable ASCII characters" in capsys.readouterr().err

@@ -1,6 +1,7 @@
 """``carve serve``: the HTTP API (``planner.service``) on uvicorn."""
 
 import importlib.util
+import os
 
 from planner.errors import PlannerError
 from planner.cli import ranges
@@ -122,6 +123,10 @@ def read_api_key(path) -> str:
     from robot_model.files import bounded_input
 
     path = bounded_input(path, 4096, "API key file", PlannerError)
+    mode = os.stat(path).st_mode & 0o777
+    if mode & 0o077:   # as ssh holds a private key: a key others on the machine can read is no door
+        raise PlannerError(f"the API key file {path} may be read or written by others (mode {mode:o}); make it the "
+                           f"owner's alone: chmod 600 {path}")
     try:
         key = Path(path).read_text(encoding="utf-8").strip()
     except (OSError, UnicodeDecodeError) as error:

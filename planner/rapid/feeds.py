@@ -14,6 +14,8 @@ in the header of the programs it makes for a board of known thickness.
 
 import re
 
+import numpy as np
+
 from targets.board import BOARD_FLOOR_MM
 
 #: The header line ``render`` writes for a board of known thickness: ``! Board: 240 x 160 mm, 40 mm thick, ...``.
@@ -72,16 +74,22 @@ def planned_feed_problems(moves: list, plan) -> list:
 def floor_problems(moves: list, thickness_mm: float, source: str) -> list:
     """``("floor", message)`` for every move to a target below a board ``thickness_mm`` thick less its floor.
 
-    The work object's origin is the board's top corner, so a target's z is minus its depth below
-    the top; one deeper than the board's thickness less ``BOARD_FLOOR_MM`` would cut the board
-    through, or the bench under it. ``source`` says where the thickness came from, for the message.
+    The work object's user frame is the board's top corner (carve rapid writes it so, with the
+    identity as the oframe), so a target's z there is minus its depth below the top; one deeper than
+    the board's thickness less ``BOARD_FLOOR_MM`` would cut the board through, or the bench under it.
+    A target is held in the user frame, through the work object's oframe: an oframe that sinks the
+    object frame sinks every target with it. ``source`` says where the thickness came from.
     """
     lowest = -(float(thickness_mm) - BOARD_FLOOR_MM)
     problems = []
     for move in moves:
-        z = float(move.target.trans_mm[2])
+        z_object = float(move.target.trans_mm[2])
+        oframe = None if move.wobj is None else move.wobj.oframe
+        z = z_object if oframe is None else float(oframe.act(np.asarray(move.target.trans_mm, float) / 1000.0)[2] * 1000.0)
         if z < lowest - 1e-3:
-            problems.append(("floor", f"{move.label()}: z is {z:g} mm in the work object, below {lowest:g} mm: the "
+            where = "in the work object" if abs(z - z_object) <= 1e-6 else \
+                f"in the work object's user frame, the board's (z {z_object:g} mm in its object frame, moved by its oframe)"
+            problems.append(("floor", f"{move.label()}: z is {z:g} mm {where}, below {lowest:g} mm: the "
                                       f"board is {float(thickness_mm):g} mm thick ({source}) and a cut leaves "
                                       f"{BOARD_FLOOR_MM:g} mm under it"))
     return problems

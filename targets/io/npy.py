@@ -1,6 +1,7 @@
 """``.npy`` targets: a 2-D array of removal depth (mm), rows along y, no flip (contract 3)."""
 
 import ast
+import math
 import re
 import struct
 import tokenize
@@ -31,6 +32,7 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
         Depth (mm), shape (n_rows, n_columns) as stored.
     """
     _check_signature(path)
+    _check_length(path)
     try:
         # Never unpickle: a target file may come from anywhere.
         depth = np.load(path, allow_pickle=False)
@@ -84,6 +86,30 @@ def write(heightfield: Heightfield, path) -> None:
     """Write the depths (mm, float64, shape (n_rows, n_columns)); the board is not kept."""
     with atomic_output(path, "wb") as file:
         np.save(file, heightfield.depth_mm, allow_pickle=False)
+
+
+def _check_length(path) -> None:
+    """Refuse a file whose data is not exactly as long as its header's shape and dtype say: shorter (numpy
+    would allocate the whole array first, a header of 100000 x 100000 over 64 bytes asking 74.5 GiB) or
+    longer (bytes after the array, which numpy leaves unread). A header numpy cannot read is left to it."""
+    try:
+        with open(path, "rb") as file:
+            version = np.lib.format.read_magic(file)
+            read_header = np.lib.format.read_array_header_1_0 if version == (1, 0) else \
+                np.lib.format.read_array_header_2_0
+            shape, _, dtype = read_header(file)
+            start = file.tell()
+            file.seek(0, 2)
+            present = file.tell() - start
+    except (OSError, ValueError, TypeError, SyntaxError, OverflowError, tokenize.TokenError):
+        return
+    if dtype.hasobject or not all(isinstance(n, int) and n >= 0 for n in shape):
+        return   # refused below, by its dtype or shape
+    expected = math.prod(shape) * dtype.itemsize
+    if present != expected:
+        raise TargetError(f"{path} is a .npy whose header gives shape {tuple(shape)} of {dtype} ({expected} bytes of "
+                          f"data) but holds {present} bytes after it; a .npy target must hold exactly the array its "
+                          "header describes")
 
 
 def _header_shape(path) -> str:

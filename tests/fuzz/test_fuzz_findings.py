@@ -50,9 +50,9 @@ def _png(width: int, height: int, data: bytes) -> bytes:
 # ---- targets -------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("header, reason", [
-    (b"(100000, 100000)", "Unable to allocate"),                    # once a MemoryError
+    (b"(100000, 100000)", "header gives shape .* but holds 42 bytes"),   # once a MemoryError, then numpy's "Unable to allocate"
     (b"(2, [", "cannot read"),                                      # once tokenize.TokenError
-    (b"(2, " + b"8" * 60 + b")", "too large to convert to C long"),   # once an OverflowError (atheris)
+    (b"(2, " + b"8" * 60 + b")", "header gives shape .* but holds"),   # once an OverflowError (atheris)
 ])
 def test_npy_headers_declaring_what_the_file_cannot_hold(tmp_path, header, reason):
     path = tmp_path / "t.npy"

@@ -1,0 +1,45 @@
+"""The seventh outside probe's findings, each refused in one line: a work object whose oframe sinks
+every target into the board, without a plan to compare it with."""
+
+import pytest
+
+from rapid_edits import report_on
+from test_probe5_rapid import IDENTITY_OFRAME, edited, issues
+
+
+@pytest.mark.parametrize("options", [{}, {"board_thickness_mm": 40.0}], ids=["the Board line", "the thickness given"])
+def test_an_oframe_that_sinks_the_targets_into_the_board_is_below_its_floor(options, tmp_path):
+    report = report_on(edited(IDENTITY_OFRAME, "[[0, 0, -100], [1, 0, 0, 0]]];"), tmp_path, **options)
+    floor = [message for check, message in issues(report) if check == "floor"]
+    assert floor, issues(report)
+    assert "mm in the work object's user frame, the board's (z " in floor[0]
+    assert "mm in its object frame, moved by its oframe), below -38 mm" in floor[0]
+
+
+def test_an_identity_oframe_holds_the_targets_where_they_are(tmp_path):
+    assert not [i for i in issues(report_on(edited(IDENTITY_OFRAME, IDENTITY_OFRAME), tmp_path)) if i[0] == "floor"]
+
+
+def test_a_cut_id_longer_than_a_name_is_refused():
+    from planner.errors import PlannerError
+    from planner.plan import Plan
+    from test_plan_contract_checks import PLAN, changed
+
+    with pytest.raises(PlannerError, match=r"^id of cut 0 of the plan is 101 characters long \('aaa.*\); a cut id is "
+                                           r"a name of at most 100 characters$"):
+        Plan.from_dict(changed(lambda p: p["cuts"][0].update(id="a" * 101)))
+    assert Plan.from_dict(changed(lambda p: p["cuts"][0].update(id="a" * 100))).n_frames == 4
+
+
+def test_a_npy_with_bytes_after_its_array_or_short_of_it_is_refused(tmp_path):
+    import numpy as np
+
+    from targets.errors import TargetError
+    from targets.io import load_target
+
+    path = tmp_path / "t.npy"
+    np.save(path, np.ones((3, 4)))
+    path.write_bytes(path.read_bytes() + b"\0" * 10)
+    with pytest.raises(TargetError, match=r"header gives shape \(3, 4\) of float64 \(96 bytes of data\) but holds 106 "
+                                          r"bytes after it"):
+        load_target(path, pixel_mm=1.0)
