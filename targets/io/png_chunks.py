@@ -3,10 +3,12 @@
 Pillow keeps one value per text keyword (the last), and decodes 16-bit colour and grey+alpha
 images at 8 bits a channel; the reader refuses both, so it needs the file's own header and text
 chunks. Layout, from the PNG specification (W3C, third edition): an 8-byte signature, then
-chunks of a 4-byte big-endian length, a 4-byte type, the data and a 4-byte CRC, ending at IEND;
+chunks of a 4-byte big-endian length, a 4-byte type, the data and a 4-byte CRC, ending at IEND
+(a file with bytes after IEND is refused);
 IHDR's data holds width, height (4 bytes each), bit depth and colour type (1 byte each).
 """
 
+import os
 import struct
 from dataclasses import dataclass
 
@@ -63,6 +65,11 @@ def read_chunks(path) -> PngChunks:
                 break
             length, kind = struct.unpack(">I", frame[:4])[0], frame[4:]
             if kind == b"IEND":
+                file.seek(length + 4, 1)   # its data (none) and CRC
+                after = os.fstat(file.fileno()).st_size - file.tell()
+                if after > 0:
+                    raise TargetError(f"{path} holds {after} byte(s) after its IEND chunk; a PNG file ends at IEND "
+                                      "(the bytes after it are another file, or a file appended to it)")
                 break
             if kind == b"IHDR":
                 header = file.read(13)
