@@ -98,13 +98,35 @@ def create_app(settings: ServiceSettings | None = None) -> FastAPI:
 
 def _each_query_parameter_once(request: Request):
     """422 for a query parameter given twice (``?seed=1&seed=2``): FastAPI reads one of them, the last, as
-    a form or a JSON body would keep one of a repeated field or key, and the service refuses those too."""
+    a form or a JSON body would keep one of a repeated field or key, and the service refuses those too.
+
+    422 too for a parameter the route does not define (``?robt=...``, ``?sed=5``): FastAPI ignores it, and
+    the route's default (the default robot, seed 0) would answer as if asked for, as an unknown JSON key
+    or form field is refused."""
     counts = Counter(name for name, _ in request.query_params.multi_items())
+    route = request.scope.get("route")
+    dependant = getattr(route, "dependant", None)
+    if dependant is not None:
+        known = _query_names(dependant)
+        unknown = next((name for name in counts if name not in known), None)
+        if unknown is not None:
+            shown = unknown if unknown.isidentifier() else repr(unknown[:40])
+            takes = f"takes {', '.join(known)}" if known else "takes no query parameters"
+            raise HTTPException(422, f"{shown}: the query parameter is unknown; {request.method} {route.path} "
+                                     f"{takes}")
     repeated = next((name for name, count in counts.items() if count > 1), None)
     if repeated is not None:
         shown = repeated if repeated.isidentifier() else repr(repeated[:40])
         raise HTTPException(422, f"{shown}: the query parameter is given {counts[repeated]} times; give each "
                                  "parameter once")
+
+
+def _query_names(dependant) -> list[str]:
+    """The query parameters a route reads, its dependencies' included, by the names a client gives."""
+    names = [parameter.alias for parameter in dependant.query_params]
+    for sub in dependant.dependencies:
+        names += [name for name in _query_names(sub) if name not in names]
+    return names
 
 
 async def _invalid_request(request: Request, error: RequestValidationError):

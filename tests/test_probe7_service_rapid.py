@@ -1,0 +1,36 @@
+"""The seventh probe's findings in the HTTP service, check-rapid and the CLI's success lines (issue 14)."""
+
+import pytest
+
+from planner.service import ServiceSettings
+from test_http import live_server, png_bytes, submit, wait
+
+UNLIMITED = {"client_requests": None, "client_plans": None}
+JOB = "0123456789abcdef0123456789abcdef"
+
+
+@pytest.fixture(scope="module")
+def server():
+    with live_server(ServiceSettings(workers=1, queue_size=4, max_upload_bytes=2 ** 20, job_timeout_s=120,
+                                     **UNLIMITED)) as live:
+        yield live
+
+
+@pytest.mark.parametrize("path, detail", [
+    (f"/plans/{JOB}/rapid?robt=irb1600-6-1.2",
+     "robt: the query parameter is unknown; GET /plans/{job_id}/rapid takes robot, format"),
+    (f"/plans/{JOB}/evaluation?sed=5",
+     "sed: the query parameter is unknown; GET /plans/{job_id}/evaluation takes seed"),
+    (f"/jobs/{JOB}?a%0Ab=1", "'a\\nb': the query parameter is unknown; GET /jobs/{job_id} takes no query parameters"),
+])
+def test_an_unknown_query_parameter_is_refused_naming_the_routes_own(server, path, detail):
+    """A typo'd parameter was ignored: ?robt= answered the default robot's program, ?sed=5 seed 0."""
+    response = server[1].get(path)
+    assert response.status_code == 422 and response.json()["detail"] == detail
+
+
+def test_known_query_parameters_still_reach_the_route(server):
+    response = server[1].get(f"/plans/{JOB}/evaluation?seed=5")
+    assert response.status_code == 404
+    response = server[1].get(f"/plans/{JOB}/rapid", params={"robot": "irb1600-6-1.2", "format": "json"})
+    assert response.status_code == 404
