@@ -26,3 +26,49 @@ def test_a_png_with_bytes_after_iend_is_refused_naming_their_count(tmp_path):
     path.write_bytes(path.read_bytes() + b"x" * 700)
     assert _refusal(path, pixel_mm=2.0, depth_mm=3.0).startswith(
         f"{path} holds 700 byte(s) after its IEND chunk; a PNG file ends at IEND")
+
+
+# --- PLY -------------------------------------------------------------------------------------------------------
+
+PLY_HEADER = ("ply\nformat ascii 1.0\nelement vertex {n}\nproperty float x\nproperty float y\nproperty float z\n"
+              "{extra}element face 2\nproperty list uchar int vertex_indices\nend_header\n")
+PLY_VERTICES = ["0 0 0", "2 0 0", "2 2 -1", "0 2 0"]
+PLY_FACES = ["3 0 1 2", "3 0 2 3"]
+
+
+def _ply(path, vertices=PLY_VERTICES, faces=PLY_FACES, n="4", extra=""):
+    path.write_text(PLY_HEADER.format(n=n, extra=extra) + "\n".join(vertices + faces) + "\n")
+    return path
+
+
+def test_a_well_formed_ascii_ply_still_loads(tmp_path):
+    assert load_target(_ply(tmp_path / "t.ply"), pixel_mm=1.0).shape == (2, 2)
+
+
+@pytest.mark.parametrize("kwargs, reason", [
+    ({"faces": ["255 0 1 2", "3 0 2 3"]},
+     "line 14 of {src} ('255 0 1 2') gives the list 'vertex_indices' of a face the count 255 but 3 value(s) after it; "
+     "a list's count must be the number of its values"),
+    ({"faces": ["3 0 1 2 7 7 7", "3 0 2 3"]},
+     "line 14 of {src} ('3 0 1 2 7 7 7') holds 7 values, but the properties of a face (vertex_indices) take 4; an "
+     "ASCII PLY line must hold exactly its element's values"),
+    ({"vertices": ["0 0 0", "2 0 0", "2 2 -1 99 99", "0 2 0"]},
+     "line 12 of {src} ('2 2 -1 99 99') holds 5 values, but the properties of a vertex (x, y, z) take 3"),
+    ({"faces": ["x 0 1 2", "3 0 2 3"]},
+     "line 14 of {src} ('x 0 1 2') gives the list 'vertex_indices' of a face the count 'x'; a list's count must be "
+     "a whole number >= 0"),
+    ({"extra": "property float z\n"},
+     "line 7 of {src} ('property float z') names the property 'z' of element 'vertex' twice; a PLY element's "
+     "property names must be unique"),
+    ({"n": "-5"},
+     "line 3 of {src} ('element vertex -5') must be 'element NAME COUNT' with a COUNT of ASCII digits, a whole "
+     "number >= 0"),
+])
+def test_a_ply_line_or_header_not_true_to_its_properties_is_refused(tmp_path, kwargs, reason):
+    path = _ply(tmp_path / "t.ply", **kwargs)
+    assert _refusal(path, pixel_mm=1.0).startswith(reason.format(src=path))
+
+
+def test_a_ply_short_of_its_count_is_refused_by_the_count_not_by_the_line_read_in_its_place(tmp_path):
+    path = _ply(tmp_path / "t.ply", n="5")
+    assert _refusal(path, pixel_mm=1.0).startswith(f"the header of {path} claims 5 vertices and 2 faces")

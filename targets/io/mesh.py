@@ -291,36 +291,91 @@ def _check_ply_counts(path) -> None:
     """Refuse a PLY whose header claims more elements than its data holds: trimesh reads what is there and
     names no mismatch, so 4,000,000,000 vertices claimed and 4 given would be refused as "no triangles".
     An ASCII PLY holds one element a line; a binary one at least its scalar properties' bytes (and a list's
-    count) an element."""
+    count) an element. The header's counts must be whole numbers >= 0 and an element's property names
+    unique, and each line of an ASCII PLY must hold exactly its element's values: one a scalar property, and
+    a list's count followed by that many (trimesh reads a face line `255 0 1 2`, or `3 0 1 2 7 7 7`, as a
+    triangle without a word, and the values of a vertex line past its properties are dropped)."""
     with open(path, "rb") as file:
         head = file.read(PLY_HEADER_BYTES)
         end = head.find(b"end_header")
         if not head.startswith(b"ply") or end < 0:
             return   # not a PLY header trimesh would read: it says why
         start = head.find(b"\n", end) + 1 or len(head)
-        elements, form = [], None
-        for line in head[:end].decode("ascii", errors="replace").splitlines():
+        elements, form = [], None   # [name, count, bytes, [(property, is_list)]]
+        for number, line in enumerate(head[:end].decode("ascii", errors="replace").splitlines(), start=1):
             words = line.split()
+            shown = " ".join(words)[:60]
             if words[:1] == ["format"] and len(words) > 1:
                 form = words[1]
-            elif words[:1] == ["element"] and len(words) == 3 and words[2].isdigit():
-                elements.append([words[1], int(words[2]), 0])
+            elif words[:1] == ["element"]:
+                if len(words) != 3 or not (words[2].isascii() and words[2].isdigit()):
+                    raise TargetError(f"line {number} of {path} ({shown!r}) must be 'element NAME COUNT' with a "
+                                      "COUNT of ASCII digits, a whole number >= 0; a PLY element cannot be "
+                                      "counted otherwise")
+                elements.append([words[1], int(words[2]), 0, []])
             elif words[:1] == ["property"] and elements:
-                kind = words[2] if words[1:2] == ["list"] and len(words) > 2 else words[1] if len(words) > 1 else ""
+                is_list = words[1:2] == ["list"]
+                kind = words[2] if is_list and len(words) > 2 else words[1] if len(words) > 1 else ""
+                name = words[-1] if len(words) > 2 else ""
+                if name and name in [known for known, _ in elements[-1][3]]:
+                    raise TargetError(f"line {number} of {path} ({shown!r}) names the property {name!r} of element "
+                                      f"{elements[-1][0]!r} twice; a PLY element's property names must be unique")
                 elements[-1][2] += PLY_TYPE_BYTES.get(kind, 1)
+                elements[-1][3].append((name, is_list))
         if not elements:
             return
         file.seek(start)
         if form == "ascii":
-            present, needed = sum(1 for line in file if line.strip()), sum(count for _, count, _ in elements)
+            header_lines = head[:start].count(b"\n")
+            rows = ((element, k) for element in elements for k in range(element[1]))
+            present, problem = 0, None
+            for number, raw in enumerate(file, start=header_lines + 1):
+                words = raw.split()
+                if not words:
+                    continue
+                present += 1
+                element = next(rows, None)
+                if element is not None and problem is None:
+                    problem = _ply_line_problem(words, element[0], number, path)
+            needed = sum(element[1] for element in elements)
             need, hold = f"one line each ({needed} lines)", f"{present} lines"
         else:
-            present, needed = path.stat().st_size - start, sum(count * size for _, count, size in elements)
+            present, needed = path.stat().st_size - start, sum(count * size for _, count, size, _ in elements)
             need, hold = f"at least {needed} bytes", f"{present} bytes"
     if needed > present:
-        claimed = " and ".join(f"{count} {_ply_plural(name, count)}" for name, count, _ in elements)
+        claimed = " and ".join(f"{count} {_ply_plural(name, count)}" for name, count, _, _ in elements)
         raise TargetError(f"the header of {path} claims {claimed}, {need}, but the file holds {hold} of data after "
                           "its header; the counts of a PLY header must be those of its data")
+    if form == "ascii" and problem:   # after the counts: a line short of them is read as the next element's
+        raise TargetError(problem)
+
+
+def _ply_line_problem(words: list, element: list, number: int, path) -> str | None:
+    """Why an ASCII PLY line does not hold exactly the values of its element's properties, or None."""
+    name, _, _, properties = element
+    shown = b" ".join(words).decode("ascii", errors="replace")
+    shown = repr(shown if len(shown) <= 60 else shown[:57] + "...")
+    taken = 0
+    for property_name, is_list in properties:
+        if not is_list:
+            taken += 1
+            continue
+        count = words[taken] if taken < len(words) else b""
+        if not (count.isascii() and count.isdigit()):
+            return (f"line {number} of {path} ({shown}) gives the list {property_name!r} of a {name} the "
+                    f"count {count.decode('ascii', errors='replace')!r}; a list's count must be a whole "
+                    "number >= 0")
+        given = len(words) - taken - 1
+        taken += 1 + int(count)
+        if taken > len(words):
+            return (f"line {number} of {path} ({shown}) gives the list {property_name!r} of a {name} the "
+                    f"count {int(count)} but {max(given, 0)} value(s) after it; a list's count must be "
+                    "the number of its values")
+    if taken != len(words):
+        return (f"line {number} of {path} ({shown}) holds {len(words)} values, but the properties of a "
+                f"{name} ({', '.join(p for p, _ in properties)}) take {taken}; an ASCII PLY line must "
+                "hold exactly its element's values")
+    return None
 
 
 def _ply_plural(name: str, count: int) -> str:
