@@ -72,3 +72,26 @@ def test_a_ply_line_or_header_not_true_to_its_properties_is_refused(tmp_path, kw
 def test_a_ply_short_of_its_count_is_refused_by_the_count_not_by_the_line_read_in_its_place(tmp_path):
     path = _ply(tmp_path / "t.ply", n="5")
     assert _refusal(path, pixel_mm=1.0).startswith(f"the header of {path} claims 5 vertices and 2 faces")
+
+
+# --- OBJ -------------------------------------------------------------------------------------------------------
+
+OBJ_VERTICES = "v 0 0 0\nv 100 0 0\nv 100 50 0\nv 0 50 0\nv 50 25 -3\n"
+
+
+@pytest.mark.parametrize("faces, reason", [
+    ("f 1 2 99\nf 2 3 5\n", "line 6 of {src} ('f 1 2 99') names vertex 99, but the file has 5 vertices; OBJ vertex "
+                            "indices count from 1 to the number of vertices"),
+    ("f 1 2 3\nf 2/1 3/1 6/1\n", "line 7 of {src} ('f 2/1 3/1 6/1') names vertex 6, but the file has 5 vertices"),
+    ("f -1 -2 -9\n", "line 6 of {src} ('f -1 -2 -9') names vertex -9, but only 5 vertices come before it"),
+])
+def test_an_obj_face_naming_a_vertex_the_file_lacks_is_refused_by_its_line_and_index(tmp_path, faces, reason):
+    path = tmp_path / "t.obj"
+    path.write_text(OBJ_VERTICES + faces)
+    assert _refusal(path, pixel_mm=2.0).startswith(reason.format(src=path))
+
+
+def test_an_obj_face_before_the_vertices_it_names_still_loads(tmp_path):
+    path = tmp_path / "t.obj"
+    path.write_text("f 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n" + OBJ_VERTICES)
+    assert load_target(path, pixel_mm=2.0).shape == (25, 50)

@@ -254,8 +254,10 @@ def _check_obj_lines(path) -> None:
     """Refuse what trimesh would read as something else: a face naming vertex 0 (OBJ counts vertices from 1,
     or back from -1, and trimesh reads a 0 as -1, the last vertex, so the face would be sampled as if it were
     whole), and a vertex with a weight ``w`` other than 1 (``v x y z w``: trimesh drops ``w``, so a point at
-    infinity, w = 0, or a point to be divided through by its w would be read as the plain x, y, z)."""
-    vertex = 0
+    infinity, w = 0, or a point to be divided through by its w would be read as the plain x, y, z). A face
+    naming a vertex past the file's last (or, counting back, before its first) is refused by its line and
+    1-based index, where trimesh would fail on a 0-based one."""
+    vertex, first, largest = 0, None, None
     with open(path, "rb") as file:
         for number, raw in enumerate(file, start=1):
             words = raw.split()
@@ -273,11 +275,31 @@ def _check_obj_lines(path) -> None:
             if words[:1] != [b"f"]:
                 continue
             for corner in words[1:]:
-                index = corner.split(b"/")[0].lstrip(b"+-")   # a corner is v, v/vt, v//vn or v/vt/vn
+                written = corner.split(b"/")[0]   # a corner is v, v/vt, v//vn or v/vt/vn
+                index = written.lstrip(b"+-")
                 if index and not index.strip(b"0"):
                     shown = raw.decode("ascii", errors="replace").strip()[:60]
                     raise TargetError(f"line {number} of {path} ({shown!r}) names vertex 0; OBJ vertex indices "
                                       "start at 1 (or count back from -1)")
+                if not (index.isascii() and index.isdigit()):
+                    continue   # no index: trimesh's reader says what is wrong
+                if written.startswith(b"-") and int(index) > vertex:
+                    shown = raw.decode("ascii", errors="replace").strip()[:60]
+                    raise TargetError(f"line {number} of {path} ({shown!r}) names vertex -{int(index)}, but only "
+                                      f"{vertex} vertices come before it; a negative OBJ index counts back from the "
+                                      "last vertex given")
+                if not written.startswith(b"-") and int(index) > vertex:   # not given yet: perhaps never
+                    ahead = (number, raw.decode("ascii", errors="replace").strip()[:60], int(index))
+                    first = first or ahead
+                    largest = max(largest or ahead, ahead, key=lambda named: named[2])
+    # the first face naming a vertex past the file's last, else (past a first that names one given later) the
+    # face naming the largest
+    beyond = first if first and first[2] > vertex else largest
+    if beyond is not None and beyond[2] > vertex:
+        number, shown, index = beyond
+        raise TargetError(f"line {number} of {path} ({shown!r}) names vertex {index}, but the file has {vertex} "
+                          f"{'vertex' if vertex == 1 else 'vertices'}; OBJ vertex indices count from 1 to the number "
+                          "of vertices")
 
 
 #: Bytes of each PLY scalar type (PLY format, Greg Turk's specification and its sized aliases).
