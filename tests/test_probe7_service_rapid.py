@@ -34,3 +34,20 @@ def test_known_query_parameters_still_reach_the_route(server):
     assert response.status_code == 404
     response = server[1].get(f"/plans/{JOB}/rapid", params={"robot": "irb1600-6-1.2", "format": "json"})
     assert response.status_code == 404
+
+
+def test_a_multipart_body_cut_off_inside_the_file_part_is_refused_as_truncated(server, tmp_path):
+    """It was refused as 'needs a 'file' part': the part is there, the body ends before its closing boundary."""
+    client = server[1]
+    request = client.build_request("POST", "/plans", files={"file": ("relief.png", png_bytes(tmp_path))},
+                                   data={"pixel_mm": "1", "planner": "boolean"})
+    body = request.read()
+    file_at = body.index(b'name="file"')
+    cut = body[:file_at + 200]
+    response = client.post("/plans", content=cut, headers={"Content-Type": request.headers["content-type"]})
+    assert response.status_code == 422
+    assert response.json()["detail"] == ("the multipart body is truncated: it ends inside the 'file' part without "
+                                         "the form's closing boundary; send the whole form")
+    job = submit(client, files={"file": ("relief.png", png_bytes(tmp_path))}, pixel_mm="1", depth_mm="5",
+                 planner="boolean", board='{"length_mm": 120, "width_mm": 60}')
+    assert wait(client, job)["status"] == "done"

@@ -7,12 +7,13 @@ is refused at once with 422 and its reason; only the planning waits in the queue
 
 import logging
 import struct
+from contextlib import aclosing
 
 from fastapi import APIRouter, HTTPException, Request, Response
 from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
 from starlette.datastructures import UploadFile
-from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.formparsers import MultiPartException, MultiPartParser
 
 from planner.service.isolation import one_line
 from planner.service.jobs import QueueFull
@@ -73,13 +74,21 @@ def _validated(model, data):
 async def _from_form(request: Request, state):
     """(options, heightfield, target label) from a multipart form: one file, and option fields."""
     try:
-        form = await request.form(max_files=1, max_fields=len(UploadOptions.model_fields),
-                                  max_part_size=FORM_FIELD_BYTES)
-    except StarletteHTTPException as error:   # a malformed form, too many parts, or a field too large
-        if "maximum size" in str(error.detail):
+        async with aclosing(request.stream()) as stream:
+            parser = _Form(request.headers, stream, max_files=1, max_fields=len(UploadOptions.model_fields),
+                           max_part_size=FORM_FIELD_BYTES)
+            form = await parser.parse()
+    except MultiPartException as error:   # a malformed form, too many parts, or a field too large
+        if "maximum size" in str(error.message):
             raise HTTPException(413, f"a form field is larger than {FORM_FIELD_BYTES // 1024} KiB, the most any "
                                      "option (the board's JSON included) needs") from None
-        raise HTTPException(422, f"the multipart form cannot be read: {error.detail}") from None
+        raise HTTPException(422, f"the multipart form cannot be read: {error.message}") from None
+    if not parser.complete:   # the form library keeps the parts that ended and drops the one cut off
+        for file in parser.open_files:
+            file.close()
+        inside = f" inside the {parser.current_name[:40]!r} part" if parser.current_name else ""
+        raise HTTPException(422, f"the multipart body is truncated: it ends{inside} without the form's closing "
+                                 "boundary; send the whole form")
     try:
         upload = form.get("file")
         if not isinstance(upload, UploadFile):
@@ -112,6 +121,25 @@ async def _from_form(request: Request, state):
     finally:
         await form.close()
     return options, heightfield, f"uploaded {suffix}"
+
+
+class _Form(MultiPartParser):
+    """Starlette's multipart parser, which also tells whether the body reached the form's closing boundary:
+    without it, a body cut off inside a part reads as a form without that part."""
+
+    complete = False
+
+    def on_end(self) -> None:
+        self.complete = True
+
+    @property
+    def open_files(self):
+        return self._files_to_close_on_error
+
+    @property
+    def current_name(self) -> str:
+        part = getattr(self, "_current_part", None)
+        return part.field_name if part is not None else ""
 
 
 def _load(source, options, max_cells: int):
