@@ -95,3 +95,26 @@ def test_an_obj_face_before_the_vertices_it_names_still_loads(tmp_path):
     path = tmp_path / "t.obj"
     path.write_text("f 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\n" + OBJ_VERTICES)
     assert load_target(path, pixel_mm=2.0).shape == (25, 50)
+
+
+# --- STL -------------------------------------------------------------------------------------------------------
+
+def _stl(path, third):
+    facets = [("0 0 0", "100 0 0", third), ("0 0 0", "100 50 0", "0 50 0")]
+    body = "".join(f"facet normal 0 0 1\n outer loop\n" + "".join(f"  vertex {c}\n" for c in corners)
+                   + " endloop\nendfacet\n" for corners in facets)
+    path.write_text("solid s\n" + body + "endsolid s\n", encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("value", ["\u0665", "\uff15"])   # an Arabic-Indic and a fullwidth 5
+def test_a_text_stl_with_a_digit_of_another_script_is_refused_naming_the_line_and_value(tmp_path, value):
+    path = _stl(tmp_path / "t.stl", f"100 {value}0 0")
+    message = _refusal(path, pixel_mm=2.0)
+    assert message == (f"cannot read {path} as an ASCII STL mesh: line 6 ('vertex 100 {value}0 0') must hold three "
+                       f"numbers: '{value}0' is not an ASCII decimal number")
+    assert "binary" not in message.lower()
+
+
+def test_a_text_stl_of_ascii_numbers_still_loads(tmp_path):
+    assert load_target(_stl(tmp_path / "t.stl", "100 50 0"), pixel_mm=2.0).shape == (25, 50)
