@@ -361,6 +361,7 @@ def _read_csv(path: Path, source: str) -> tuple[list[str], list[tuple[str, ...]]
             if not header:
                 raise DatasetError(f"{source} is empty; contract 1 needs a header row naming the "
                                    "columns and at least one data row")
+            _check_delimiter(header, source)
             unnamed = [k for k, name in enumerate(header, start=1) if not name]
             if unnamed:   # a trailing comma on every line makes one; its cells would be kept as a column ''
                 raise DatasetError(f"the header of {source} has no name for column {unnamed[0]} of {len(header)}"
@@ -381,6 +382,24 @@ def _read_csv(path: Path, source: str) -> tuple[list[str], list[tuple[str, ...]]
                 rows.append(row)
                 lines.append(reader.line_num)
     return header, list(zip(*rows)) or [()] * len(header), lines
+
+
+#: Separators of other CSV dialects, in the words of a refusal: a spreadsheet's tab-separated text, and the
+#: semicolons of a locale whose decimal mark is the comma.
+OTHER_DELIMITERS = {"\t": "tab", ";": "semicolon"}
+
+
+def _check_delimiter(header: list[str], source: str) -> None:
+    """Refuse a header that names contract 1's columns joined by another separator than the comma: read with
+    commas it is one column, and the file would be refused as missing every column it has."""
+    if set(CONTRACT_COLUMNS) <= set(header):
+        return
+    for delimiter, name in OTHER_DELIMITERS.items():
+        names = {part.strip() for field in header for part in field.split(delimiter)}
+        if set(CONTRACT_COLUMNS) <= names:
+            raise DatasetError(f"the header of {source} names contract 1's columns separated by {name}s "
+                               f"({delimiter!r}); a cut dataset is comma-separated (save it as CSV with commas, "
+                               "and a point as the decimal mark)")
 
 
 @contextlib.contextmanager

@@ -118,3 +118,21 @@ def test_a_text_stl_with_a_digit_of_another_script_is_refused_naming_the_line_an
 
 def test_a_text_stl_of_ascii_numbers_still_loads(tmp_path):
     assert load_target(_stl(tmp_path / "t.stl", "100 50 0"), pixel_mm=2.0).shape == (25, 50)
+
+
+# --- dataset CSV -----------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("delimiter, name", [("\t", "tabs"), (";", "semicolons")])
+def test_a_dataset_separated_by_tabs_or_semicolons_is_refused_as_such(tmp_path, delimiter, name):
+    from nets.dataset import load_dataset
+    from nets.errors import DatasetError
+    from test_dataset import small_columns, write_csv
+
+    path = write_csv(tmp_path / "runs.csv", small_columns())
+    assert load_dataset(path).n_cuts == 3
+    path.write_text(path.read_text().replace(",", delimiter))
+    with pytest.raises(DatasetError) as refused:
+        load_dataset(path)
+    assert str(refused.value) == (f"the header of {path} names contract 1's columns separated by {name} "
+                                  f"({delimiter!r}); a cut dataset is comma-separated (save it as CSV with commas, "
+                                  "and a point as the decimal mark)")
