@@ -201,6 +201,7 @@ def refuse_output_over_inputs(output, inputs, error=CarvingError, option: str = 
     ...
     robot_model.errors.CarvingError: --out .../t.npy is the input .../t.npy itself; writing it would replace the input: give another --out
     """
+    refuse_unprintable_name(output, error, option)
     output = Path(output)
     for source in inputs:
         if source is None or not Path(source).exists():
@@ -211,6 +212,25 @@ def refuse_output_over_inputs(output, inputs, error=CarvingError, option: str = 
         if folder and output.is_dir() and Path(source).resolve().is_relative_to(output.resolve()):
             raise error(f"{option} {output} holds the input {source}; writing the folder would replace it whole: "
                         f"give another {option}")
+
+
+def refuse_unprintable_name(output, error=CarvingError, option: str = "--out") -> None:
+    r"""Refuse, before any work, an output name that does not print as itself: a line break, a tab, a control
+    or an invisible format character (``str.isprintable``) would break the one-line success message that
+    names it, and a RAPID module's name is loaded on a controller from a file list that shows it.
+
+    Examples
+    --------
+    >>> refuse_unprintable_name("c/a\nb.mod")
+    Traceback (most recent call last):
+    ...
+    robot_model.errors.CarvingError: --out 'c/a\nb.mod' does not print as itself (it holds '\n'): an output's name must print as itself, as its success line and a controller's file list show it: give another --out
+    """
+    text = str(output)
+    bad = next((character for character in text if not character.isprintable()), None)
+    if bad is not None:
+        raise error(f"{option} {text[:200]!r} does not print as itself (it holds {bad!r}): an output's name must "
+                    f"print as itself, as its success line and a controller's file list show it: give another {option}")
 
 
 def _same_file(first, second) -> bool:

@@ -51,3 +51,25 @@ def test_a_multipart_body_cut_off_inside_the_file_part_is_refused_as_truncated(s
     job = submit(client, files={"file": ("relief.png", png_bytes(tmp_path))}, pixel_mm="1", depth_mm="5",
                  planner="boolean", board='{"length_mm": 120, "width_mm": 60}')
     assert wait(client, job)["status"] == "done"
+
+
+@pytest.mark.parametrize("command, name", [
+    (["rapid", "PLAN"], "a\nb.mod"),
+    (["rapid", "PLAN"], "a\u200bb.mod"),
+    (["target", "pattern:rosette", "--pixel-mm", "4"], "a\tb.npy"),
+    (["plan", "--target", "pattern:rosette", "--pixel-mm", "4", "--planner", "boolean"], "a\x1bb.json"),
+])
+def test_an_output_name_that_does_not_print_as_itself_is_refused_before_writing(tmp_path, command, name):
+    """`carve rapid small.json --out $'c/a\\nb.mod'` wrote the file and printed the name with a raw line break."""
+    from test_cli import carve
+
+    plan = tmp_path / "plan.json"
+    if "PLAN" in command:
+        assert carve("plan", "--target", "pattern:rosette", "--pixel-mm", "4", "--planner", "boolean",
+                     "--out", plan).returncode == 0
+    before = set(tmp_path.iterdir())
+    result = carve(*[str(plan) if part == "PLAN" else part for part in command], "--out", str(tmp_path / name),
+                   )
+    assert result.returncode == 1 and set(tmp_path.iterdir()) == before
+    line = result.stderr.strip()
+    assert "\n" not in line and f"--out {str(tmp_path / name)!r} does not print as itself" in line

@@ -38,7 +38,9 @@ def add_parser(commands):
 def run(args):
     from planner.batch import BatchSettings, run_batch
     from planner.errors import PlannerError
+    from robot_model.files import refuse_unprintable_name
 
+    refuse_unprintable_name(args.out, PlannerError)
     settings = BatchSettings(args.planner, str(Path(args.models).absolute()) if args.models else None,
                              args.pixel_mm, args.depth_mm)
     rows = run_batch(args.folder, args.out, settings, scheduler=args.scheduler, workers=args.workers, progress=True)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from planner.errors import PlannerError
 
-from robot_model.files import atomic_output
+from robot_model.files import atomic_output, refuse_unprintable_name
 from planner.cli import ranges
 
 DEMO_TARGET = "pattern:rosette"
@@ -37,6 +37,7 @@ def run(args):
     from planner.rapid.writer import write_rapid
     from planner.report import write_report
 
+    refuse_unprintable_name(args.out, PlannerError)
     out = Path(args.out)
     if out.exists() and not out.is_dir():   # mkdir would say only "File exists"
         raise PlannerError(f"--out {out} is a file, not a folder; the demo writes its plan, program and report "

@@ -18,8 +18,11 @@ def add_parser(commands):
 
 def run(args):
     from nets.paper import run_paper_experiments  # torch and matplotlib load only when this runs
+    from nets.errors import NetsError
     from nets.paper_report import write_paper_report
+    from robot_model.files import refuse_unprintable_name
 
+    refuse_unprintable_name(args.out, NetsError)
     results = run_paper_experiments(seed=args.seed, n_folds=args.folds)
     paths = write_paper_report(results, args.out)
     print(f"The paper's experiments, simulated on the virtual workshop (seed {args.seed}):")

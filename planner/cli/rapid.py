@@ -9,7 +9,7 @@ from planner.rapid.reader import MODULE_SUFFIX
 from planner.rapid.writer import ISO_REDUCED_SPEED_MM_S, RapidSettings, write_rapid
 from planner.cli.robot_options import add_robot_options, robot_cell
 from planner.cli import ranges
-from robot_model.files import refuse_output_over_inputs
+from robot_model.files import refuse_output_over_inputs, refuse_unprintable_name
 
 
 def add_parser(commands):
@@ -34,6 +34,7 @@ def add_parser(commands):
 
 
 def run(args):
+    refuse_unprintable_name(args.out, PlannerError)   # before the suffix's refusal, which names it
     refuse_overwriting_plan(args.plan, args.out)
     if Path(args.out).suffix.lower() != MODULE_SUFFIX:   # what check-rapid reads, and what a controller loads
         raise PlannerError(f"--out {args.out} is not named {MODULE_SUFFIX}; the program is written as a RAPID "
