@@ -73,3 +73,21 @@ def test_an_output_name_that_does_not_print_as_itself_is_refused_before_writing(
     assert result.returncode == 1 and set(tmp_path.iterdir()) == before
     line = result.stderr.strip()
     assert "\n" not in line and f"--out {str(tmp_path / name)!r} does not print as itself" in line
+
+
+@pytest.mark.parametrize("extax, message", [
+    ("[100, 9E9, 9E9, 9E9, 9E9, 9E9]", "extax eax_a is 100"),
+    ("[9E9, 9E9, 9E9, 9E9, 9E9, 0]", "extax eax_f is 0"),
+])
+def test_an_external_axis_set_on_the_cell_without_any_is_refused_naming_the_target(extax, message, tmp_path):
+    """check-rapid passed a robtarget whose eax_a was 100 on the IRB 1600 cell, which has no external axes."""
+    from rapid_edits import line_of, replaced_once, report_on
+    from test_probe4_rapid import MODULE
+
+    old = "c0001_001 := [[60, 100, -1], [0, 0.8660254, 0, 0.5], [-1, 0, 0, 0], [9E9, 9E9, 9E9, 9E9, 9E9, 9E9]]"
+    text = replaced_once(old, old.replace("[9E9, 9E9, 9E9, 9E9, 9E9, 9E9]", extax), MODULE)
+    report = report_on(text, tmp_path)
+    assert [(issue.check, issue.message) for issue in report.issues] == [
+        ("data", f"robtarget c0001_001 (probe.mod line {line_of(text, 'c0001_001 :=')}) {message}; the IRB 1600 cell "
+                 "has no external axes, so each of eax_a to eax_f must be 9E9 (ABB's 'no axis'), as carve rapid "
+                 "writes them")]

@@ -35,6 +35,8 @@ LAYOUTS = {
 }
 """Each motion data type's value layout, and that layout in words for messages."""
 ROBTARGET_FIELDS = ("trans", "rot", "robconf", "extax")
+#: An external axis' position where the robot has none (ABB's robtarget, extjoint): the IRB 1600 cell has none.
+NO_AXIS = 9e9
 ROBTARGET_WORDS = ("[x, y, z], three numbers", "[q1, q2, q3, q4], four numbers",
                    "[cf1, cf4, cf6, cfx], four whole numbers", "[eax_a, ..., eax_f], six numbers")
 """A robtarget's four parts, and each part's layout in words, for messages."""
@@ -127,9 +129,9 @@ def typed(declaration: Declaration):
     """The declaration as a Robtarget, SpeedData, ZoneData, ToolData or WobjData.
 
     Raises RapidDataError for another type, when the value does not fit the type's layout, a number is not finite,
-    a robconf entry is not a whole number, a quaternion is not normalised (a tooldata's load's axes of
-    moment included), a tooldata's moment of inertia is negative, or a zonedata's sizes break
-    ZONE_FIELDS' rules.
+    a robconf entry is not a whole number, an external axis is not 9E9 (the cell has none), a quaternion is not
+    normalised (a tooldata's load's axes of moment included), a tooldata's moment of inertia is negative, or a
+    zonedata's sizes break ZONE_FIELDS' rules.
     """
     kind, value, at = declaration.type.lower(), declaration.value, where(declaration)
     if kind not in LAYOUTS:   # unread, it would pass unchecked: carve rapid declares none
@@ -149,6 +151,11 @@ def typed(declaration: Declaration):
         if not 0 <= value[2][3] <= MAX_CFX:   # else read as bits, 9 would pass as 1 and -1 as 7
             raise RapidDataError(f"{at} robconf cfx is {value[2][3]:g}; it must be 0 to {MAX_CFX}, one of the eight "
                                  "arm configurations ABB numbers for the IRB 1600")
+        for axis, position in zip("abcdef", value[3]):   # the cell has no track or positioner to move
+            if position != NO_AXIS:
+                raise RapidDataError(f"{at} extax eax_{axis} is {position:g}; the IRB 1600 cell has no external "
+                                     "axes, so each of eax_a to eax_f must be 9E9 (ABB's 'no axis'), as carve rapid "
+                                     "writes them")
         _check_unit(value[1], f"{at} orientation")
         return Robtarget(declaration.name, np.array(value[0]), np.array(value[1]), tuple(int(c) for c in value[2]),
                          value[3], at)
