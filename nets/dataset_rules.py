@@ -319,19 +319,20 @@ def _written_as_integers(raw, pattern: re.Pattern) -> np.ndarray:
     joined = "".join(value for value in raw if isinstance(value, str))
     if not joined or (joined.isascii() and joined.isdigit()):
         return np.ones(len(raw), bool)
-    return np.fromiter((not isinstance(value, str) or pattern.fullmatch(value.strip()) is not None
+    return np.fromiter((not isinstance(value, str) or pattern.fullmatch(value) is not None
                         for value in raw), bool, len(raw))
 
 
 def plain_decimal_text(texts) -> bool:
-    """Whether text cells hold only what a decimal number is written with: ASCII, no ``_``.
+    """Whether text cells hold only what a decimal number is written with: ASCII, no ``_``, no space.
 
-    Python's ``float`` also reads ``1_2`` as 12 and fullwidth or Arabic-Indic digits as theirs;
-    a CSV cell holding them is a typing or encoding slip, not a number. Checked once over the
-    whole column (one join), so that a clean file pays almost nothing.
+    Python's ``float`` also reads ``1_2`` as 12, fullwidth or Arabic-Indic digits as theirs, and
+    `` 12 `` as 12; a CSV cell holding them is a typing, encoding or export slip (a cell padded by
+    hand, a separator of ", "), not a number, and is refused rather than read as one. Checked once
+    over the whole column (one join), so that a clean file pays almost nothing.
     """
     joined = "".join(texts)
-    return joined.isascii() and "_" not in joined
+    return joined.isascii() and "_" not in joined and not any(c.isspace() for c in joined)
 
 
 def _decimal(value) -> float:

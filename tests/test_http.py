@@ -198,7 +198,9 @@ def test_bad_options_are_refused_with_the_reason(server, body, reason):
     ("file", "relief.png", b"GIF89a", {"pixel_mm": "1"}, "not a .png file"),
     ("file", "relief.png", None, {}, "needs pixel_mm (its pixel size in mm): the uploaded .png file does not carry"),
     ("file", "relief.png", None, {"pixel_mm": "1", "board": "{oops"}, "board: the form field must hold"),
-    ("file", "relief.png", None, {"pixel_mm": "1", "invert": "maybe"}, "invert: Input should be"),
+    ("file", "relief.png", None, {"pixel_mm": "1", "invert": "maybe"}, "invert: Value error, must be true or false (got 'maybe')"),
+    ("file", "relief.png", None, {"pixel_mm": "1", "invert": "yes"}, "invert: Value error, must be true or false (got 'yes')"),
+    ("file", "relief.png", None, {"pixel_mm": " 1"}, "pixel_mm: Value error, must be a number written in ASCII decimal"),
     ("target", "relief.png", None, {"pixel_mm": "1"}, "needs a 'file' part"),
 ])
 def test_bad_uploads_are_refused_with_the_reason(server, tmp_path, part, name, content, fields, reason):

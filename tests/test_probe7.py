@@ -43,3 +43,13 @@ def test_a_npy_with_bytes_after_its_array_or_short_of_it_is_refused(tmp_path):
     with pytest.raises(TargetError, match=r"header gives shape \(3, 4\) of float64 \(96 bytes of data\) but holds 106 "
                                           r"bytes after it"):
         load_target(path, pixel_mm=1.0)
+
+
+def test_numbers_padded_with_spaces_are_not_read_as_numbers(tmp_path):
+    from nets.dataset import load_dataset
+    from nets.errors import DatasetError
+    from test_dataset import small_columns, write_csv
+
+    path = write_csv(tmp_path / "runs.csv", small_columns(), {(1, "feed_mm_s"): " 12 "})
+    with pytest.raises(DatasetError, match=r"feed_mm_s in row 1 \(line 2 of .*\) is ' 12 '; it must be a number"):
+        load_dataset(path)

@@ -77,6 +77,17 @@ class UploadOptions(PlanOptions):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=False)   # text in; the board stays strict
     invert: bool = Field(False, description="PNG only: black is the surface, white the full depth")
 
+    @field_validator("invert", mode="before")
+    @classmethod
+    def _boolean_text(cls, value):
+        # pydantic's lax mode reads yes, on, y, 1 as true; a form field says true or false (JSON's words,
+        # or Python's True and False, as a Grasshopper script's str(True) sends them)
+        if isinstance(value, str):
+            if value.lower() not in ("true", "false"):
+                raise ValueError(f"must be true or false (got {value[:40]!r})")
+            return value.lower() == "true"
+        return value
+
     @field_validator("pixel_mm", "depth_mm", mode="before")
     @classmethod
     def _decimal_text(cls, value):
