@@ -136,3 +136,32 @@ def test_a_dataset_separated_by_tabs_or_semicolons_is_refused_as_such(tmp_path, 
     assert str(refused.value) == (f"the header of {path} names contract 1's columns separated by {name} "
                                   f"({delimiter!r}); a cut dataset is comma-separated (save it as CSV with commas, "
                                   "and a point as the decimal mark)")
+
+
+def test_a_png_whose_chunk_crc_does_not_match_or_that_lacks_iend_is_refused(tmp_path):
+    """The eighth probe: a damaged IDAT CRC and a last chunk renamed IENX were read without a word."""
+    import struct
+    import zlib
+
+    import numpy as np
+    from PIL import Image
+
+    from targets.errors import TargetError
+    from targets.io import load_target
+
+    path = tmp_path / "g.png"
+    Image.fromarray(np.full((4, 5), 128, np.uint8)).save(path)
+    data = path.read_bytes()
+    idat = data.index(b"IDAT") - 4
+    length = struct.unpack(">I", data[idat:idat + 4])[0]
+    crc_at = idat + 8 + length
+    damaged = data[:crc_at] + bytes([data[crc_at] ^ 0xFF]) + data[crc_at + 1:]
+    path.write_bytes(damaged)
+    with pytest.raises(TargetError, match=r"the CRC of its IDAT chunk at byte 33 does not match the chunk's bytes"):
+        load_target(path, pixel_mm=1.0, depth_mm=2.0)
+    renamed = data[:-12] + struct.pack(">I", 0) + b"IENX" + struct.pack(">I", zlib.crc32(b"IENX"))
+    path.write_bytes(renamed)
+    with pytest.raises(TargetError, match=r"ends without an IEND chunk"):
+        load_target(path, pixel_mm=1.0, depth_mm=2.0)
+    path.write_bytes(data)
+    assert load_target(path, pixel_mm=1.0, depth_mm=2.0).shape == (4, 5)

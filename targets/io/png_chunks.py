@@ -10,6 +10,7 @@ IHDR's data holds width, height (4 bytes each), bit depth and colour type (1 byt
 
 import os
 import struct
+import zlib
 from dataclasses import dataclass
 
 from targets.errors import TargetError
@@ -49,27 +50,51 @@ class PngChunks:
         return COLOUR_TYPES.get(self.colour_type, f"colour type {self.colour_type}")
 
 
+def _check_crc(file, path, kind: bytes, length: int, start_byte: int) -> None:
+    """Refuse a chunk whose CRC (over its type and data, PNG specification 5.3) does not match its bytes;
+    the file is left where it was, at the chunk's data."""
+    here = file.tell()
+    crc = zlib.crc32(kind)
+    left = length
+    while left > 0:
+        block = file.read(min(left, 1 << 20))
+        if not block:
+            break
+        crc, left = zlib.crc32(block, crc), left - len(block)
+    stored = file.read(4)
+    file.seek(here)
+    if left > 0 or len(stored) < 4:
+        raise TargetError(f"{path} ends inside its {kind!r} chunk at byte {start_byte}; the file is cut short")
+    if struct.unpack(">I", stored)[0] != crc:
+        name = kind.decode("latin-1") if kind.isalpha() else repr(kind)
+        raise TargetError(f"{path}: the CRC of its {name} chunk at byte {start_byte} does not match the chunk's bytes; "
+                          "the file is damaged (PNG specification 5.3)")
+
+
 def read_chunks(path) -> PngChunks:
     """The header, text keywords and colour key of a PNG that Pillow has already decoded.
 
     Only chunk frames and the first bytes of text and tRNS chunks are read; image data is
     skipped. A file that ends early stops the walk there (Pillow has read the same chunks).
     """
-    text_keys, transparent, header = [], None, None
+    text_keys, transparent, header, ended = [], None, None, False
     with open(path, "rb") as file:
         if file.read(len(SIGNATURE)) != SIGNATURE:
             raise TargetError(f"{path} does not start with the PNG signature; it is not a PNG file")
         while True:
+            start_byte = file.tell()
             frame = file.read(8)
             if len(frame) < 8:
                 break
             length, kind = struct.unpack(">I", frame[:4])[0], frame[4:]
+            _check_crc(file, path, kind, length, start_byte)
             if kind == b"IEND":
                 file.seek(length + 4, 1)   # its data (none) and CRC
                 after = os.fstat(file.fileno()).st_size - file.tell()
                 if after > 0:
                     raise TargetError(f"{path} holds {after} byte(s) after its IEND chunk; a PNG file ends at IEND "
                                       "(the bytes after it are another file, or a file appended to it)")
+                ended = True
                 break
             if kind == b"IHDR":
                 header = file.read(13)
@@ -86,4 +111,7 @@ def read_chunks(path) -> PngChunks:
             file.seek(length + 4, 1)   # the rest of the data, and the CRC
     if header is None:
         raise TargetError(f"{path} has no IHDR chunk; a PNG file starts with one")
+    if not ended:
+        raise TargetError(f"{path} ends without an IEND chunk; a PNG file ends with one (this one is cut short, or "
+                          "its last chunk's type is damaged)")
     return PngChunks(header[8], header[9], tuple(text_keys), transparent)
