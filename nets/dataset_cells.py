@@ -22,7 +22,7 @@ PRINTABLE_TEXT = "text without control or format characters (NUL, line breaks, t
 _CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
 #: Unicode categories never printed as themselves: controls, format characters (U+202E, U+200B,
 #: U+FEFF, ...), line and paragraph separators (U+2028, U+2029).
-_HIDDEN_CATEGORIES = frozenset(("Cc", "Cf", "Zl", "Zp"))
+HIDDEN_CATEGORIES = frozenset(("Cc", "Cf", "Zl", "Zp"))
 
 
 @dataclass(frozen=True)
@@ -59,7 +59,7 @@ def hidden_characters(text: str) -> bool:
     """
     if _CONTROL.search(text) is not None:
         return True
-    return not text.isascii() and any(unicodedata.category(character) in _HIDDEN_CATEGORIES for character in text)
+    return not text.isascii() and any(unicodedata.category(character) in HIDDEN_CATEGORIES for character in text)
 
 
 def printable_cells(text: np.ndarray) -> np.ndarray:

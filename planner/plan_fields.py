@@ -13,6 +13,7 @@ so their keys are not looked at here (their numbers are checked).
 import difflib
 import unicodedata
 
+from nets.dataset_cells import HIDDEN_CATEGORIES
 from planner.errors import PlannerError
 from planner.plan_checks import FRAME_FIELDS, shown
 
@@ -43,8 +44,8 @@ UNIT_SUFFIXES = {"length": ("mm", "um", "cm", "m", "in", "inch", "inches", "ft")
 spelling ratio (``surface`` against ``surface_mm`` is 0.82, under `TYPO_CUTOFF`): kept unread it would
 leave the known key at its default. A key with a unit of another quantity is another field (``x_mm_s``, a
 speed, beside ``x_mm``), and so is one whose name goes on past the known key's (``depth_std_mm``)."""
-UNSEEN_CATEGORIES = ("Cc", "Cf", "Zl", "Zp")
-"""Unicode categories refused in a plan's text: control characters (a newline or escape that reaches a
+UNSEEN_CATEGORIES = HIDDEN_CATEGORIES
+"""Unicode categories refused in a plan's text, as in a dataset's (``nets.dataset_cells``): control characters (a newline or escape that reaches a
 terminal, a log line or a RAPID comment), format characters (bidirectional overrides that show text in
 another order) and line and paragraph separators."""
 

@@ -45,6 +45,11 @@ def with_extras(**extras):
      "the tool's radius (2 mm)"),
 ])
 def test_extras_and_outcomes_at_odds_with_the_cut_are_refused_in_one_line(tmp_path, columns, changes, reason):
+    assert_refused_in_one_line(tmp_path, columns, changes, reason)
+
+
+def assert_refused_in_one_line(tmp_path, columns, changes, reason):
+    """``columns`` with ``changes`` written as CSV are refused, in one line holding ``reason`` ({src}: the file)."""
     path = write_csv(tmp_path / "runs.csv", columns, changes)
     with pytest.raises(DatasetError) as refused:
         load_dataset(path)

@@ -6,6 +6,7 @@ import pytest
 
 from nets.dataset import CutDataset, load_dataset
 from nets.errors import DatasetError
+from test_probe5_data import assert_refused_in_one_line
 from test_dataset import small_columns, write_csv
 
 
@@ -23,11 +24,7 @@ from test_dataset import small_columns, write_csv
 ])
 def test_a_lost_or_infinite_number_in_a_meant_extra_is_refused(tmp_path, changes, reason):
     columns = {**small_columns(), "heading_deg": [10.0] * 12, "time_s": np.arange(12.0), "board": [0.0] * 12}
-    path = write_csv(tmp_path / "runs.csv", columns, changes)
-    with pytest.raises(DatasetError) as refused:
-        load_dataset(path)
-    assert reason.format(src=path) in str(refused.value)
-    assert "\n" not in str(refused.value)
+    assert_refused_in_one_line(tmp_path, columns, changes, reason)
 
 
 def test_a_cut_without_a_meant_extra_is_still_read_as_nan(tmp_path):

@@ -100,6 +100,24 @@ def test_a_stroke_longer_than_the_problem_is_refused(bundle):
         StrokeProblem(bundle, 16).solve(request(20))
 
 
+ANGLES, DEPTHS, FEEDS = np.array([24.0, 40.0, 55.0]), np.array([0.5, 1.5, 3.0]), np.array([10.0, 30.0, 58.0])
+
+
+def one_term_on_three_frames(bundle, term):
+    """``term``'s value on a 4-frame problem holding a 3-frame stroke at ANGLES, DEPTHS, FEEDS, and a function
+    of the tool angles giving the forward net's inputs on those frames, (3, n_inputs), for an oracle."""
+    stroke = request(3, depth=1.0)
+    pad = lambda v: np.r_[v, v[-1]]
+    value = StrokeProblem(bundle, 4, costs=(term,)).evaluate(np.r_[pad(ANGLES), pad(DEPTHS), pad(FEEDS)],
+                                                               stroke)["terms"][0, 0]
+
+    def net_inputs(angles):
+        inputs = {"tool_angle_deg": angles, "grain_angle_deg": stroke.grain_angle_deg, "feed_mm_s": FEEDS,
+                  "target_depth_mm": DEPTHS, "target_length_mm": np.full(3, stroke.target_length_mm), "s_mm": stroke.s_mm}
+        return np.column_stack([inputs[name] for name in bundle["forward"].inputs])
+    return value, net_inputs
+
+
 def test_the_disagreement_term_is_the_members_variance(bundle):
     """Oracle: the forward members run one by one in torch, their variance in numpy."""
     import torch
@@ -107,16 +125,9 @@ def test_the_disagreement_term_is_the_members_variance(bundle):
     from nets.mlp import SmoothMLP
     from planner.stroke import Disagreement
 
-    term = Disagreement(weight=1.0, width_share=0.1)
-    problem = StrokeProblem(bundle, 4, costs=(term,))
-    stroke = request(3, depth=1.0)
-    angle, depth, feed = np.array([24.0, 40.0, 55.0]), np.array([0.5, 1.5, 3.0]), np.array([10.0, 30.0, 58.0])
-    pad = lambda v: np.r_[v, v[-1]]
-    value = problem.evaluate(np.r_[pad(angle), pad(depth), pad(feed)], stroke)["terms"][0, 0]
+    value, net_inputs = one_term_on_three_frames(bundle, Disagreement(weight=1.0, width_share=0.1))
     forward = bundle["forward"]
-    inputs = {"tool_angle_deg": angle, "grain_angle_deg": stroke.grain_angle_deg, "feed_mm_s": feed,
-              "target_depth_mm": depth, "target_length_mm": np.full(3, stroke.target_length_mm), "s_mm": stroke.s_mm}
-    X = torch.as_tensor(np.column_stack([inputs[name] for name in forward.inputs]))
+    X = torch.as_tensor(net_inputs(ANGLES))
     with torch.no_grad():
         members = np.stack([SmoothMLP.from_weights(w, forward.activation).double()(X).numpy() for w in forward.members])
     column = {name: members[:, :, k] for k, name in enumerate(forward.outputs)}
@@ -129,20 +140,10 @@ def test_the_angle_robustness_term_is_the_depths_change_over_one_sd_of_the_angle
     """Oracle: the ensemble's mean depth at the angle one SD steeper and flatter, in numpy."""
     from planner.stroke import AngleRobustness
 
-    term = AngleRobustness(weight=1.0, angle_sd_deg=1.5)
-    problem = StrokeProblem(bundle, 4, costs=(term,))
-    stroke = request(3, depth=1.0)
-    angle, depth, feed = np.array([24.0, 40.0, 55.0]), np.array([0.5, 1.5, 3.0]), np.array([10.0, 30.0, 58.0])
-    pad = lambda v: np.r_[v, v[-1]]
-    value = problem.evaluate(np.r_[pad(angle), pad(depth), pad(feed)], stroke)["terms"][0, 0]
+    value, net_inputs = one_term_on_three_frames(bundle, AngleRobustness(weight=1.0, angle_sd_deg=1.5))
     forward = bundle["forward"]
-
-    def depth_at(angles):
-        inputs = {"tool_angle_deg": angles, "grain_angle_deg": stroke.grain_angle_deg, "feed_mm_s": feed,
-                  "target_depth_mm": depth, "target_length_mm": np.full(3, stroke.target_length_mm), "s_mm": stroke.s_mm}
-        return forward.predict(np.column_stack([inputs[name] for name in forward.inputs]))[:, list(forward.outputs).index("depth_mm")]
-
-    expected = np.mean((0.5 * (depth_at(angle + 1.5) - depth_at(angle - 1.5))) ** 2)
+    depth_at = lambda angles: forward.predict(net_inputs(angles))[:, list(forward.outputs).index("depth_mm")]
+    expected = np.mean((0.5 * (depth_at(ANGLES + 1.5) - depth_at(ANGLES - 1.5))) ** 2)
     assert value == pytest.approx(expected, rel=1e-6)
     assert value > 0
 
