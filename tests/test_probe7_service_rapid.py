@@ -91,3 +91,27 @@ def test_an_external_axis_set_on_the_cell_without_any_is_refused_naming_the_targ
         ("data", f"robtarget c0001_001 (probe.mod line {line_of(text, 'c0001_001 :=')}) {message}; the IRB 1600 cell "
                  "has no external axes, so each of eax_a to eax_f must be 9E9 (ABB's 'no axis'), as carve rapid "
                  "writes them")]
+
+
+
+@pytest.mark.parametrize("tcp, found, apart", [
+    ("[0, 0, 150]", "[0, 0, 150] mm and rolled 0 deg", "[0, 0, -60] mm (60 mm) and 0 deg apart"),
+    ("[30, 0, 210]", "[30, 0, 210] mm and rolled 0 deg", "[30, 0, 0] mm (30 mm) and 0 deg apart"),
+])
+def test_a_tooldata_tcp_not_the_written_gouges_is_reported_beside_the_plan_not_refused(tcp, found, apart,
+                                                                                        tmp_path, capsys):
+    """Probe 8: a tGouge TCP of [0, 0, 150] or [30, 0, 210] passed check-rapid --plan without a word."""
+    from planner.cli import main
+    from rapid_edits import line_of, replaced_once, report_on
+    from test_probe4_rapid import MODULE, PLAN, TOOLDATA
+
+    assert report_on(MODULE, tmp_path, PLAN).notes == ()
+    text = replaced_once(TOOLDATA, TOOLDATA.replace("[0, 0, 210]", tcp), MODULE)
+    expected = (f"tooldata tGouge (probe.mod line {line_of(text, 'tooldata tGouge')}): its TCP is {found}, but carve "
+                f"rapid writes the plan's gouge at [0, 0, 210] mm and 0 deg: {apart}; reach and joint limits were "
+                "checked with the module's tooldata, so if the gouge on the flange is not calibrated to it, every "
+                "cut lands that far off the plan's frames")
+    report = report_on(text, tmp_path, PLAN)
+    assert report.is_success() and report.notes == (expected,), report.summary()
+    main(["check-rapid", str(tmp_path / "probe.mod"), "--plan", str(PLAN.save(tmp_path / "plan.json"))])
+    assert capsys.readouterr().out.splitlines()[1:] == [f"  warning: {expected}"]

@@ -37,5 +37,7 @@ def run(args):
     if not report.is_success():
         raise PlannerError(report.summary())
     print(report.summary())
+    for note in report.notes:
+        print(f"  warning: {note}")
     for note in plan.reading_notes if plan else ():
         print(f"  plan: {note}")

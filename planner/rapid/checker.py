@@ -28,7 +28,8 @@ the token and column, comes first); then its own rules:
   ``plan_checks.MAX_HEADING_OFF_TRAVEL_DEG`` of the tool's heading at both ends, edge first (``heading``);
   given the plan, each plan cut's frame targets moved to once each, in order (``cut_order``), each
   where its plan frame puts the tool, in position and orientation (``plan_poses``), and every work
-  object the moves run in the plan's robot workobject (``cell``);
+  object the moves run in the plan's robot workobject (``cell``); a tooldata whose TCP is not the gouge
+  carve rapid writes is a note of the report, not an issue (``tool_match``: a calibrated TCP is no fault);
 - floor: given the board's thickness (the plan's, the caller's, or the program's one ``! Board:``
   header line; two are an issue), every target at most that less ``BOARD_FLOOR_MM`` below the board's top;
 - calls: ``main``'s calls followed to at most ``calls.MAX_CALL_DEPTH`` deep, ``MAX_RUN_CALLS`` calls and
@@ -40,9 +41,7 @@ the token and column, comes first); then its own rules:
 The result is a RapidReport; nothing raises for a bad program but a file that cannot be read.
 """
 
-import gc
 import re
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -58,7 +57,8 @@ from planner.rapid.zones import predefined_zone, zone_problems
 from planner.rapid.feeds import board_line_problem, board_thickness_comment, floor_problems, planned_feed_problems
 from planner.rapid.reach import Move, check_moves
 from planner.rapid.reader import Name, RapidSyntaxError, parse_module, program_paths, read_text
-from planner.rapid.same_form import first_of_each_form, too_many_forms
+from planner.rapid.grammar import rapidchecker_messages
+from planner.rapid.tool_match import tool_notes
 from planner.rapid.syntax import MAX_NUM, PREDEFINED_ZONES, identifier_problem
 from planner.rapid.writer import DEFAULT_ROBOT, ISO_REDUCED_SPEED_MM_S, PART_HEADER_LINES
 from robot_model import Robot
@@ -103,6 +103,9 @@ class RapidReport:
     against_cell : bool
         Whether every work object's uframe was held to the plan's robot cell (a plan that names none
         leaves the board's place in the cell to the program).
+    notes : tuple of str
+        What passes but is worth saying, one line each: given the plan, each tooldata whose TCP is not
+        the gouge carve rapid writes (``tool_match``; reach was checked with the module's).
     """
 
     paths: tuple
@@ -115,6 +118,7 @@ class RapidReport:
     against_plan: bool = False
     floor: tuple = None
     against_cell: bool = False
+    notes: tuple = ()
 
     def is_success(self) -> bool:
         return not self.issues
@@ -178,7 +182,7 @@ def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_S
             modules.append(parse_module(text, module_path))
         except RapidSyntaxError as error:
             issues.append(RapidIssue("syntax", str(error)))
-        issues += [RapidIssue("syntax", message) for message in _rapidchecker(text, module_path)]
+        issues += [RapidIssue("syntax", message) for message in rapidchecker_messages(text, module_path)]
     board_lines = board_line_problem(texts[0], paths[0].name) if texts else None
     if board_lines:
         issues.append(RapidIssue("structure", board_lines))
@@ -186,10 +190,11 @@ def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_S
     if two_thicknesses:
         issues.append(RapidIssue("floor", two_thicknesses))
     floor = None if board_lines or two_thicknesses else _board_thickness(board_thickness_mm, plan, texts[0])
-    counts = _check_program(modules, robot, max_speed_mm_s, margin_deg, plan, floor, issues) \
+    notes = []
+    counts = _check_program(modules, robot, max_speed_mm_s, margin_deg, plan, floor, issues, notes) \
         if len(modules) == len(paths) else (0, 0, ())
     return RapidReport(tuple(paths), robot.name, *counts, max_speed_mm_s, tuple(issues), plan is not None, floor,
-                       plan is not None and plan.robot is not None)
+                       plan is not None and plan.robot is not None, tuple(notes))
 
 
 def _part_of(text: str, path: Path) -> str | None:
@@ -233,7 +238,8 @@ def _board_thickness(given_mm, plan, main_text: str):
 BOARD_LINE_SOURCE = "the program's Board line"
 
 
-def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, plan, floor, issues: list) -> tuple:
+def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, plan, floor, issues: list,
+                   notes: list) -> tuple:
     """The rules, speeds and reach of parsed modules; returns (robtargets, moves, speeds)."""
     data, routines, steps = _tables(modules, issues)
     speeds = [record for kind, record, _ in data.values() if kind == "speeddata" and record]
@@ -259,6 +265,7 @@ def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, pla
         issues += [RapidIssue(check, message) for check, message in planned_feed_problems(moves, plan)
                    + frame_order_problems(moves, plan) + plan_pose_problems(moves, plan)
                    + workobject_problems(moves, plan)]
+        notes += tool_notes(moves)
     issues += [RapidIssue(check, message) for check, message in reorientation_problems(moves) + zone_problems(moves)
                + entry_problems(moves) + heading_problems(moves)]
     if floor is not None:
@@ -266,51 +273,6 @@ def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, pla
     issues += [RapidIssue(check, message) for check, message in check_moves(robot, moves, margin_deg)]
     n_targets = sum(kind == "robtarget" for kind, _, _ in data.values())
     return n_targets, len(moves), tuple(record.v_tcp_mm_s for record in speeds)
-
-
-_LOCAL_ROUTINE = re.compile(r"^( *)LOCAL +(?=(?:PROC|FUNC|TRAP)\b)", re.MULTILINE)
-"""``LOCAL`` before a routine: RAPID's own word for a routine seen only in its module (Technical reference
-manual, RAPID kernel: the scope of a routine), which this package's reader reads but rapidchecker's grammar
-does not (it takes a local data declaration only, and names a ``LOCAL PROC`` as "Bad indentation" at
-column 3)."""
-
-
-def _rapidchecker(text: str, path: Path) -> list:
-    # rapidchecker reads each routine without its LOCAL: the line and the routine's indentation are
-    # unchanged, only a column after it on that line moves (the reader has already read the line).
-    text = _LOCAL_ROUTINE.sub(r"\1", text)
-    # Imported here: rapidchecker turns on pyparsing's packrat cache for the whole process, and reads
-    # its settings from a rapidchecker.toml in the working folder, when it is imported. Its calls of
-    # pyparsing's deprecated names warn about nothing a user of carve can change.
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", DeprecationWarning)
-        from pyparsing import ParseBaseException
-        from rapidchecker.check import check_format
-        from rapidchecker.whitespace_checks import check_whitespace
-
-        reduced = first_of_each_form(text)[0]
-        if (refused := too_many_forms(reduced, path.name)) is not None:
-            return [refused]
-        gc.freeze()   # its parse makes garbage fast: spare the collector rescanning the heap (torch's) each time
-        try:   # the grammar sees one declaration of each form (same_form says why); the whitespace, every line
-            errors = check_format(reduced) + check_whitespace(text)
-        except ParseBaseException as error:   # it lets a file that does not start as a module through
-            errors = [error]
-        except RecursionError:   # its grammar recurses once per nested bracket
-            return [f"{path.name}: rapidchecker: the module nests brackets too deep for it to parse"]
-        finally:
-            gc.unfreeze()
-    return [f"{path.name} line {error.lineno}: rapidchecker: {_readable(str(error))}" for error in errors]
-
-
-MAX_RAPIDCHECKER_MESSAGE = 200
-"""Characters of a rapidchecker message kept: on a misplaced keyword it spells out its whole grammar."""
-
-
-def _readable(message: str) -> str:
-    """``message`` on one line, its control characters escaped, cut to MAX_RAPIDCHECKER_MESSAGE characters."""
-    text = " ".join("".join(c if c.isprintable() else ascii(c)[1:-1] for c in message).split())
-    return text if len(text) <= MAX_RAPIDCHECKER_MESSAGE else text[:MAX_RAPIDCHECKER_MESSAGE - 3] + "..."
 
 
 def _tables(modules, issues) -> tuple:
