@@ -115,3 +115,19 @@ def test_a_tooldata_tcp_not_the_written_gouges_is_reported_beside_the_plan_not_r
     assert report.is_success() and report.notes == (expected,), report.summary()
     main(["check-rapid", str(tmp_path / "probe.mod"), "--plan", str(PLAN.save(tmp_path / "plan.json"))])
     assert capsys.readouterr().out.splitlines()[1:] == [f"  warning: {expected}"]
+
+
+@pytest.mark.parametrize("name, kind", [("MoveL", "instruction"), ("waittime", "instruction"), ("Offs", "function"),
+                                        ("CRobT", "function")])
+def test_a_routine_named_as_a_rapid_instruction_or_function_is_refused_naming_it_and_its_line(name, kind,
+                                                                                             tmp_path):
+    """Probe 8: a PROC MoveL() declared beside main passed check-rapid --plan."""
+    from rapid_edits import line_of, replaced_once, report_on
+    from test_probe4_rapid import MODULE, PLAN
+
+    text = replaced_once("  PROC main()", f"  PROC {name}()\n  ENDPROC\n  PROC main()", MODULE)
+    report = report_on(text, tmp_path, PLAN)
+    assert [(issue.check, issue.message) for issue in report.issues] == [
+        ("name", f"PROC {name} (probe.mod line {line_of(text, f'PROC {name}()')}): name {name!r} is that of a RAPID "
+                 f"{kind} (ABB, RAPID Instructions, Functions and Data types); a routine of the program may not take "
+                 f"it (the controller refuses it, or it hides the {kind})")]

@@ -7,7 +7,8 @@ the token and column, comes first); then its own rules:
 
 - names: every module, data, routine and referenced name a RAPID identifier (at most 32
   characters, letters, digits and underscores, starting with a letter, no reserved word), none
-  declared twice (RAPID names are case-insensitive and share one namespace);
+  declared twice (RAPID names are case-insensitive and share one namespace), no routine named as one
+  of RAPID's instructions or functions (``syntax.builtin_kind``);
 - data: every number finite (a 32-bit ``num``), every robtarget, speeddata, tooldata, wobjdata
   and zonedata of its type's layout, quaternions normalised (a tool load's axes of moment too), a
   tool load's moments of inertia >= 0, robconf whole numbers, zone sizes as ABB defines them
@@ -59,7 +60,7 @@ from planner.rapid.reach import Move, check_moves
 from planner.rapid.reader import Name, RapidSyntaxError, parse_module, program_paths, read_text
 from planner.rapid.grammar import rapidchecker_messages
 from planner.rapid.tool_match import tool_notes
-from planner.rapid.syntax import MAX_NUM, PREDEFINED_ZONES, identifier_problem
+from planner.rapid.syntax import MAX_NUM, PREDEFINED_ZONES, builtin_kind, identifier_problem
 from planner.rapid.writer import DEFAULT_ROBOT, ISO_REDUCED_SPEED_MM_S, PART_HEADER_LINES
 from robot_model import Robot
 from robot_model.kinematics import JOINT_MARGIN_DEG
@@ -296,7 +297,12 @@ def _tables(modules, issues) -> tuple:
                     issues.append(RapidIssue("data", str(error)))
             data[declaration.name.lower()] = (declaration.type.lower(), record, declaration)
         for routine in module.routines:
-            _name(issues, seen, routine.name, f"PROC {routine.name} ({routine.path.name} line {routine.line})")
+            at = f"PROC {routine.name} ({routine.path.name} line {routine.line})"
+            _name(issues, seen, routine.name, at)
+            if kind := builtin_kind(routine.name):
+                issues.append(RapidIssue("name", f"{at}: name {routine.name!r} is that of a RAPID {kind} (ABB, RAPID "
+                                                 "Instructions, Functions and Data types); a routine of the program "
+                                                 f"may not take it (the controller refuses it, or it hides the {kind})"))
             routines[routine.name.lower()] = routine
     steps = {key: [_step(s, f"{r.path.name} line {s.line}", data, routines, issues) for s in r.statements]
              for key, r in routines.items()}

@@ -23,6 +23,35 @@ PREDEFINED_ZONES = frozenset(["fine", "z0", "z1", "z5", "z10", "z15", "z20", "z3
                               "z80", "z100", "z150", "z200"])
 """The controller's own ``zonedata`` (lower case, as ABB spells them), usable undeclared."""
 _IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+# From ABB's *Technical reference manual, RAPID Instructions, Functions and Data types* (RobotWare 6,
+# 3HAC050917-001): its chapters 1 (instructions) and 2 (functions), the ones a motion program is likely
+# to use. A routine of the program named like one is refused by the controller or hides it.
+RAPID_INSTRUCTIONS = frozenset(name.lower() for name in """
+    AccSet ActUnit Add BitClear BitSet BookErrNo Break CallByVar CirPathMode Clear ClkReset ClkStart ClkStop
+    Close ConfJ ConfL CorrClear DeactUnit Decr EOffsOff EOffsOn EOffsSet ErrLog ErrWrite ExitCycle GripLoad
+    IDelete IDisable IEnable Incr ISignalDI ISignalDO ITimer Load MechUnitLoad MotionSup MoveAbsJ MoveC
+    MoveCDO MoveCSync MoveExtJ MoveJ MoveJDO MoveJSync MoveL MoveLDO MoveLSync Open PathAccLim PDispOff
+    PDispOn PDispSet PulseDO Reset RestoPath SearchC SearchL Set SetAO SetDO SetGO SingArea SoftAct
+    SoftDeact SpeedRefresh StartLoad StartMove Stop StopMove StorePath TPErase TPReadFK TPReadNum TPWrite
+    TriggC TriggEquip TriggIO TriggJ TriggL TuneServo UnLoad VelSet WaitDI WaitDO WaitLoad WaitSyncTask
+    WaitTime WaitUntil WorldAccLim Write WriteBin WriteStrBin WZBoxDef WZLimSup""".split())
+RAPID_FUNCTIONS = frozenset(name.lower() for name in """
+    Abs ACos ArgName ASin ATan ATan2 BitAnd BitCheck BitNeg BitOr CalcJointT CalcRobT CDate CJointT
+    ClkRead Cos CPos CRobT CTime CTool CWObj DefFrame Dim DInput DOutput EulerZYX Exp GetTime IsPers IsVar
+    NOrient NumToStr Offs OpMode OrientZYX Pow Present ReadNum ReadStr RelTool Round RunMode Sin Sqrt
+    StrFind StrLen StrPart StrToVal Tan TestDI Trunc ValToStr VectMagn""".split())
+
+
+def builtin_kind(name: str) -> str | None:
+    """``"instruction"`` or ``"function"`` when ``name`` is one of RAPID's own (in any case), else None.
+
+    Examples
+    --------
+    >>> builtin_kind("movel"), builtin_kind("Offs"), builtin_kind("Cut0001")
+    ('instruction', 'function', None)
+    """
+    key = name.lower()
+    return "instruction" if key in RAPID_INSTRUCTIONS else "function" if key in RAPID_FUNCTIONS else None
 
 
 def identifier_problem(name: str) -> str | None:
