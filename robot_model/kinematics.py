@@ -7,6 +7,11 @@ when that fails (and at the first frame) are canonical seeds tried, the converge
 nearest the middle of the joint ranges kept; a configuration change that follows is a wrist flip,
 and ``check_frames`` reports it with the other failed checks: reach, convergence, joint limits and
 distance from singularities, each message naming the frame, the joint, the value and the limit.
+
+The arm has a spherical wrist, so every solution is known in closed form (``closed_form``); where
+the one the Newton steps would reach is plain (the nearest to the previous frame, or the seeds'
+choice at the first), it is read off and checked by forward kinematics instead of iterated, which
+makes a frame some ten times cheaper. The Newton steps remain for everything else.
 """
 
 from dataclasses import dataclass
@@ -15,6 +20,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from robot_model import closed_form
 from robot_model.irb1600 import JOINT_NAMES, SHOULDER_M, WRIST_TO_FLANGE_M, Robot
 from robot_model.tolerances import TOLERANCES
 from robot_model.tool import GougeTool
@@ -29,6 +35,10 @@ stays above 0.1 m^3."""
 FLIP_DEG = 90.0
 """Largest move of joint 4 or 6 between neighbouring frames (degrees) that is not a wrist flip."""
 _HINT_DEG = 10.0
+TRACKING_RAD = 0.5
+"""Farthest a closed-form solution may lie from the previous frame's joints (rad, every joint) and
+still be taken as the one the Newton steps from there would follow; frames a few mm apart move
+the joints by hundredths of a radian."""
 
 
 @dataclass(frozen=True)
@@ -112,8 +122,14 @@ class InverseKinematics:
         q, converged, iterations = np.zeros((n, 6)), np.zeros(n, bool), np.zeros(n, int)
         position, orientation, shortfall = np.zeros(n), np.zeros(n), np.zeros(n)
         previous = None if q_seed_rad is None else np.asarray(q_seed_rad, dtype=float)
+        solutions = self._closed_form(tcp_targets)
         for i, target in enumerate(tcp_targets):
             shortfall[i] = self.reach_shortfall_m(target)
+            direct = None if shortfall[i] > 0.0 else self._direct(target, solutions, i, previous)
+            if direct is not None:
+                q[i], converged[i], _, position[i], orientation[i] = direct
+                previous = direct.q
+                continue
             canonical = self._canonical_seeds(target)
             if shortfall[i] > 0.0:
                 attempts = [self._newton(target, canonical[0] if previous is None else previous, 0)]
@@ -127,6 +143,43 @@ class InverseKinematics:
             if best.converged:
                 previous = best.q
         return IKResult(q, converged, position, orientation, iterations, shortfall)
+
+    def _closed_form(self, tcp_targets) -> tuple:
+        flanges = [target * self.tool.flange_to_tcp().inverse() for target in tcp_targets]
+        if not flanges:
+            return None
+        return closed_form.joint_solutions(self.robot.variant.upper_arm_m, self.robot.joint_limits_rad,
+                                           [f.rotation for f in flanges], [f.translation for f in flanges])
+
+    def _direct(self, target: pin.SE3, solutions: tuple, i: int, previous) -> "_Attempt | None":
+        """The solution Newton steps would reach, read off the closed-form ones; None where that is unclear.
+
+        From a previous frame (or a seed), Newton follows the configuration it is in: the solution
+        nearest it, if that lies within ``TRACKING_RAD`` in every joint. With no start, the canonical
+        seeds (base turned to the target, elbow up) and ``_preference`` choose among the
+        configurations they lead to. Anything else (a start far from every solution, no solution in
+        the seeds' configurations) is left to the Newton steps, as are unreached targets.
+        """
+        q_all, faces_target, elbow_up = solutions
+        q_all = q_all[i]
+        valid = ~np.isnan(q_all[:, 0])
+        if previous is not None:
+            distance = np.abs(np.where(valid[:, None], q_all, np.inf) - previous).max(axis=1)
+            best = int(np.argmin(distance))
+            if distance[best] > TRACKING_RAD:
+                return None
+        else:
+            seeded = valid & faces_target & elbow_up
+            if not seeded.any():
+                return None
+            best = min(np.flatnonzero(seeded), key=lambda k: self._preference(_Attempt(q_all[k], True, 0, 0.0, 0.0)))
+        chosen = q_all[best]
+        current = self.robot.flange_pose(chosen) * self.tool.flange_to_tcp()
+        position = float(np.linalg.norm(target.translation - current.translation))
+        orientation = float(np.linalg.norm(pin.log3(current.rotation.T @ target.rotation)))
+        if position < TOLERANCES.ik_position_m and orientation < TOLERANCES.ik_orientation_rad:
+            return _Attempt(chosen, True, 0, position, orientation)
+        return None   # a wrist near its singularity, where the Euler angles lose accuracy
 
     def reach_shortfall_m(self, target: pin.SE3) -> float:
         """How far the target's wrist centre lies beyond the arm's reach from joint 2 (m; <= 0 in reach)."""

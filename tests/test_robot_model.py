@@ -6,6 +6,7 @@ import pytest
 
 from robot_model import (BoardFrames, GougeTool, InverseKinematics, Robot, RobotModelError, WorkObject,
                          check_frames, check_joint_path)
+from robot_model import closed_form
 from robot_model.kinematics import MIN_MANIPULABILITY_M3
 from robot_model.tolerances import TOLERANCES
 
@@ -192,3 +193,42 @@ def test_tooldata_carries_the_tcp_and_the_load():
     data = GougeTool(roll_deg=90.0).tooldata()
     assert data["trans_mm"] == (0.0, 0.0, 210.0) and data["mass_kg"] == 1.2
     assert data["rot_wxyz"] == pytest.approx((np.sqrt(0.5), 0.0, 0.0, np.sqrt(0.5)))
+
+
+@pytest.mark.parametrize("name", ["irb1600-10-1.45", "irb1600-6-1.2"])
+def test_closed_form_solutions_reach_the_pose_and_include_the_joints_that_made_it(name):
+    robot = Robot.load(name)
+    limits = robot.joint_limits_rad
+    q_true = np.random.default_rng(5).uniform(0.9 * limits[:, 0], 0.9 * limits[:, 1], size=(40, 6))
+    poses = [_flange_by_hand(name, q) for q in q_true]
+    solutions, _, _ = closed_form.joint_solutions(robot.variant.upper_arm_m, limits, [p[:3, :3] for p in poses],
+                                                  [p[:3, 3] for p in poses])
+    for q, pose, found in zip(q_true, poses, solutions):
+        found = found[~np.isnan(found[:, 0])]
+        assert np.abs(found - q).max(axis=1).min() < 1e-9, q.tolist()
+        for candidate in found:
+            assert np.all((candidate >= limits[:, 0]) & (candidate <= limits[:, 1]))
+            np.testing.assert_allclose(_flange_by_hand(name, candidate), pose, atol=1e-9)
+
+
+def test_closed_form_picks_the_joints_the_newton_steps_reach(robot, monkeypatch):
+    # Cuts over the default board and over one pushed beyond reach, at steep and flat tool angles:
+    # the closed-form choice must be the configuration the seeded Newton steps alone converge to.
+    rng = np.random.default_rng(8)
+    cuts = []
+    for _ in range(24):
+        start, heading = rng.uniform([-100.0, -100.0], [400.0, 300.0]), rng.uniform(-180.0, 180.0)
+        along = np.arange(25) * 3.0
+        cuts.append(BoardFrames(start[0] + along * np.cos(np.radians(heading)),
+                                start[1] + along * np.sin(np.radians(heading)), heading,
+                                rng.uniform(10.0, 70.0), rng.uniform(0.0, 5.0)))
+    cells = (WorkObject(), WorkObject((1500.0, -150.0, 50.0), 0.0))
+    direct = [check_frames(cut, robot, workobject=cell) for cell in cells for cut in cuts]
+    monkeypatch.setattr(InverseKinematics, "_direct", lambda *args: None)
+    newton = [check_frames(cut, robot, workobject=cell) for cell in cells for cut in cuts]
+    read_off = sum((report.ik.converged & (report.ik.iterations == 0)).sum() for report in direct)
+    assert read_off > 300   # most frames were read off the closed form, not iterated
+    for fast, reference in zip(direct, newton):
+        assert [(i.frame, i.check) for i in fast.issues] == [(i.frame, i.check) for i in reference.issues]
+        both = fast.ik.converged & reference.ik.converged
+        np.testing.assert_allclose(fast.q_rad[both], reference.q_rad[both], atol=1e-4)
