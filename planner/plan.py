@@ -237,6 +237,10 @@ def _cuts(cuts, board, tool) -> list:
                                    f"{board['thickness_mm']:g} mm thick and a cut must leave {BOARD_FLOOR_MM:g} mm "
                                    "under it")
             check_tool_reach(frame, where, board, tool)   # after: a frame past the floor is named as that
+            if pass_index == 0 and frame.get("surface_mm", 0.0) != 0.0:   # the planner writes 0.0 there exactly
+                raise PlannerError(f"surface_mm in {where} is {frame['surface_mm']!r}, but the cut is of pass 0, the "
+                                   "first over uncarved wood; it must be 0 mm, the board's top (contract 2: the edge "
+                                   f"is guided surface_mm + depth_mm below the top, here {edge:g} mm)")
             if f and frame["s_mm"] <= frames[f - 1]["s_mm"]:
                 raise PlannerError(f"s_mm in {where} is {frame['s_mm']!r}, not past frame {f - 1}'s "
                                    f"{frames[f - 1]['s_mm']!r}; a cut's frames run forward along it")

@@ -45,7 +45,8 @@ def test_a_plan_at_odds_with_its_board_is_refused_as_it_is_read(edit, reason):
 
 def test_the_floor_is_the_only_limit_of_the_edges_depth_below_the_top():
     deepest = PLAN["board"]["thickness_mm"] - BOARD_FLOOR_MM   # the cut into its surface is held to the gouge
-    Plan.from_dict(changed(lambda p: p["cuts"][0]["frames"][0].update(surface_mm=deepest - 1.0)))
+    Plan.from_dict(changed(lambda p: (p["cuts"][0].update({"pass": 1}),   # a later pass meets a carved surface
+                                      p["cuts"][0]["frames"][0].update(surface_mm=deepest - 1.0))))
 
 
 @pytest.mark.parametrize("command", [["rapid", "--out", "{folder}/p.mod"], ["check-rapid", "{folder}/p.mod", "--plan"],

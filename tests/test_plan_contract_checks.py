@@ -54,6 +54,12 @@ def frame(f):
     # 5: a surface above the board's top
     (lambda p: frame(1)(p).update(surface_mm=-10.0),
      "surface_mm in frame 1 of cut 'c1' is -10.0; it must be >= 0 mm, at or below the board's top"),
+    # probe 8: a pass-0 cut that meets a surface 30 mm down, where the first pass meets the board's top
+    (lambda p: [f.update(surface_mm=30.0) for f in p["cuts"][0]["frames"]],
+     "surface_mm in frame 0 of cut 'c1' is 30.0, but the cut is of pass 0, the first over uncarved wood; it must be "
+     "0 mm, the board's top (contract 2: the edge is guided surface_mm + depth_mm below the top, here 31 mm)"),
+    (lambda p: frame(2)(p).update(surface_mm=1e-9), "surface_mm in frame 2 of cut 'c1' is 1e-09, but the cut is of "
+                                                      "pass 0"),
     # 6: a version that is not the integer 1
     (lambda p: p.update(version=1.0), "plan version is 1.0; this release reads version 1, the integer"),
     # 7: a text where a number of the robot cell belongs
@@ -134,6 +140,9 @@ def test_a_plan_within_every_rule_is_read():
     Plan.from_dict(changed(lambda p: p["cuts"][0].update(frames=held)))
     stopping = [{**f, "x_mm": min(f["x_mm"], 57.0)} for f in FRAMES]   # the last moving step part travel, part hold
     Plan.from_dict(changed(lambda p: p["cuts"][0].update(frames=stopping)))
+    # A later pass meets the surface an earlier one left.
+    Plan.from_dict(changed(lambda p: (p["cuts"][0].update({"pass": 1}),
+                                      [f.update(surface_mm=30.0) for f in p["cuts"][0]["frames"]])))
 
 
 @pytest.mark.parametrize("text, reason", [

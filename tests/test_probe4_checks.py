@@ -43,7 +43,8 @@ def test_the_written_board_line_still_sets_the_floor(tmp_path):
 
 
 def plan_dict(frames):
-    return {"version": 1, "board": BOARD, "tool": TOOL, "cuts": [{"id": "c1", "pass": 0, "frames": list(frames)}]}
+    """A plan of one cut, of pass 1: it meets a surface carved before (a pass-0 cut meets the board's top)."""
+    return {"version": 1, "board": BOARD, "tool": TOOL, "cuts": [{"id": "c1", "pass": 1, "frames": list(frames)}]}
 
 
 def test_a_dive_steeper_than_the_shaft_is_refused_and_a_gentle_one_read():

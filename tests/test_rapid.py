@@ -44,8 +44,9 @@ def frames(y_mm, n=4, x0_mm=40.0, heading_deg=0.0, feed_mm_s=15.0):
 
 
 def hand_plan(*cuts):
-    return Plan(board=BOARD, tool=TOOL, cuts=cuts or (Cut("p0-c0001", 0, frames(60.0)),
-                                                      Cut("p0-c0002", 0, frames(120.0, x0_mm=200.0, heading_deg=90.0))))
+    """By default two cuts of pass 1, which meet a carved surface (``frames``' surface_mm); a pass 0 meets the top."""
+    return Plan(board=BOARD, tool=TOOL, cuts=cuts or (Cut("p1-c0001", 1, frames(60.0)),
+                                                      Cut("p1-c0002", 1, frames(120.0, x0_mm=200.0, heading_deg=90.0))))
 
 
 @pytest.fixture(scope="module")
