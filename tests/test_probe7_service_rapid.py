@@ -131,3 +131,22 @@ def test_a_routine_named_as_a_rapid_instruction_or_function_is_refused_naming_it
         ("name", f"PROC {name} (probe.mod line {line_of(text, f'PROC {name}()')}): name {name!r} is that of a RAPID "
                  f"{kind} (ABB, RAPID Instructions, Functions and Data types); a routine of the program may not take "
                  f"it (the controller refuses it, or it hides the {kind})")]
+
+
+def test_carve_rapid_says_when_an_option_overrides_the_plans_own_cell(tmp_path, capsys):
+    """Probe 8: --board-origin-mm 900 -150 50 silently replaced the plan's workobject (940, -150, 50)."""
+    import dataclasses
+
+    from planner.cli import main
+    from test_probe4_rapid import PLAN
+
+    cell = {"variant": "irb1600-10-1.45", "workobject": {"origin_mm": [940.0, -150.0, 50.0], "yaw_deg": 90.0}}
+    path = dataclasses.replace(PLAN, robot=cell).save(tmp_path / "plan.json")
+    out = str(tmp_path / "p.mod")
+    assert main(["rapid", str(path), "--out", out, "--board-origin-mm", "940", "-150", "50"]) in (0, None)
+    assert not [line for line in capsys.readouterr().out.splitlines() if line.startswith("  cell:")]
+    assert main(["rapid", str(path), "--out", out, "--board-origin-mm", "900", "-150", "50"]) in (0, None)
+    assert [line for line in capsys.readouterr().out.splitlines() if line.startswith("  cell:")] == [
+        "  cell: --board-origin-mm overrides the plan's robot workobject origin_mm [940, -150, 50] with "
+        "[900, -150, 50]: every target was checked again there, but check-rapid --plan holds a program to the "
+        "plan's cell and will refuse this one's work object"]

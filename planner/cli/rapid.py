@@ -7,7 +7,7 @@ from planner.errors import PlannerError
 from planner.plan import Plan
 from planner.rapid.reader import MODULE_SUFFIX
 from planner.rapid.writer import ISO_REDUCED_SPEED_MM_S, RapidSettings, write_rapid
-from planner.cli.robot_options import add_robot_options, robot_cell
+from planner.cli.robot_options import add_robot_options, cell_overrides, robot_cell
 from planner.cli import ranges
 from robot_model.files import refuse_output_over_inputs, refuse_unprintable_name
 
@@ -53,6 +53,8 @@ def run(args):
           f"every target in reach and limits{over}")
     for note in plan.reading_notes:
         print(f"  plan: {note}")
+    for line in cell_overrides(args, plan.robot):
+        print(f"  cell: {line}")
     from planner.motion import time_plan
 
     timing = time_plan(plan, robot=cell.robot, workobject=cell.workobject)

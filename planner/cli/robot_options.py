@@ -31,3 +31,30 @@ def robot_cell(args, recorded: dict | None = None) -> RobotCell | None:
     yaw = workobject.yaw_deg if args.board_yaw_deg is None else args.board_yaw_deg
     robot = base.robot if base and base.robot.variant.name == variant else Robot.load(variant)
     return RobotCell(robot, workobject=WorkObject(origin, yaw))
+
+
+def cell_overrides(args, recorded: dict | None) -> list:
+    """One line for each option that replaces what the plan's ``robot`` record says of its cell.
+
+    The plan's tool angles were checked and re-planned in its own cell, and ``check-rapid --plan`` holds a
+    program's work object to that cell, so an option that moves the board or changes the robot says so.
+    """
+    if not recorded:
+        return []
+    base, lines = RobotCell.from_dict(recorded), []
+    moved = ("every target was checked again there, but check-rapid --plan holds a program to the plan's cell "
+             "and will refuse this one's work object")
+    if args.board_origin_mm and tuple(args.board_origin_mm) != tuple(base.workobject.origin_mm):
+        lines.append(f"--board-origin-mm overrides the plan's robot workobject origin_mm "
+                     f"{_listed(base.workobject.origin_mm)} with {_listed(args.board_origin_mm)}: {moved}")
+    if args.board_yaw_deg is not None and args.board_yaw_deg != base.workobject.yaw_deg:
+        lines.append(f"--board-yaw-deg overrides the plan's robot workobject yaw_deg {base.workobject.yaw_deg:g} with "
+                     f"{args.board_yaw_deg:g}: {moved}")
+    if args.robot not in (None, "none") and args.robot != base.robot.variant.name:
+        lines.append(f"--robot overrides the plan's robot variant {base.robot.variant.name} with {args.robot}: every "
+                     "target was checked again on it")
+    return lines
+
+
+def _listed(values) -> str:
+    return "[" + ", ".join(f"{float(v):g}" for v in values) + "]"
