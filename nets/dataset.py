@@ -23,6 +23,7 @@ import numpy as np
 from nets.dataset_rules import (COLUMN_RULES, CONTRACT_COLUMNS, INPUT_COLUMNS, LABEL_COLUMNS,
                                 OUTCOME_COLUMNS, PER_CUT_COLUMNS, TEXT_COLUMNS, ColumnRule,
                                 first_appearance, validate_columns, validate_label)
+from nets.dataset_header import check_header
 from nets.dataset_summary import DatasetSummary
 from nets.csv_errors import refused_as
 from nets.errors import DatasetError
@@ -357,20 +358,11 @@ def _read_csv(path: Path, source: str) -> tuple[list[str], list[tuple[str, ...]]
         # utf-8-sig also reads the byte-order mark that spreadsheet programs put first
         with path.open(newline="", encoding="utf-8-sig") as file:
             reader = csv.reader(file)
-            header = [name.strip() for name in next(reader, [])]
+            header = next(reader, [])
             if not header:
                 raise DatasetError(f"{source} is empty; contract 1 needs a header row naming the "
                                    "columns and at least one data row")
-            _check_delimiter(header, source)
-            unnamed = [k for k, name in enumerate(header, start=1) if not name]
-            if unnamed:   # a trailing comma on every line makes one; its cells would be kept as a column ''
-                raise DatasetError(f"the header of {source} has no name for column {unnamed[0]} of {len(header)}"
-                                   f"{' (its last)' if unnamed[0] == len(header) else ''}; every column needs a name "
-                                   "(a comma at the end of each line makes an unnamed column)")
-            repeated = sorted({name for name in header if header.count(name) > 1})
-            if repeated:
-                raise DatasetError(f"the header of {source} names column {repeated[0]!r} more "
-                                   "than once; every column needs a name of its own")
+            check_header(header, source)
             rows, lines = [], []
             for row in reader:
                 if not row or (len(row) == 1 and not row[0].strip()):
@@ -382,24 +374,6 @@ def _read_csv(path: Path, source: str) -> tuple[list[str], list[tuple[str, ...]]
                 rows.append(row)
                 lines.append(reader.line_num)
     return header, list(zip(*rows)) or [()] * len(header), lines
-
-
-#: Separators of other CSV dialects, in the words of a refusal: a spreadsheet's tab-separated text, and the
-#: semicolons of a locale whose decimal mark is the comma.
-OTHER_DELIMITERS = {"\t": "tab", ";": "semicolon"}
-
-
-def _check_delimiter(header: list[str], source: str) -> None:
-    """Refuse a header that names contract 1's columns joined by another separator than the comma: read with
-    commas it is one column, and the file would be refused as missing every column it has."""
-    if set(CONTRACT_COLUMNS) <= set(header):
-        return
-    for delimiter, name in OTHER_DELIMITERS.items():
-        names = {part.strip() for field in header for part in field.split(delimiter)}
-        if set(CONTRACT_COLUMNS) <= names:
-            raise DatasetError(f"the header of {source} names contract 1's columns separated by {name}s "
-                               f"({delimiter!r}); a cut dataset is comma-separated (save it as CSV with commas, "
-                               "and a point as the decimal mark)")
 
 
 @contextlib.contextmanager

@@ -53,3 +53,20 @@ def test_numbers_padded_with_spaces_are_not_read_as_numbers(tmp_path):
     path = write_csv(tmp_path / "runs.csv", small_columns(), {(1, "feed_mm_s"): " 12 "})
     with pytest.raises(DatasetError, match=r"feed_mm_s in row 1 \(line 2 of .*\) is ' 12 '; it must be a number"):
         load_dataset(path)
+
+
+@pytest.mark.parametrize("padded, k", [(" force_n", 7), ("force_n ", 7), ("material_removal\t", 15)])
+def test_a_header_cell_padded_with_spaces_is_refused_naming_the_column_and_its_text(tmp_path, padded, k):
+    """Probe 8: a header cell ' force_n' was read as force_n, though a value ' 12 ' is refused."""
+    from nets.dataset import load_dataset
+    from nets.dataset_rules import CONTRACT_COLUMNS
+    from nets.errors import DatasetError
+    from test_dataset import small_columns, write_csv
+
+    columns = {(padded if name == padded.strip() else name): values for name, values in small_columns().items()}
+    path = write_csv(tmp_path / "runs.csv", columns)
+    assert list(columns).index(padded) + 1 == k and CONTRACT_COLUMNS[k - 1] == padded.strip()
+    with pytest.raises(DatasetError) as refused:
+        load_dataset(path)
+    assert str(refused.value) == (f"the header of {path} names column {k} {padded!r}, with space around the name; a "
+                                  f"column's name is written without it: {padded.strip()!r}")
