@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import numbers
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -213,8 +214,16 @@ def _converted(rule: ColumnRule, raw, where: Where) -> np.ndarray:
     if rule.is_count:
         written = _written_as_integers(raw, _INTEGER if rule.unit == "int" else _LABEL)
         misspelled = parsed & rule.allows(values) & ~written
+    # 2**53 + 1 reads as the float 2**53, within the bound: a finite count at or past its bound is compared as
+    # written (one of 400 digits reads as inf, past it already, and is shown below as written)
+    over = np.zeros(len(raw), bool)
+    if rule.unit == "int" and rule.high < math.inf:
+        for row in np.flatnonzero(parsed & ~misspelled & np.isfinite(values) & (values >= rule.high)):
+            over[row] = isinstance(raw[row], (str, numbers.Integral)) and int(raw[row]) > rule.high
 
     def shown(row: int) -> str:
+        if over[row]:
+            return str(int(raw[row]))
         mantissa = raw[row].lower().split("e")[0] if isinstance(raw[row], str) else ""
         if parsed[row] and values[row] == 0.0 and any(d in mantissa for d in "123456789"):
             return f"{_quoted(raw[row])} (0.0 as read: smaller than any double holds)"   # 1e-400 underflows
@@ -227,9 +236,10 @@ def _converted(rule: ColumnRule, raw, where: Where) -> np.ndarray:
 
     if rule.is_count:
         # a count past its bound (400 digits read as inf among them) is refused by the bound, not as no integer
-        refuse_first(parsed & rule.allows(values) & ~misspelled, lambda row: (
+        refuse_first(parsed & rule.allows(values) & ~misspelled & ~over, lambda row: (
             f"{rule.name} in row {row + 1}{where.of(row)} is {shown(row)}; it must be {rule.requirement}"
-            + (f" <= {rule.high:.0f}" if rule.unit == "int" and parsed[row] and values[row] > rule.high else "")))
+            + (f" <= {rule.high:.0f}" if rule.unit == "int" and parsed[row] and (values[row] > rule.high or over[row])
+               else "")))
     else:
         refuse_unless(parsed, shown, f"a number ({rule.unit})")
         refuse_unless(np.isfinite(values), shown, f"a finite number ({rule.unit})")

@@ -70,3 +70,18 @@ def test_a_header_cell_padded_with_spaces_is_refused_naming_the_column_and_its_t
         load_dataset(path)
     assert str(refused.value) == (f"the header of {path} names column {k} {padded!r}, with space around the name; a "
                                   f"column's name is written without it: {padded.strip()!r}")
+
+
+@pytest.mark.parametrize("written", ["9007199254740993", "9007199254740999"])
+def test_a_frame_past_2_to_the_53_is_refused_by_that_bound_as_written(tmp_path, written):
+    """Probe 8: frame 2**53 + 1 read as the float 2**53, within the bound, and was refused as an s_mm
+    ordering fault naming frame 9007199254740992."""
+    from nets.dataset import load_dataset
+    from nets.errors import DatasetError
+    from test_dataset import small_columns, write_csv
+
+    path = write_csv(tmp_path / "runs.csv", small_columns(), {(1, "frame"): written})
+    with pytest.raises(DatasetError) as refused:
+        load_dataset(path)
+    assert str(refused.value) == (f"frame in row 1 (line 2 of {path}) is {written}; it must be a non-negative "
+                                  "integer <= 9007199254740992")
