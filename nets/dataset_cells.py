@@ -70,3 +70,27 @@ def printable_cells(text: np.ndarray) -> np.ndarray:
     if not hidden_characters("".join(text)):
         return np.ones(len(text), bool)
     return ~np.fromiter((hidden_characters(value) for value in text), bool, len(text))
+
+
+def spelling_twins(text: np.ndarray) -> tuple[int, int] | None:
+    """The first two rows whose texts differ but are equal under Unicode NFC normalisation, or None.
+
+    'c\u00e9' and 'ce\u0301' print alike ('cé') but compare unequal, so they would be two cuts
+    (or sessions). An ASCII column, as nearly every one is, is told by one join.
+
+    Examples
+    --------
+    >>> spelling_twins(np.array(["c\u00e9", "c1", "ce\u0301"], dtype=object))
+    (0, 2)
+    >>> spelling_twins(np.array(["c\u00e9", "c\u00e9"], dtype=object)) is None
+    True
+    """
+    if "".join(text).isascii():
+        return None
+    first: dict[str, int] = {}
+    for row, value in enumerate(text):
+        seen = first.setdefault(unicodedata.normalize("NFC", value), row)
+        if text[seen] != value:
+            return seen, row
+    return None
+

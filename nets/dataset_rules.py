@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nets.dataset_cells import PRINTABLE_TEXT, Where, printable_cells, refuse_first
+from nets.dataset_cells import PRINTABLE_TEXT, Where, printable_cells, refuse_first, spelling_twins
 from nets.dataset_extras import GROOVE_WIDTH_PER_TOOL_WIDTH, check_extras
 from nets.errors import DatasetError
 from robot_model.gouge import MAX_WIDTH_MM
@@ -205,6 +205,12 @@ def _converted(rule: ColumnRule, raw, where: Where) -> np.ndarray:
         # 'c0 ' and 'c0' print alike but would be two cuts (or sessions), split silently.
         padded = np.fromiter((value != value.strip() for value in text), bool, len(text))
         refuse_unless(~padded, lambda row: repr(text[row]), "text without leading or trailing spaces")
+        if twins := spelling_twins(text):
+            first, row = twins
+            raise DatasetError(f"{rule.name} in rows {first + 1} and {row + 1}{where.of(first, row)} is "
+                               f"{ascii(text[first])} and {ascii(text[row])}: one text under Unicode NFC "
+                               "normalisation spelled with different code points, which would be counted apart; "
+                               "write it one way")
         return text
     values = _floats(raw)
     parsed = np.ones(len(raw), bool)

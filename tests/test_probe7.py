@@ -85,3 +85,22 @@ def test_a_frame_past_2_to_the_53_is_refused_by_that_bound_as_written(tmp_path, 
         load_dataset(path)
     assert str(refused.value) == (f"frame in row 1 (line 2 of {path}) is {written}; it must be a non-negative "
                                   "integer <= 9007199254740992")
+
+
+@pytest.mark.parametrize("column, twin", [("cut_id", "ce\u0301"), ("session", "robo\u0301t")])
+def test_texts_equal_under_nfc_but_spelled_apart_are_refused_showing_both(tmp_path, column, twin):
+    """Probe 8: cut ids 'c\\xe9' (NFC) and 'ce\\u0301' (NFD) were read as two cuts without a word."""
+    import unicodedata
+
+    from nets.dataset import load_dataset
+    from nets.errors import DatasetError
+    from test_dataset import small_columns, write_csv
+
+    columns = small_columns()
+    composed = unicodedata.normalize("NFC", twin)
+    path = write_csv(tmp_path / "runs.csv", columns, {(1, column): composed, (2, column): twin})
+    with pytest.raises(DatasetError) as refused:
+        load_dataset(path)
+    assert str(refused.value) == (f"{column} in rows 1 and 2 (lines 2 and 3 of {path}) is {ascii(composed)} and "
+                                  f"{ascii(twin)}: one text under Unicode NFC normalisation spelled with different "
+                                  "code points, which would be counted apart; write it one way")
