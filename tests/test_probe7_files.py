@@ -165,3 +165,21 @@ def test_a_png_whose_chunk_crc_does_not_match_or_that_lacks_iend_is_refused(tmp_
         load_target(path, pixel_mm=1.0, depth_mm=2.0)
     path.write_bytes(data)
     assert load_target(path, pixel_mm=1.0, depth_mm=2.0).shape == (4, 5)
+
+
+def test_an_rgb_png_is_read_as_grey_only_where_its_channels_are_equal(tmp_path):
+    """Probe 8 (tg-png_rgb): an 8-bit RGB PNG was read; one whose R, G and B are equal is grey, as
+    targets/io/png.py documents, and reads as the grey PNG of those values; one pixel apart is refused."""
+    grey = np.random.default_rng(8).integers(0, 256, (5, 7), dtype=np.uint8)
+    Image.fromarray(grey, mode="L").save(tmp_path / "grey.png")
+    rgb = np.repeat(grey[..., None], 3, axis=-1)
+    Image.fromarray(rgb, mode="RGB").save(tmp_path / "rgb.png")
+    expected = load_target(tmp_path / "grey.png", pixel_mm=2.0, depth_mm=3.0).depth_mm
+    np.testing.assert_array_equal(load_target(tmp_path / "rgb.png", pixel_mm=2.0, depth_mm=3.0).depth_mm, expected)
+    rgb[3, 4] = (int(grey[3, 4]), (int(grey[3, 4]) + 1) % 256, int(grey[3, 4]))
+    Image.fromarray(rgb, mode="RGB").save(tmp_path / "rgb.png")
+    values = ", ".join(str(int(v)) for v in rgb[3, 4])
+    assert _refusal(tmp_path / "rgb.png", pixel_mm=2.0, depth_mm=3.0) == (
+        f"{tmp_path / 'rgb.png'} is a colour image (mode RGB): its channels differ at pixel [3, 4] (row 3, column 4), "
+        f"where R, G, B are {values}; a heightmap is grey: give a grayscale image, or a colour one whose R, G and B "
+        "are equal at every pixel")

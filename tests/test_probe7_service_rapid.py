@@ -150,3 +150,21 @@ def test_carve_rapid_says_when_an_option_overrides_the_plans_own_cell(tmp_path, 
         "  cell: --board-origin-mm overrides the plan's robot workobject origin_mm [940, -150, 50] with "
         "[900, -150, 50]: every target was checked again there, but check-rapid --plan holds a program to the "
         "plan's cell and will refuse this one's work object"]
+
+
+def test_an_uploaded_rgb_png_is_read_through_the_clis_reader(server, tmp_path):
+    """Probe 8 (http-upload_png_rgb): the upload is refused where the CLI refuses it, in the same words."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    rgb = np.full((60, 120, 3), 200, dtype=np.uint8)
+    rgb[10, 20] = (200, 90, 200)
+    buffer = io.BytesIO()
+    Image.fromarray(rgb, mode="RGB").save(buffer, format="PNG")
+    response = server[1].post("/plans", files={"file": ("relief.png", buffer.getvalue())},
+                              data={"pixel_mm": "1", "depth_mm": "5", "planner": "boolean"})
+    assert response.status_code == 422
+    assert ("is a colour image (mode RGB): its channels differ at pixel [10, 20] (row 10, column 20), where R, G, B "
+            "are 200, 90, 200; a heightmap is grey" in response.json()["detail"])

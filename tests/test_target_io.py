@@ -274,12 +274,15 @@ def test_empty_and_unreadable_images(tmp_path):
 def test_colour_images_are_refused(tmp_path):
     pixels = np.full((3, 4, 3), 200, dtype=np.uint8)
     pixels[1, 2] = (10, 20, 10)
-    _refused(r"is a colour image \(mode RGB\): channels differ at pixel \[1, 2\]; give a grayscale image",
+    _refused(r"is a colour image \(mode RGB\): its channels differ at pixel \[1, 2\] \(row 1, column 2\), where R, G, "
+             r"B are 10, 20, 10; a heightmap is grey: give a grayscale image, or a colour one whose R, G and B are "
+             r"equal at every pixel$",
              _png(tmp_path / "c.png", pixels), pixel_mm=1.0, depth_mm=1.0)
     image = Image.fromarray(np.array([[0, 1]], dtype=np.uint8), mode="P")
     image.putpalette([9, 9, 9, 255, 0, 0])
     image.save(tmp_path / "p.png")
-    _refused(r"colour image \(mode P\): channels differ at pixel \[0, 1\]", tmp_path / "p.png",
+    _refused(r"colour image \(mode P\): its channels differ at pixel \[0, 1\] \(row 0, column 1\), where R, G, B "
+             r"are 255, 0, 0;", tmp_path / "p.png",
              pixel_mm=1.0, depth_mm=1.0)
 
 

@@ -230,8 +230,10 @@ def _grey_levels(image: Image.Image, chunks: PngChunks, path) -> np.ndarray:
         differ = np.any(colour != colour[..., :1], axis=-1)
         if differ.any():
             i, j = np.argwhere(differ)[0]
-            raise TargetError(f"{path} is a colour image (mode {image.mode}): channels differ at pixel [{i}, {j}]; "
-                              "give a grayscale image")
+            values = ", ".join(f"{v:g}" for v in colour[i, j])
+            raise TargetError(f"{path} is a colour image (mode {image.mode}): its channels differ at pixel [{i}, {j}] "
+                              f"(row {i}, column {j}), where R, G, B are {values}; a heightmap is grey: give a "
+                              "grayscale image, or a colour one whose R, G and B are equal at every pixel")
     if image.mode in ALPHA_MODES:
         clear = pixels[..., -1] < FULL_SCALE[image.mode]
         if clear.any():
