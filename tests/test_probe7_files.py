@@ -183,3 +183,18 @@ def test_an_rgb_png_is_read_as_grey_only_where_its_channels_are_equal(tmp_path):
         f"{tmp_path / 'rgb.png'} is a colour image (mode RGB): its channels differ at pixel [3, 4] (row 3, column 4), "
         f"where R, G, B are {values}; a heightmap is grey: give a grayscale image, or a colour one whose R, G and B "
         "are equal at every pixel")
+
+
+@pytest.mark.parametrize("count, tail, said", [
+    (1_000_000, 50, "gives 1,000,000 triangles, which take 50,000,084 bytes (84 of header and count, 50 a triangle), "
+                    "but the file is 134 bytes long: it is cut short or its count is wrong"),
+    (1, 60, "gives 1 triangle, which take 134 bytes (84 of header and count, 50 a triangle), but the file is 144 "
+            "bytes long: 10 bytes follow its last triangle, or its count is wrong"),
+])
+def test_a_binary_stl_whose_count_disagrees_with_its_length_is_refused_naming_both(tmp_path, count, tail, said):
+    """Probe 8: a header count of 1,000,000 with 50 bytes of data was refused as 'holds no triangles'."""
+    import struct
+
+    path = tmp_path / "lie.stl"
+    path.write_bytes(bytes(80) + struct.pack("<I", count) + bytes(tail))
+    assert _refusal(path, pixel_mm=4.0) == f"{path} is a binary STL whose header {said}"

@@ -9,7 +9,6 @@ with +Y up, converted by a rotation of +90 degrees about x (glTF X, Y, Z = x, z,
 """
 
 import math
-import re
 import warnings
 
 import numpy as np
@@ -21,6 +20,7 @@ from robot_model.tolerances import TOLERANCES
 from targets.board import Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
+from targets.io.stl import ascii_stl_problem, check_binary_stl_length
 
 #: Decimals (of a mm) a closed mesh's thickness is rounded to, dropping float32 noise (GLB stores metres).
 THICKNESS_DECIMALS = 4
@@ -35,8 +35,6 @@ PIXEL_ROUNDING = 1e-3
 GLB_MAGIC = b"glTF"
 #: The chunk types of a GLB's first (JSON) and second (binary) chunks, as they stand in the file.
 GLB_JSON, GLB_BIN = b"JSON", b"BIN\x00"
-#: A number as a text STL writes it: Python's float also reads digits of other scripts ("٥0" as 50) and "1_0".
-_ASCII_DECIMAL = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?", re.ASCII)
 MAX_COORDINATE_MM = 1e6
 """Largest |coordinate| of a mesh target's corner: a kilometre from the board's corner is no carving, and
 trimesh's vertex merging casts coordinates to integers, which overflows (with numpy warnings) near 1e10 mm."""
@@ -188,6 +186,8 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
         _check_glb(path)
     elif file_type == "ply":
         _check_ply_counts(path)
+    elif file_type == "stl":
+        check_binary_stl_length(path)
     try:
         # Placing the geometries by the scene graph is part of the reading: a damaged file can parse
         # into geometry that cannot be placed (an OBJ vertex of one coordinate, say).
@@ -205,7 +205,7 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
     except Exception as error:
         # trimesh tries an STL as text, then as binary, and tells only the binary reader's complaint:
         # for a file that opens as text, say what is wrong with the text.
-        problem = _ascii_stl_problem(path) if file_type == "stl" else None
+        problem = ascii_stl_problem(path) if file_type == "stl" else None
         if problem:
             raise TargetError(f"cannot read {path} as an ASCII STL mesh: {problem}") from error
         first = _first_error(error)
@@ -232,37 +232,6 @@ def _first_error(error: BaseException) -> BaseException:
     while error.__context__ is not None:
         error = error.__context__
     return error
-
-
-def _ascii_stl_problem(path) -> str | None:
-    """The first line of an ASCII STL that is not one, or None for a file that is not ASCII STL.
-
-    A text STL starts with ``solid`` and holds ``facet`` and ``vertex`` lines; a byte that is not ASCII in it
-    (a digit of another script, which Python's float reads as its value) makes trimesh take it for a binary STL
-    and blame a binary header, so the line and the value are named here."""
-    with open(path, "rb") as file:
-        if not file.read(5).lower() == b"solid":
-            return None
-        file.seek(0)
-        text = False   # a facet or vertex line seen: the file is text, whatever bytes follow
-        for number, raw in enumerate(file, start=1):
-            try:
-                words = raw.decode("utf-8").split()
-            except UnicodeDecodeError:
-                if not text:
-                    return None   # not text after all: a binary STL whose header starts with "solid"
-                words = raw.decode("utf-8", errors="replace").split()
-            if words[:1] == ["vertex"] or words[:2] == ["facet", "normal"]:
-                text = True
-                values = words[1:] if words[0] == "vertex" else words[2:]
-                shown = " ".join(words)[:60]
-                odd = next((v for v in values if not _ASCII_DECIMAL.fullmatch(v)), None)
-                if odd is not None:
-                    return (f"line {number} ({shown!r}) must hold three numbers: {odd[:20]!r} is not an ASCII "
-                            "decimal number")
-                if len(values) != 3:
-                    return f"line {number} ({shown!r}) must hold three numbers"
-    return None
 
 
 def _check_obj_lines(path) -> None:

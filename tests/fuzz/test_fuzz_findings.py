@@ -130,9 +130,11 @@ def test_a_mesh_file_trimesh_parses_but_cannot_place(tmp_path):
 
 
 def test_a_damaged_stl_is_refused_for_its_first_error(tmp_path):
-    """trimesh tries the bytes as binary, then as text, then asks a package it may lack for their encoding."""
+    """trimesh tries the bytes as binary, then as text, then asks a package it may lack for their encoding; the
+    count the header gives is checked against the length first (targets/io/stl.py)."""
     (tmp_path / "t.stl").write_bytes(b"\x00" * 19 + b"\xb7" + b"\x00" * 60 + struct.pack("<I", 5) + b"\x00" * 30)
-    with pytest.raises(TargetError, match="HeaderError: Binary STL has incorrect length in header"):
+    with pytest.raises(TargetError, match="t.stl is a binary STL whose header gives 5 triangles, which take 334 bytes "
+                                          r"\(84 of header and count, 50 a triangle\), but the file is 114 bytes long"):
         load_target(tmp_path / "t.stl", pixel_mm=1.0)
 
 
