@@ -91,6 +91,11 @@ def test_without_a_scan_the_outcomes_come_from_the_track(tmp_path):
     (["--force", "missing.csv"], "force log missing.csv does not exist"),
     (["--board-axes", "x,y,y"], "board axes 'x,y,y' do not form a right-handed frame"),
     (["--tool-body", "Chisel"], "has no rigid body named 'Chisel'; its rigid bodies are 'Gouge'"),
+    # probe 8: refused as 'no cut found ... check the board frame, the tip and the body names'
+    (["--tool-body", TRUTH["bodies"]["board"]],
+     f"carve import-recording: tool_body (--tool-body) and board_body (--board-body) are both "
+     f"{TRUTH['bodies']['board']!r}; the tool and the board are two rigid bodies of the recording: name each by its "
+     "own\n"),
 ])
 def test_bad_input_is_refused_in_one_line_and_writes_nothing(tmp_path, change, message):
     done = carve("import-recording", *sample_arguments(scan=False), *change, "--out", tmp_path / "rows.csv",

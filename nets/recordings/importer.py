@@ -82,6 +82,10 @@ class RecordingSetup:
     def __post_init__(self):
         for name in ("board_length_mm", "board_width_mm"):
             _check_positive(name, getattr(self, name), "mm")
+        if self.tool_body == self.board_body:   # the tip would be tracked in its own body's frame: no cut, ever
+            raise RecordingError(f"tool_body (--tool-body) and board_body (--board-body) are both "
+                                 f"{self.tool_body!r}; the tool and the board are two rigid bodies of the "
+                                 "recording: name each by its own")
         if not np.isfinite(self.grain_direction_deg):
             raise RecordingError(f"grain_direction_deg is {self.grain_direction_deg!r}; it must be a finite angle "
                                  "(deg)")
