@@ -101,3 +101,28 @@ def _wrist(rotations, q1, q23, flipped):
 def _into_range(angle, limits):
     """The angle, or it less a whole turn, whichever lies in ``limits`` (joint 3 spans more than a half turn)."""
     return np.where(angle > limits[1], angle - _TURNS, angle)
+
+
+def flange_poses(upper_arm_m: float, q_rad) -> tuple:
+    """Forward kinematics of many joint vectors at once: flange rotations (K, 3, 3) and positions (K, 3), m.
+
+    The same chain as ``Robot.flange_pose`` (Pinocchio, one pose a call), as products of the
+    joints' elementary turns, for the thousands of samples a timed cut is re-checked at.
+    """
+    q = np.atleast_2d(np.asarray(q_rad, float))
+    turn = [_elementary(axis, q[:, j]) for j, axis in enumerate("zyyxyx")]
+    arm = turn[0] @ turn[1]
+    forearm = arm @ turn[2]
+    wrist = forearm @ turn[3] @ turn[4]
+    rotations = wrist @ turn[5] @ _TOOL0_FROM_LINK6
+    positions = (np.asarray(SHOULDER_M) @ turn[0].transpose(0, 2, 1) + arm[:, :, 2] * upper_arm_m
+                 + forearm[:, :, 0] * FOREARM_M + wrist[:, :, 0] * WRIST_TO_FLANGE_M)
+    return rotations, positions
+
+
+def _elementary(axis: str, angle) -> np.ndarray:
+    c, s, one, zero = np.cos(angle), np.sin(angle), np.ones_like(angle), np.zeros_like(angle)
+    rows = {"x": ((one, zero, zero), (zero, c, -s), (zero, s, c)),
+            "y": ((c, zero, s), (zero, one, zero), (-s, zero, c)),
+            "z": ((c, -s, zero), (s, c, zero), (zero, zero, one))}[axis]
+    return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)

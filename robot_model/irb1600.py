@@ -221,6 +221,13 @@ class Robot:
         pin.forwardKinematics(self.model, self.data, np.asarray(q_rad, dtype=float))
         return pin.updateFramePlacement(self.model, self.data, self.flange_frame_id).copy()
 
+    def flange_poses(self, q_rad) -> tuple:
+        """Flange rotations (K, 3, 3) and positions (K, 3) in m for joint angles ``q_rad``, shape (K, 6):
+        ``flange_pose`` for many at once, in numpy (``closed_form.flange_poses``)."""
+        from robot_model.closed_form import flange_poses   # closed_form reads this module's geometry
+
+        return flange_poses(self.variant.upper_arm_m, q_rad)
+
     def flange_pose_and_jacobian(self, q_rad) -> tuple:
         """The flange pose (as ``flange_pose``) and its Jacobian, shape (6, 6), in one pass.
 

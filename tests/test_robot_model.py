@@ -232,3 +232,14 @@ def test_closed_form_picks_the_joints_the_newton_steps_reach(robot, monkeypatch)
         assert [(i.frame, i.check) for i in fast.issues] == [(i.frame, i.check) for i in reference.issues]
         both = fast.ik.converged & reference.ik.converged
         np.testing.assert_allclose(fast.q_rad[both], reference.q_rad[both], atol=1e-4)
+
+
+@pytest.mark.parametrize("name", ["irb1600-10-1.45", "irb1600-6-1.2"])
+def test_many_flange_poses_at_once_match_the_product_of_transforms(name):
+    robot = Robot.load(name)
+    q = np.random.default_rng(4).uniform(-3.0, 3.0, size=(30, 6))
+    rotations, positions = robot.flange_poses(q)
+    for k in range(len(q)):
+        by_hand = _flange_by_hand(name, q[k])
+        np.testing.assert_allclose(rotations[k], by_hand[:3, :3], atol=1e-12)
+        np.testing.assert_allclose(positions[k], by_hand[:3, 3], atol=1e-12)

@@ -81,11 +81,10 @@ def tool_heights_mm(robot: Robot, tool: GougeTool, workobject: WorkObject, q_rad
     angles ``q_rad``, shape (K, 6)."""
     points = tool_points_flange_m(tool)
     board = workobject.pose()
-    heights = []
-    for q in np.atleast_2d(q_rad):
-        flange = board.actInv(robot.flange_pose(q))
-        heights.append(points @ flange.rotation[2] + flange.translation[2])
-    return np.array(heights) * 1000.0
+    up = board.rotation[:, 2]                      # the board's z axis in the base frame
+    rotations, positions = robot.flange_poses(q_rad)
+    heights = np.einsum("i,kij,pj->kp", up, rotations, points) + ((positions - board.translation) @ up)[:, None]
+    return heights * 1000.0
 
 
 def joint_move_clearance(robot: Robot, tool: GougeTool, workobject: WorkObject, q_from_rad, q_to_rad,

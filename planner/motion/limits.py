@@ -171,6 +171,5 @@ def _message(quantity, j, time_s, ratio, limits):
 
 def tcp_points_mm(robot: Robot, tool: GougeTool, workobject: WorkObject, q_rad) -> np.ndarray:
     """TCP positions in the board frame, shape (K, 3) in mm, for joint angles ``q_rad``, shape (K, 6)."""
-    flange_to_tcp = tool.flange_to_tcp()
-    points = [(robot.flange_pose(q) * flange_to_tcp).translation for q in np.atleast_2d(q_rad)]
-    return workobject.to_board_mm(np.array(points))
+    rotations, positions = robot.flange_poses(q_rad)
+    return workobject.to_board_mm(positions + rotations @ tool.flange_to_tcp().translation)

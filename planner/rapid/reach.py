@@ -89,9 +89,10 @@ def lowest_tcp_mm(robot: Robot, tool: GougeTool, frame: pin.SE3, q_from_rad, q_t
     line in joint space, sampled as the writer samples it (``planner.motion.clearance.joint_line``):
     the TCP bows off the straight line between its ends.
     """
-    heights = [frame.actInv(robot.flange_pose(q) * tool.flange_to_tcp()).translation[2]
-               for q in joint_line(q_from_rad, q_to_rad)]
-    return float(min(heights)) * 1000.0
+    rotations, positions = robot.flange_poses(joint_line(q_from_rad, q_to_rad))
+    tcp = positions + rotations @ tool.flange_to_tcp().translation
+    heights = (tcp - frame.translation) @ frame.rotation[:, 2]    # z in ``frame``
+    return float(heights.min()) * 1000.0
 
 
 MAX_UNSOLVED_MOVES = 50
