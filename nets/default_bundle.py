@@ -12,7 +12,6 @@ from pathlib import Path
 
 from nets.bundle import ModelBundle
 from nets.dataset import CutDataset
-from nets.training import TrainingReport, train_bundle
 from nets.workshop import SESSIONS, Workshop, draw_wood, record_session
 
 DEFAULT_BUNDLE_DIR = Path(__file__).parent / "bundles" / "default"
@@ -33,8 +32,10 @@ def default_training_data(seed: int = DEFAULT_SEED, species: str = "lime", wood_
     return CutDataset.concat(sessions.values())
 
 
-def build_default_bundle(out=DEFAULT_BUNDLE_DIR, progress: bool = True) -> TrainingReport:
+def build_default_bundle(out=DEFAULT_BUNDLE_DIR, progress: bool = True) -> "TrainingReport":
     """Train the default bundle and write it to ``out``."""
+    from nets.training import train_bundle   # torch is loaded for training only: planning does not need it
+
     report = train_bundle(default_training_data(), seed=DEFAULT_SEED, progress=progress)
     report.bundle.save(out)
     return report
