@@ -258,7 +258,7 @@ def load_dataset(path: str | os.PathLike) -> CutDataset:
     >>> load_dataset(path)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    nets.errors.DatasetError: feed_mm_s in row 2 (line 3 of .../runs.csv) is -3.0; it must be > 0 mm/s
+    nets.errors.DatasetError: feed_mm_s in row 2 (line 3 of .../runs.csv) is -3.0; it must be in [0.1, 7000] mm/s (the feeds a plan may hold, ...)
     >>> folder.cleanup()
     """
     source = str(path)

@@ -24,6 +24,7 @@ import numpy as np
 from nets.dataset_cells import PRINTABLE_TEXT, Where, printable_cells, refuse_first, spelling_twins
 from nets.dataset_extras import GROOVE_WIDTH_PER_TOOL_WIDTH, check_extras
 from nets.errors import DatasetError
+from nets.frame_limits import FEED_RANGE, MAX_FEED_MM_S, MIN_FEED_MM_S
 from robot_model.gouge import MAX_WIDTH_MM
 from robot_model.tolerances import TOLERANCES
 
@@ -42,6 +43,8 @@ class ColumnRule:
         Bounds of a value; ``high`` is inclusive, ``low`` is when ``low_inclusive``.
     low_inclusive : bool
     meaning : str
+    limit : str
+        Where the bounds come from, said after them in a refusal; empty where they speak for themselves.
     """
 
     name: str
@@ -50,6 +53,7 @@ class ColumnRule:
     high: float = math.inf
     low_inclusive: bool = True
     meaning: str = ""
+    limit: str = ""
 
     @property
     def dtype(self) -> np.dtype:
@@ -68,7 +72,7 @@ class ColumnRule:
         if self.unit in named:
             return named[self.unit]
         if self.high < math.inf:
-            return f"in [{self.low:g}, {self.high:g}] {self.unit}"
+            return f"in [{self.low:g}, {self.high:g}] {self.unit}" + (f" ({self.limit})" if self.limit else "")
         return f"{'>=' if self.low_inclusive else '>'} {self.low:g} {self.unit}"
 
     def allows(self, values: np.ndarray) -> np.ndarray:
@@ -99,7 +103,7 @@ COLUMN_RULES = (
     ColumnRule("tool_angle_deg", "deg", 0, 90, meaning="shaft to board surface; 90 is upright"),
     ColumnRule("grain_angle_deg", "deg", 0, 180, meaning="cut direction to grain; 0 is with it"),
     ColumnRule("force_n", "N", 0, MAX_FORCE_N, meaning="resultant cutting force as recorded"),
-    ColumnRule("feed_mm_s", "mm/s", low=0, low_inclusive=False, meaning="feed speed"),
+    ColumnRule("feed_mm_s", "mm/s", MIN_FEED_MM_S, MAX_FEED_MM_S, meaning="feed speed", limit=FEED_RANGE),
     ColumnRule("target_depth_mm", "mm", low=0, meaning="commanded depth of the edge"),
     ColumnRule("target_length_mm", "mm", low=0, meaning="commanded length of the whole cut"),
     ColumnRule("depth_mm", "mm", low=0, meaning="carved depth at the frame"),

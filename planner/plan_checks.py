@@ -12,6 +12,7 @@ import math
 # The executor's own rule and tolerance: evaluate, which carries plans out there, and every
 # command that reads a plan here then refuse the same plans.
 from nets.dataset_extras import GROOVE_WIDTH_PER_TOOL_WIDTH
+from nets.frame_limits import MAX_FEED_MM_S, MIN_FEED_MM_S   # one range for recorded and planned feeds
 from nets.workshop.plan_execution import GRAIN_CONSISTENCY_DEG, grain_angle_deg
 from planner.errors import PlannerError
 from robot_model.gouge import size_in_name
@@ -23,13 +24,6 @@ FRAME_FIELDS = ("x_mm", "y_mm", "heading_deg", "s_mm", "grain_angle_deg", "tool_
                 "feed_mm_s", "target_length_mm")
 MAX_HEADING_DEG = 360.0
 """|heading_deg| at most one turn: the planner writes [0, 360), a reader may write (-180, 180]."""
-MAX_FEED_MM_S = 7000.0
-"""The fastest feed a plan may hold: RAPID's largest predefined speeddata, v7000 (as the CLI's
-``--max-speed-mm-s``); ``carve rapid`` holds feeds to its own, lower tool-speed limit."""
-MIN_FEED_MM_S = 0.1
-"""The slowest feed a plan may hold: RAPID speeds are written in whole 0.1 mm/s (``carve rapid`` rounds a
-feed down, and refuses one that rounds to 0); the nets' slowest trained feed is 5 mm/s. A feed of
-5e-324 mm/s would make every time computed from it infinite."""
 MAX_HEADING_OFF_TRAVEL_DEG = 45.0
 """How far a frame's heading may turn from the direction its cut travels between it and a
 neighbouring frame. A gouge is driven edge first; past 90 deg it would be dragged heel first. The

@@ -48,7 +48,7 @@ def test_a_malformed_csv_is_refused_in_one_line(human_csv, tmp_path, command):
     assert done.stdout == ""
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1
-    assert "feed_mm_s in row 5 (line 6 of" in lines[0] and "is -3.0; it must be > 0 mm/s" in lines[0]
+    assert "feed_mm_s in row 5 (line 6 of" in lines[0] and "is -3.0; it must be in [0.1, 7000] mm/s" in lines[0]
     assert not (tmp_path / "robot.csv").exists()
 
 

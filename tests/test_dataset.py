@@ -285,9 +285,14 @@ REFUSALS = {  # case: (changes, message with {src} for the file)
     "negative depth": ({(5, "depth_mm"): "-0.3"},
                        "depth_mm in row 5 (line 6 of {src}) is -0.3; it must be >= 0 mm"),
     "negative feed": ({(7, "feed_mm_s"): "-3.0"},
-                      "feed_mm_s in row 7 (line 8 of {src}) is -3.0; it must be > 0 mm/s"),
+                      "feed_mm_s in row 7 (line 8 of {src}) is -3.0; it must be in [0.1, 7000] mm/s"),
     "zero feed": ({(7, "feed_mm_s"): "0"},
-                  "feed_mm_s in row 7 (line 8 of {src}) is 0.0; it must be > 0 mm/s"),
+                  "feed_mm_s in row 7 (line 8 of {src}) is 0.0; it must be in [0.1, 7000] mm/s"),
+    # probe 9, S1: held to the feeds a plan may hold, one range (nets.frame_limits)
+    "feed past v7000": ({(3, "feed_mm_s"): "1e9"}, "feed_mm_s in row 3 (line 4 of {src}) is 1000000000.0; it must be "
+                        "in [0.1, 7000] mm/s (the feeds a plan may hold, from RAPID's 0.1 mm/s step"),
+    "feed under 0.1": ({(3, "feed_mm_s"): "1e-300"},
+                       "feed_mm_s in row 3 (line 4 of {src}) is 1e-300; it must be in [0.1, 7000] mm/s"),
     "negative force": ({(2, "force_n"): "-1"}, "force_n in row 2 (line 3 of {src}) is -1.0; it must be in [0, 50000] N"),
     "negative length": ({(4, "length_mm"): "-79"},
                         "length_mm in row 4 (line 5 of {src}) is -79.0; it must be >= 0 mm"),
@@ -362,7 +367,8 @@ def test_further_rows_breaking_the_same_rule_are_counted(tmp_path):
     changes = {(2, "feed_mm_s"): "-1", (5, "feed_mm_s"): "-2", (9, "feed_mm_s"): "0"}
     path = write_csv(tmp_path / "runs.csv", small_columns(), changes)
     with pytest.raises(DatasetError, match=r"feed_mm_s in row 2 \(line 3 of .*runs\.csv\) is -1\.0; "
-                                           r"it must be > 0 mm/s \(2 more rows break this rule\)$"):
+                                           r"it must be in \[0\.1, 7000\] mm/s \(the feeds a plan may hold, [^)]*\) "
+                                           r"\(2 more rows break this rule\)$"):
         load_dataset(path)
     path = write_csv(tmp_path / "runs.csv", small_columns(), {(2, "s_mm"): "9", (6, "s_mm"): "9"})
     with pytest.raises(DatasetError, match=r"frame 2 \(row 3\) has 5\.0 after frame 1 \(row 2\) "

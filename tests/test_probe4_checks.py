@@ -134,7 +134,7 @@ def test_a_dataset_number_that_underflows_is_shown_as_written(tmp_path, capsys):
                     "human,c0,1,30,0,1e-400,2,100,75,2,10,100,50,0,1\n")
     assert main(["dataset", str(path)]) == 1
     assert "feed_mm_s in row 1 (line 2 of" in (err := capsys.readouterr().err) and \
-        "is '1e-400' (0.0 as read: smaller than any double holds); it must be > 0 mm/s" in err, err
+        "is '1e-400' (0.0 as read: smaller than any double holds); it must be in [0.1, 7000] mm/s" in err, err
 
 
 def test_a_program_with_its_work_object_turned_over_stops_solving_after_the_bound(tmp_path):
