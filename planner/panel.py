@@ -103,23 +103,40 @@ def plan_panel(target: Heightfield, planner: str = "learned", bundle=None, setti
     better (:mod:`planner.guard`), unless ``settings.guard`` is off or designer labels are
     asked for (the geometric plans know nothing of them).
     """
-    result = _plan_passes(target, planner, bundle, settings, gouge)
     designer = any(isinstance(term, DESIGNER_TERMS) for term in settings.stroke_costs + settings.stroke_constraints)
     if planner != "learned" or not settings.guard or designer:
-        return result
+        return _plan_passes(target, planner, bundle, settings, gouge)
     # Baseline frames are held to the learned planner's own force margin, as its NLP holds its frames.
     ceiling = min((c.share * c.force_limit_n for c in settings.stroke_constraints
                    if isinstance(c, ForceMargin) and c.enabled), default=np.inf)
-    results, beliefs = {"learned": result}, {"learned": nets_carving(result.plan, target, bundle, ceiling)}
     baselines = ("boolean", "constant") if bundle.training_data.get("session_medians", {}).get("human") else ("boolean",)
-    for name in baselines:
-        results[name] = _plan_passes(target, name, bundle, replace(settings, progress=False), gouge)
-        beliefs[name] = nets_carving(results[name].plan, target, bundle, ceiling)
+    quiet = replace(settings, progress=False)
+    # The geometric plans do not depend on the learned one: where the learned planner has worker
+    # processes, they are planned beside it in one more, while its own process lays out passes
+    # and waits on its workers, instead of after it.
+    beside = ProcessPoolExecutor(1) if (settings.workers or os.cpu_count() or 1) > 1 else None
+    try:
+        pending = {name: beside.submit(_baseline, target, name, bundle, quiet, gouge, ceiling)
+                   for name in baselines} if beside else {}
+        result = _plan_passes(target, planner, bundle, settings, gouge)
+        results, beliefs = {"learned": result}, {"learned": nets_carving(result.plan, target, bundle, ceiling)}
+        for name in baselines:
+            results[name], beliefs[name] = pending[name].result() if beside else \
+                _baseline(target, name, bundle, quiet, gouge, ceiling)
+    finally:
+        if beside is not None:
+            beside.shutdown(cancel_futures=True)
     chosen, note = choose(beliefs, target)
     if chosen == "learned":
         return replace(result, plan=replace(result.plan, notes=tuple(result.plan.notes) + (note,)))
     return PanelResult(with_predictions(results[chosen].plan, beliefs[chosen], "learned", note),
                        beliefs[chosen].surface, result.solve_times_s)
+
+
+def _baseline(target: Heightfield, planner: str, bundle, settings: PanelSettings, gouge, ceiling) -> tuple:
+    """A geometric plan of the target and what the nets believe it carves."""
+    result = _plan_passes(target, planner, bundle, settings, gouge)
+    return result, nets_carving(result.plan, target, bundle, ceiling)
 
 
 def _plan_passes(target: Heightfield, planner: str, bundle, settings: PanelSettings, gouge) -> PanelResult:
