@@ -94,3 +94,14 @@ def spelling_twins(text: np.ndarray) -> tuple[int, int] | None:
             return seen, row
     return None
 
+
+def plain_decimal_text(texts) -> bool:
+    """Whether text cells hold only what a decimal number is written with: ASCII, no ``_``, no space.
+
+    Python's ``float`` also reads ``1_2`` as 12, fullwidth or Arabic-Indic digits as theirs, and
+    `` 12 `` as 12; a CSV cell holding them is a typing, encoding or export slip (a cell padded by
+    hand, a separator of ", "), not a number, and is refused rather than read as one. Checked once
+    over the whole column (one join), so that a clean file pays almost nothing.
+    """
+    joined = "".join(texts)
+    return joined.isascii() and "_" not in joined and not any(c.isspace() for c in joined)

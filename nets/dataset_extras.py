@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from nets.dataset_cells import PRINTABLE_TEXT, Where, printable_cells, refuse_first
+from nets.dataset_cells import PRINTABLE_TEXT, Where, plain_decimal_text, printable_cells, refuse_first
+from nets.frame_limits import ARC_OVER_CHORD, HELD_MM, S_BEHIND_CHORD_MM
 from robot_model.gouge import MAX_WIDTH_MM, size_in_name
 
 PER_CUT_EXTRAS = ("species", "tool", "board", "wood_seed", "outcome_source")
@@ -26,10 +27,25 @@ NUMERIC_EXTRAS = {"x_mm": "mm", "y_mm": "mm", "heading_deg": "deg", "time_s": "s
 holds one, every cell is a number, finite, or nan on every row of a cut (a cut from a dataset that had no such
 column, as `CutDataset.concat` fills it). A nan among a cut's values is a value lost, not a column absent."""
 
+BOARD_SIZES = {"board_length_mm": "x_mm", "board_width_mm": "y_mm"}
+"""The extras that give a cut's board size, each with the position it bounds; one board a cut, so one size."""
+
+MAX_BOARD_MM = 5000.0
+"""The longest side a board may have (mm), and so how far from the board's corner a frame may lie where the
+data give no size: that of a target or a plan (``targets.board.MAX_BOARD_MM``; a test holds the two equal, as
+``nets`` does not import ``targets``)."""
+
 OFF_BOARD_MM = MAX_WIDTH_MM / 2
 """How far a frame may lie outside the board (mm). A frame is the middle of the edge; a cut along
 the board's edge (a chamfer) holds it off the board by up to half the gouge's width, and no gouge is
 wider than ``MAX_WIDTH_MM``."""
+
+RECORDED_TRAVEL_MM = 2.0
+"""How far a step of ``s_mm`` may miss the x, y travel between its frames beyond the rule a plan's frames keep
+(``nets.frame_limits``): recorded frames take ``s_mm`` from the tip's smoothed speed and x, y from its tracked
+place, whose noise is about 0.4 mm (nets/recordings/tip_track.py). Measured on the shipped sample recording
+(frames 2 mm apart): chords up to 0.30 mm longer than their steps, steps up to 0.17 mm longer than 1.05 chords.
+2 mm is over six times either and five times the tip's noise; simulated sessions keep the plan's rule exactly."""
 
 GROOVE_WIDTH_PER_TOOL_WIDTH = 5.0
 """How many times its tool's width a groove may be. The edge cuts at most its own width; tear-out
@@ -60,15 +76,17 @@ def check_extras(columns: dict[str, np.ndarray], first: np.ndarray, where: Where
             # A NUL or an escape would be echoed raw into reports and terminals, as in the contract's text.
             refuse_first(printable_cells(values), lambda row, name=name, values=values: (
                 f"{name} in row {row + 1}{where.of(row)} is {values[row]!r}; it must be {PRINTABLE_TEXT}"))
-    _check_per_cut(columns, first, where)
+    _check_per_cut(columns, first, where, ("session",) + PER_CUT_EXTRAS)
     _check_numbers(columns, first, where)
+    _check_board_sizes(columns, first, where)
     _check_positions(columns, where)
+    _check_travel(columns, first, where)
     _check_outcomes_against_tool(columns, where)
 
 
-def _check_per_cut(columns: dict[str, np.ndarray], first: np.ndarray, where: Where) -> None:
+def _check_per_cut(columns: dict[str, np.ndarray], first: np.ndarray, where: Where, names: tuple) -> None:
     cut_id = columns["cut_id"]
-    for name in ("session",) + PER_CUT_EXTRAS:
+    for name in names:
         if name not in columns:
             continue
         values, expected = columns[name], columns[name][first]
@@ -114,23 +132,66 @@ def _check_numbers(columns: dict[str, np.ndarray], first: np.ndarray, where: Whe
             "not have, so it must be nan on every row of the cut or on none"))
 
 
+def _check_board_sizes(columns: dict[str, np.ndarray], first: np.ndarray, where: Where) -> None:
+    """`BOARD_SIZES` at most `MAX_BOARD_MM`, and one size on every row of a cut; nan, a cut whose board is not
+    known, is held to nothing (`_check_numbers` has held it to whole cuts and every cell to a number)."""
+    sizes = {name: np.asarray(columns[name], np.float64) for name in BOARD_SIZES if name in columns}
+    for name, size in sizes.items():
+        refuse_first(~(size > MAX_BOARD_MM), lambda row, name=name, size=size: (
+            f"{name} in row {row + 1}{where.of(row)} is {float(size[row])!r}; it must be <= {MAX_BOARD_MM:g} mm, "
+            "the longest board a target or a plan may hold"))
+    _check_per_cut({"cut_id": columns["cut_id"], **sizes}, first, where, tuple(sizes))
+
+
 def _check_positions(columns: dict[str, np.ndarray], where: Where) -> None:
     """``x_mm`` and ``y_mm`` in the board frame: from the corner at 0 to the board's size where the data
-    give it (``board_length_mm``, ``board_width_mm``), with ``OFF_BOARD_MM`` beyond either edge; nan, a cut
-    whose place is not known, is held to nothing (`_check_numbers` has held it to whole cuts)."""
-    for name, size_name in (("x_mm", "board_length_mm"), ("y_mm", "board_width_mm")):
+    give it (``board_length_mm``, ``board_width_mm``), else to the longest board's (`MAX_BOARD_MM`), with
+    ``OFF_BOARD_MM`` beyond either edge; nan, a cut whose place is not known, is held to nothing
+    (`_check_numbers` has held it to whole cuts)."""
+    for size_name, name in BOARD_SIZES.items():
         if name not in columns:
             continue
         values = columns[name]
-        size = columns.get(size_name)
-        high = np.full(len(values), np.inf) if size is None else np.where(np.isnan(size), np.inf, size + OFF_BOARD_MM)
+        size = np.asarray(columns.get(size_name, np.full(len(values), np.nan)), np.float64)
+        given = ~np.isnan(size)
+        high = np.where(given, size, MAX_BOARD_MM) + OFF_BOARD_MM
         on_board = np.isnan(values) | ((values >= -OFF_BOARD_MM) & ~(values > high))
-        refuse_first(on_board, lambda row, name=name, values=values, high=high: (
+        refuse_first(on_board, lambda row, name=name, values=values, high=high, size=size, size_name=size_name: (
             f"{name} in row {row + 1}{where.of(row)} is {float(values[row])!r}, off the board: it must be "
-            + (f">= {-OFF_BOARD_MM:g} mm" if np.isinf(high[row]) else
-               f"in [{-OFF_BOARD_MM:g}, {high[row]:g}] mm ({size_name} {float(size[row])!r} + {OFF_BOARD_MM:g})")
-            + f" (the board frame's origin is a corner of the board; a frame may lie up to {OFF_BOARD_MM:g} mm, "
-              "half the widest gouge, beyond its edge)"))
+            f"in [{-OFF_BOARD_MM:g}, {high[row]:g}] mm ("
+            + (f"{size_name} {float(size[row])!r}" if given[row] else f"the longest board, {MAX_BOARD_MM:g}")
+            + f" + {OFF_BOARD_MM:g}) (the board frame's origin is a corner of the board; a frame may lie up to "
+              f"{OFF_BOARD_MM:g} mm, half the widest gouge, beyond its edge)"))
+
+
+def _check_travel(columns: dict[str, np.ndarray], first: np.ndarray, where: Where) -> None:
+    """Each step of ``s_mm`` between a cut's neighbouring frames against their x, y travel, by the rule a plan's
+    frames keep (``planner.plan_checks``): no shorter than the chord, less `S_BEHIND_CHORD_MM`, and between
+    frames that move (more than `HELD_MM`) no longer than `ARC_OVER_CHORD` times it, plus that rounding, each
+    give or take `RECORDED_TRAVEL_MM` for a recorded place.
+    Where ``x_mm`` or ``y_mm`` is not given, or nan, there is no travel to hold ``s_mm`` to."""
+    if "x_mm" not in columns or "y_mm" not in columns:
+        return
+    s_mm, x, y = columns["s_mm"], columns["x_mm"], columns["y_mm"]
+    order = np.lexsort((columns["frame"], first))
+    before, after = order[:-1], order[1:]
+    same = first[before] == first[after]
+    before, after = before[same], after[same]
+    previous = np.full(len(s_mm), -1)
+    previous[after] = before
+    step = np.full(len(s_mm), np.nan)
+    chord = np.full(len(s_mm), np.nan)
+    step[after] = s_mm[after] - s_mm[before]
+    chord[after] = np.hypot(x[after] - x[before], y[after] - y[before])
+    slack = S_BEHIND_CHORD_MM + RECORDED_TRAVEL_MM
+    for ok, bound in ((~(step < chord - slack), "no shorter than that"),
+                      (~((chord > HELD_MM) & (step > ARC_OVER_CHORD * chord + slack)),
+                       f"at most {ARC_OVER_CHORD:g} times that (a curve's arc over its chord)")):
+        refuse_first(ok, lambda row, bound=bound: (
+            f"s_mm of cut {columns['cut_id'][row]!r} is {float(s_mm[row])!r} in row {row + 1}, {step[row]:.6g} mm past "
+            f"row {previous[row] + 1}'s (frame {columns['frame'][previous[row]]}), but x_mm, y_mm move "
+            f"{chord[row]:.6g} mm between them{where.of(previous[row], row)}; a step along the cut must be {bound}, "
+            f"give or take {S_BEHIND_CHORD_MM:g} mm of rounding and {RECORDED_TRAVEL_MM:g} mm of a recorded place"))
 
 
 def _check_outcomes_against_tool(columns: dict[str, np.ndarray], where: Where) -> None:
@@ -160,9 +221,9 @@ def _shown(value) -> str:
 
 
 def _is_number(value: str) -> bool:
-    """Whether a cell reads as the dataset reads a number: plain ASCII decimal, no ``_``."""
+    """Whether a cell reads as the dataset reads a number: plain ASCII decimal, no ``_``, no space."""
     try:
         float(value)
     except ValueError:
         return False
-    return value.isascii() and "_" not in value
+    return plain_decimal_text((value,))

@@ -21,7 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nets.dataset_cells import PRINTABLE_TEXT, Where, printable_cells, refuse_first, spelling_twins
+from nets.dataset_cells import (PRINTABLE_TEXT, Where, plain_decimal_text, printable_cells, refuse_first,
+                                spelling_twins)
 from nets.dataset_extras import GROOVE_WIDTH_PER_TOOL_WIDTH, check_extras
 from nets.errors import DatasetError
 from nets.frame_limits import FEED_RANGE, MAX_FEED_MM_S, MIN_FEED_MM_S
@@ -341,18 +342,6 @@ def _written_as_integers(raw, pattern: re.Pattern) -> np.ndarray:
         return np.ones(len(raw), bool)
     return np.fromiter((not isinstance(value, str) or pattern.fullmatch(value) is not None
                         for value in raw), bool, len(raw))
-
-
-def plain_decimal_text(texts) -> bool:
-    """Whether text cells hold only what a decimal number is written with: ASCII, no ``_``, no space.
-
-    Python's ``float`` also reads ``1_2`` as 12, fullwidth or Arabic-Indic digits as theirs, and
-    `` 12 `` as 12; a CSV cell holding them is a typing, encoding or export slip (a cell padded by
-    hand, a separator of ", "), not a number, and is refused rather than read as one. Checked once
-    over the whole column (one join), so that a clean file pays almost nothing.
-    """
-    joined = "".join(texts)
-    return joined.isascii() and "_" not in joined and not any(c.isspace() for c in joined)
 
 
 def _decimal(value) -> float:

@@ -14,3 +14,17 @@ feed down, and refuses one that rounds to 0); the nets' slowest trained feed is 
 5e-324 mm/s would make every time computed from it infinite."""
 FEED_RANGE = "the feeds a plan may hold, from RAPID's 0.1 mm/s step to its fastest speeddata, v7000"
 """Where `MIN_FEED_MM_S` and `MAX_FEED_MM_S` come from, in the words of a refusal."""
+S_BEHIND_CHORD_MM = 0.01
+"""How far a step of ``s_mm`` (the position along the cut) may fall short of the straight x, y distance
+between its frames. A path is never shorter than its chord, so only rounding is allowed; measured on the
+learned, Boolean and reconstructed plans of ``pattern:rosette``, ``groove`` and ``flutes``, the worst shortfall is 4.3e-14 mm (planners space frames by chord, so steps and chords
+agree to float rounding; on curves the arc is the longer)."""
+ARC_OVER_CHORD = 1.05
+"""How much longer than the straight x, y distance between two moving frames a step of ``s_mm`` may be: an
+arc over its chord, 1.003 for frames 5 mm apart on a 20 mm radius, 1.05 on a 3.2 mm one, tighter than any
+gouge follows. Measured: at most 0.998 (plus the 0.01 mm of rounding) in the learned, Boolean and
+reconstructed plans of ``pattern:rosette``, ``groove`` and ``flutes``, but for the step where a
+reconstructed cut's frames stop at the carved groove's end (4.35), which is bounded otherwise."""
+HELD_MM = 0.01
+"""Frames closer than this stand in one place: a gouge held there (as reconstructed plans hold the frames
+of a cut that lifted out before its commanded end)."""

@@ -12,7 +12,8 @@ import math
 # The executor's own rule and tolerance: evaluate, which carries plans out there, and every
 # command that reads a plan here then refuse the same plans.
 from nets.dataset_extras import GROOVE_WIDTH_PER_TOOL_WIDTH
-from nets.frame_limits import MAX_FEED_MM_S, MIN_FEED_MM_S   # one range for recorded and planned feeds
+# One range of feeds and one rule of travel for recorded and planned frames alike.
+from nets.frame_limits import ARC_OVER_CHORD, HELD_MM, MAX_FEED_MM_S, MIN_FEED_MM_S, S_BEHIND_CHORD_MM
 from nets.workshop.plan_execution import GRAIN_CONSISTENCY_DEG, grain_angle_deg
 from planner.errors import PlannerError
 from robot_model.gouge import size_in_name
@@ -35,26 +36,12 @@ MIN_CUT_FRAMES = 2
 """A gouge cut is a path: one frame gives it no direction or length, and RAPID would write it as a bare
 plunge and retract. The project's plans hold at least 3 (learned, Boolean and reconstructed plans of
 ``pattern:rosette``, ``groove`` and ``flutes`` at 2 mm pixels: 3, 3, 20)."""
-S_BEHIND_CHORD_MM = 0.01
-"""How far a step of ``s_mm`` (the position along the cut) may fall short of the straight x, y distance
-between its frames. A path is never shorter than its chord, so only rounding is allowed; measured on the
-plans above, the worst shortfall is 4.3e-14 mm (planners space frames by chord, so steps and chords
-agree to float rounding; on curves the arc is the longer)."""
 RUN_PAST_END_FRAMES_STEPS = 1.0
 """How far a cut may run before its first frame (``s_mm`` from 0) and past its last (to ``target_length_mm``),
 in the cut's longest step between frames. Frames sample the whole cut: the planners, the workshop's sessions
 and ``carve reconstruct`` lay them at the middles of equal parts of it, half a step from each end (measured on
 the learned, Boolean and reconstructed plans of ``pattern:rosette``, ``groove`` and ``flutes``: at most 0.512
 of the longest step). A length of 2000 mm over frames that end at 20 mm is no cut the frames describe."""
-ARC_OVER_CHORD = 1.05
-"""How much longer than the straight x, y distance between two moving frames a step of ``s_mm`` may be: an
-arc over its chord, 1.003 for frames 5 mm apart on a 20 mm radius, 1.05 on a 3.2 mm one, tighter than any
-gouge follows. Measured: at most 0.998 (plus the 0.01 mm of rounding) in the learned, Boolean and
-reconstructed plans of ``pattern:rosette``, ``groove`` and ``flutes``, but for the step where a
-reconstructed cut's frames stop at the carved groove's end (4.35), which is bounded otherwise."""
-HELD_MM = 0.01
-"""Frames closer than this stand in one place: a gouge held there (as reconstructed plans hold the frames
-of a cut that lifted out before its commanded end)."""
 PROBABILITIES = ("p_success", "p_tool_damaging", "p_material_removal")
 PREDICTED_SIZES = ("depth_mm", "width_mm", "length_mm")
 PREDICTION_UNDERSHOOT_MM = 1.0

@@ -30,9 +30,25 @@ def with_extras(**extras):
     (small_columns(), {(1, "species"): "lime\x1b[31m"}, "species in row 1 (line 2 of {src}) is 'lime\\x1b[31m'; it "
                                                         "must be text without control or format characters"),
     # frames off the board, or not a place at all
-    (small_columns(), {(5, "x_mm"): "-51"}, "x_mm in row 5 (line 6 of {src}) is -51.0, off the board: it must be >= -50 mm"),
+    (small_columns(), {(5, "x_mm"): "-51"},
+     "x_mm in row 5 (line 6 of {src}) is -51.0, off the board: it must be in [-50, 5050] mm (the longest board, 5000 + 50)"),
     (with_extras(board_length_mm=[300.0] * 12), {(5, "x_mm"): "351"},
      "x_mm in row 5 (line 6 of {src}) is 351.0, off the board: it must be in [-50, 350] mm (board_length_mm 300.0 + 50)"),
+    # probe 9, S3: no board past the longest a plan holds, one size a cut, and frames that travel as s_mm says
+    (small_columns(), {(5, "x_mm"): "1e6"}, "x_mm in row 5 (line 6 of {src}) is 1000000.0, off the board: it must be "
+                                            "in [-50, 5050] mm (the longest board, 5000 + 50)"),
+    (with_extras(board_length_mm=[1e7] * 12), {}, "board_length_mm in row 1 (line 2 of {src}) is 10000000.0; it must "
+                                                  "be <= 5000 mm, the longest board a target or a plan may hold"),
+    (with_extras(board_width_mm=[300.0] * 12), {(2, "board_width_mm"): "301"},
+     "board_width_mm of cut 'c0' is 300.0 in row 1 but 301.0 in row 2 (lines 2 and 3 of {src}); it describes the whole "
+     "cut and must be the same on every row of a cut"),
+    (with_extras(x_mm=[100.0 + s for s in small_columns()["s_mm"]], y_mm=[20.0] * 12), {(3, "x_mm"): "10"},
+     "s_mm of cut 'c0' is 5.0 in row 3, 2.5 mm past row 2's (frame 1), but x_mm, y_mm move 92.5 mm between them "
+     "(lines 3 and 4 of {src}); a step along the cut must be no shorter than that, give or take 0.01 mm of rounding "
+     "and 2 mm of a recorded place"),
+    (with_extras(x_mm=[100.0 + s for s in small_columns()["s_mm"]], y_mm=[20.0] * 12), {(3, "s_mm"): "7.4", (4, "s_mm"): "9.9"},
+     "s_mm of cut 'c0' is 7.4 in row 3, 4.9 mm past row 2's (frame 1), but x_mm, y_mm move 2.5 mm between them "
+     "(lines 3 and 4 of {src}); a step along the cut must be at most 1.05 times that (a curve's arc over its chord)"),
     (small_columns(), {(5, "x_mm"): "inf"}, "x_mm in row 5 (line 6 of {src}) is inf; it must be a finite number (mm)"),
     (small_columns(), {(5, "x_mm"): "1_2"}, "x_mm in row 5 (line 6 of {src}) is '1_2'; it must be a number (mm)"),
     # outcomes beyond what the named tool carves
@@ -60,6 +76,15 @@ def assert_refused_in_one_line(tmp_path, columns, changes, reason):
 def test_extras_the_writers_mean_are_read_when_consistent(tmp_path):
     # nan is a place not known, as a dataset concatenated with one without x_mm holds; a custom tool name
     # states no size and holds the outcomes to nothing more than the contract
-    columns = with_extras(tool=["my 9/20"] * 12, y_mm=[np.nan] * 4 + [10.0] * 8, wood_seed=[3] * 12)
+    # (frames 2.5 mm apart along x, as s_mm steps, so that the travel keeps to s_mm)
+    columns = with_extras(tool=["my 9/20"] * 12, x_mm=[100.0 + s for s in small_columns()["s_mm"]],
+                          y_mm=[np.nan] * 4 + [10.0] * 8, wood_seed=[3] * 12)
     loaded = load_dataset(write_csv(tmp_path / "runs.csv", columns))
     assert len(loaded) == 12 and loaded.n_cuts == 3
+
+
+def test_the_longest_board_is_the_one_targets_and_plans_hold():
+    # nets does not import targets, so the bound a dataset's boards keep is stated twice, and held equal here
+    from nets.dataset_extras import MAX_BOARD_MM
+    from targets.board import MAX_BOARD_MM as TARGET_MAX_BOARD_MM
+    assert MAX_BOARD_MM == TARGET_MAX_BOARD_MM
