@@ -133,10 +133,13 @@ def _check_numbers(columns: dict[str, np.ndarray], first: np.ndarray, where: Whe
 
 
 def _check_board_sizes(columns: dict[str, np.ndarray], first: np.ndarray, where: Where) -> None:
-    """`BOARD_SIZES` at most `MAX_BOARD_MM`, and one size on every row of a cut; nan, a cut whose board is not
+    """`BOARD_SIZES` > 0 and at most `MAX_BOARD_MM`, and one size on every row of a cut; nan, a cut whose board is not
     known, is held to nothing (`_check_numbers` has held it to whole cuts and every cell to a number)."""
     sizes = {name: np.asarray(columns[name], np.float64) for name in BOARD_SIZES if name in columns}
     for name, size in sizes.items():
+        # before the positions it bounds: a size of -300 would show as an x_mm off a board of [-50, -250]
+        refuse_first(~(size <= 0), lambda row, name=name, size=size: (
+            f"{name} in row {row + 1}{where.of(row)} is {float(size[row])!r}; it must be > 0 mm, a side of a board"))
         refuse_first(~(size > MAX_BOARD_MM), lambda row, name=name, size=size: (
             f"{name} in row {row + 1}{where.of(row)} is {float(size[row])!r}; it must be <= {MAX_BOARD_MM:g} mm, "
             "the longest board a target or a plan may hold"))

@@ -39,6 +39,10 @@ def with_extras(**extras):
                                             "in [-50, 5050] mm (the longest board, 5000 + 50)"),
     (with_extras(board_length_mm=[1e7] * 12), {}, "board_length_mm in row 1 (line 2 of {src}) is 10000000.0; it must "
                                                   "be <= 5000 mm, the longest board a target or a plan may hold"),
+    (with_extras(board_length_mm=[-300.0] * 12), {}, "board_length_mm in row 1 (line 2 of {src}) is -300.0; it must "
+                                                     "be > 0 mm, a side of a board (11 more rows break this rule)"),
+    (with_extras(board_length_mm=[300.0] * 12), {(2, "board_length_mm"): " 300"},
+     "board_length_mm in row 2 (line 3 of {src}) is ' 300'; it must be a number (mm)"),
     (with_extras(board_width_mm=[300.0] * 12), {(2, "board_width_mm"): "301"},
      "board_width_mm of cut 'c0' is 300.0 in row 1 but 301.0 in row 2 (lines 2 and 3 of {src}); it describes the whole "
      "cut and must be the same on every row of a cut"),
