@@ -39,6 +39,12 @@ STROKE_TIME_LIMIT_S = 30.0
 in about 0.15 s; see BENCHMARKS.md). The last attempt may start just before the limit and run up to
 it again, so a stroke ends within about twice the limit."""
 
+FIRST_LOOK_ITERATIONS = 50
+"""IPOPT iterations the inverse net's start gets before the carver's start is tried: on the demo's
+225 strokes (the shipped bundle) 97 % of the solves that converged from it took fewer, and those
+that took more were mostly short strokes it never solved (150 iterations, then Infeasible or
+Maximum_Iterations)."""
+
 BOOLEAN_ANGLE_DEG = 30.0
 BOOLEAN_FEED_MM_S = 20.0
 
@@ -122,16 +128,18 @@ class LearnedPlanner:
         self.time_limit_s = float(time_limit_s)
         self._problems = {}
 
-    def problem(self, n_frames: int, constraints=None) -> StrokeProblem:
+    def problem(self, n_frames: int, constraints=None, max_iterations: int | None = None) -> StrokeProblem:
+        """The stroke NLP that holds ``n_frames``; ``max_iterations`` caps IPOPT below its default."""
         size = next((b for b in FRAME_BUCKETS if b >= n_frames), None)
         if size is None:
             raise PlannerError(f"a stroke of {n_frames} frames is longer than the largest problem "
                                f"({FRAME_BUCKETS[-1]} frames); split it first")
         constraints = self.constraints if constraints is None else constraints
-        key = (size, tuple(constraints))
+        key = (size, tuple(constraints), max_iterations)
         if key not in self._problems:
+            options = {"max_wall_time": self.time_limit_s} | ({"max_iter": max_iterations} if max_iterations else {})
             self._problems[key] = StrokeProblem(self.bundle, size, self.costs, constraints, self.bounds,
-                                                ipopt_options={"max_wall_time": self.time_limit_s}, solver=self.solver)
+                                                ipopt_options=options, solver=self.solver)
         return self._problems[key]
 
     def _shallowest_trained_cut(self) -> float:
@@ -180,9 +188,15 @@ class LearnedPlanner:
         while the stroke's ``clock`` allows."""
         attempts = _attempts(self.constraints)
         last = None
+        proposed = self.warm_start(request)
+        # The inverse net's proposal is the better start on most strokes, but on some short ones it
+        # leads IPOPT astray for its whole budget where the carver's start converges in a dozen
+        # iterations: it gets a first look of FIRST_LOOK_ITERATIONS, and its full budget only
+        # after the carver's start has failed too.
+        starts = ((proposed, FIRST_LOOK_ITERATIONS), (None, None), (proposed, None))
         for constraints, note in attempts:
-            problem = self.problem(request.n_frames, constraints)
-            for warm in (self.warm_start(request), None):
+            for warm, max_iterations in starts:
+                problem = self.problem(request.n_frames, constraints, max_iterations)
                 if clock.spent():
                     status = f" (the last attempt: {clock.last_status})"
                     return [Piece(offset + np.arange(request.n_frames), request, None,

@@ -231,7 +231,8 @@ def test_the_learned_planner_builds_one_problem_per_size_for_the_designer_terms(
     planner = LearnedPlanner(bundle, constraints=margin())
     first, second = planner.plan(request(16, grain=150.0)), planner.plan(request(10, grain=150.0))
     assert all(p.note == "" for p in first + second)
-    assert list(planner._problems) == [(16, planner.constraints)]
+    # one size, one set of terms (a problem per IPOPT budget: the first look and the full one)
+    assert {key[:2] for key in planner._problems} == {(16, planner.constraints)}
 
 
 def test_unknown_labels_are_refused_before_planning_starts():

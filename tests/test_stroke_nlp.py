@@ -183,3 +183,33 @@ def test_the_damage_margin_holds_every_members_damage_logit_below_its_own_margin
         assert worst[damage_margin] <= -damage_margin + 1e-3
     # On this roughing stroke the wider margin binds: with 1 logit the plan leans closer to a stall.
     assert worst[1.0] > -3.0 and ClassifierMargin().damage_margin == 3.0
+
+
+def test_the_inverse_nets_start_gets_a_first_look_then_the_carvers_start_then_its_full_budget(bundle, monkeypatch):
+    from planner.stroke.result import StrokeSolution
+    from planner.strategies import FIRST_LOOK_ITERATIONS, LearnedPlanner
+
+    planner, calls = LearnedPlanner(bundle), []
+    succeed_at = {"call": None}
+
+    class Recording:
+        def __init__(self, max_iterations):
+            self.max_iterations = max_iterations
+
+        def solve(self, stroke, warm_start=None):
+            calls.append(("carver" if warm_start is None else "inverse", self.max_iterations))
+            ok = len(calls) == succeed_at["call"]
+            m = stroke.n_frames
+            return StrokeSolution("Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", ok, np.full(m, 30.0),
+                                  np.full(m, 1.0), np.full(m, 20.0), {"depth_mm": np.full(m, 1.0)})
+
+    monkeypatch.setattr(LearnedPlanner, "problem", lambda self, n, constraints=None, max_iterations=None:
+                        Recording(max_iterations))
+    pieces = planner.plan(request(3))   # too short to split: every attempt is a whole-stroke solve
+    one_round = [("inverse", FIRST_LOOK_ITERATIONS), ("carver", None), ("inverse", None)]
+    assert calls == one_round * 2      # as asked, then with the classifier margin relaxed
+    assert pieces[0].planned is None and pieces[0].note.startswith("dropped")
+    calls.clear()
+    succeed_at["call"] = 2              # the carver's start converges: nothing more is tried
+    pieces = planner.plan(request(3))
+    assert calls == one_round[:2] and pieces[0].planned is not None and not pieces[0].note
