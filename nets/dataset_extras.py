@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from nets.dataset_cells import PRINTABLE_TEXT, Where, plain_decimal_text, printable_cells, refuse_first
-from nets.frame_limits import ARC_OVER_CHORD, HELD_MM, S_BEHIND_CHORD_MM
+from nets.frame_limits import ARC_OVER_CHORD, GRAIN_CONSISTENCY_DEG, HELD_MM, S_BEHIND_CHORD_MM, grain_angle_deg
 from robot_model.gouge import MAX_WIDTH_MM, size_in_name
 
 PER_CUT_EXTRAS = ("species", "tool", "board", "wood_seed", "outcome_source")
@@ -81,6 +81,7 @@ def check_extras(columns: dict[str, np.ndarray], first: np.ndarray, where: Where
     _check_board_sizes(columns, first, where)
     _check_positions(columns, where)
     _check_travel(columns, first, where)
+    _check_grain(columns, first, where)
     _check_outcomes_against_tool(columns, where)
 
 
@@ -195,6 +196,27 @@ def _check_travel(columns: dict[str, np.ndarray], first: np.ndarray, where: Wher
             f"row {previous[row] + 1}'s (frame {columns['frame'][previous[row]]}), but x_mm, y_mm move "
             f"{chord[row]:.6g} mm between them{where.of(previous[row], row)}; a step along the cut must be {bound}, "
             f"give or take {S_BEHIND_CHORD_MM:g} mm of rounding and {RECORDED_TRAVEL_MM:g} mm of a recorded place"))
+
+
+def _check_grain(columns: dict[str, np.ndarray], first: np.ndarray, where: Where) -> None:
+    """``grain_angle_deg`` against ``heading_deg`` by the rule a plan's frames keep: the unsigned angle between the
+    heading and the board's grain direction, within `GRAIN_CONSISTENCY_DEG`. A dataset gives no grain direction,
+    but a cut is made on one board: its first frame puts the grain at its heading less or plus its grain angle,
+    and every frame of the cut must agree with one of the two. Where ``heading_deg`` is not given, or nan, the
+    grain angle is held to nothing more than [0, 180]."""
+    if "heading_deg" not in columns:
+        return
+    heading, grain = np.asarray(columns["heading_deg"], np.float64), columns["grain_angle_deg"]
+    directions = (heading[first] - grain[first], heading[first] + grain[first])
+    given = np.stack([grain_angle_deg(heading, direction) for direction in directions])
+    nearer = np.argmin(np.abs(given - grain), axis=0)
+    expected = np.take_along_axis(given, nearer[None], axis=0)[0]
+    direction = np.mod(np.where(nearer == 0, *directions), 360.0)
+    refuse_first(np.isnan(heading) | (np.abs(expected - grain) <= GRAIN_CONSISTENCY_DEG), lambda row: (
+        f"grain_angle_deg in row {row + 1} is {float(grain[row])!r}, but its heading_deg {float(heading[row])!r} gives "
+        f"{float(expected[row]):.2f} on the board of cut {columns['cut_id'][row]!r}, whose grain is at "
+        f"{direction[row]:.2f} deg by row {first[row] + 1}'s heading and grain angle{where.of(first[row], row)}; they "
+        f"must agree within {GRAIN_CONSISTENCY_DEG} deg (the grain angle is that between the heading and the grain)"))
 
 
 def _check_outcomes_against_tool(columns: dict[str, np.ndarray], where: Where) -> None:

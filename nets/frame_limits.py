@@ -5,6 +5,8 @@ frame recorded or simulated for training is held to what a plan may command, so 
 only from cuts a plan could ask for.
 """
 
+import numpy as np
+
 MAX_FEED_MM_S = 7000.0
 """The fastest feed a frame may hold: RAPID's largest predefined speeddata, v7000 (as the CLI's
 ``--max-speed-mm-s``); ``carve rapid`` holds feeds to its own, lower tool-speed limit."""
@@ -28,3 +30,11 @@ reconstructed cut's frames stop at the carved groove's end (4.35), which is boun
 HELD_MM = 0.01
 """Frames closer than this stand in one place: a gouge held there (as reconstructed plans hold the frames
 of a cut that lifted out before its commanded end)."""
+GRAIN_CONSISTENCY_DEG = 1.0
+"""How far a frame's grain_angle_deg may be from the one its heading gives on its board (`grain_angle_deg`)."""
+
+
+def grain_angle_deg(heading_deg, grain_direction_deg):
+    """Unsigned angle between a cut's heading and the board's with-the-grain heading, in [0, 180]."""
+    difference = np.mod(np.asarray(heading_deg, float) - grain_direction_deg, 360.0)
+    return np.where(difference > 180.0, 360.0 - difference, difference)

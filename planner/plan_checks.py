@@ -9,12 +9,11 @@ length per cut, predicted depths no lower than -0.16 mm).
 
 import math
 
-# The executor's own rule and tolerance: evaluate, which carries plans out there, and every
-# command that reads a plan here then refuse the same plans.
 from nets.dataset_extras import GROOVE_WIDTH_PER_TOOL_WIDTH
-# One range of feeds and one rule of travel for recorded and planned frames alike.
-from nets.frame_limits import ARC_OVER_CHORD, HELD_MM, MAX_FEED_MM_S, MIN_FEED_MM_S, S_BEHIND_CHORD_MM
-from nets.workshop.plan_execution import GRAIN_CONSISTENCY_DEG, grain_angle_deg
+# The rules recorded and planned frames share, the executor's grain rule and tolerance among them: evaluate,
+# which carries plans out on the workshop, and every command that reads a plan here refuse the same plans.
+from nets.frame_limits import (ARC_OVER_CHORD, GRAIN_CONSISTENCY_DEG, HELD_MM, MAX_FEED_MM_S, MIN_FEED_MM_S,
+                               S_BEHIND_CHORD_MM, grain_angle_deg)
 from planner.errors import PlannerError
 from robot_model.gouge import size_in_name
 from robot_model.irb1600 import VARIANTS

@@ -53,6 +53,12 @@ def with_extras(**extras):
     (with_extras(x_mm=[100.0 + s for s in small_columns()["s_mm"]], y_mm=[20.0] * 12), {(3, "s_mm"): "7.4", (4, "s_mm"): "9.9"},
      "s_mm of cut 'c0' is 7.4 in row 3, 4.9 mm past row 2's (frame 1), but x_mm, y_mm move 2.5 mm between them "
      "(lines 3 and 4 of {src}); a step along the cut must be at most 1.05 times that (a curve's arc over its chord)"),
+    # probe 9, S2: a grain angle its heading does not give on the cut's board (grain along x: heading = grain here)
+    (with_extras(heading_deg=[0.0, 90.0, 180.0, 45.0] * 3), {(2, "grain_angle_deg"): "180"},
+     "grain_angle_deg in row 2 is 180.0, but its heading_deg 90.0 gives 90.00 on the board of cut 'c0', whose grain "
+     "is at 0.00 deg by row 1's heading and grain angle (lines 2 and 3 of {src}); they must agree within 1.0 deg"),
+    (with_extras(heading_deg=[0.0, 90.0, 180.0, 45.0] * 3), {(4, "heading_deg"): "225"},
+     "grain_angle_deg in row 4 is 45.0, but its heading_deg 225.0 gives 135.00 on the board of cut 'c0'"),
     (small_columns(), {(5, "x_mm"): "inf"}, "x_mm in row 5 (line 6 of {src}) is inf; it must be a finite number (mm)"),
     (small_columns(), {(5, "x_mm"): "1_2"}, "x_mm in row 5 (line 6 of {src}) is '1_2'; it must be a number (mm)"),
     # outcomes beyond what the named tool carves
@@ -75,6 +81,12 @@ def assert_refused_in_one_line(tmp_path, columns, changes, reason):
         load_dataset(path)
     assert reason.format(src=path) in str(refused.value)
     assert "\n" not in str(refused.value)
+
+
+def test_grain_angles_within_the_tolerance_of_their_headings_are_read(tmp_path):
+    columns = with_extras(heading_deg=[0.0, 90.0, 180.0, 45.0] * 3)
+    columns["heading_deg"][5] = 90.9   # 0.9 deg off the grain angle its heading gives: within the plan's 1 deg
+    assert load_dataset(write_csv(tmp_path / "runs.csv", columns)).n_cuts == 3
 
 
 def test_extras_the_writers_mean_are_read_when_consistent(tmp_path):

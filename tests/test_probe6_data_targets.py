@@ -23,15 +23,17 @@ from test_dataset import small_columns, write_csv
      "board in row 1 (line 2 of {src}) is inf; it must be a finite number"),
 ])
 def test_a_lost_or_infinite_number_in_a_meant_extra_is_refused(tmp_path, changes, reason):
-    columns = {**small_columns(), "heading_deg": [10.0] * 12, "time_s": np.arange(12.0), "board": [0.0] * 12}
+    # headings that give small_columns' grain angles on a board with its grain along x
+    columns = {**small_columns(), "heading_deg": [0.0, 90.0, 180.0, 45.0] * 3, "time_s": np.arange(12.0),
+               "board": [0.0] * 12}
     assert_refused_in_one_line(tmp_path, columns, changes, reason)
 
 
 def test_a_cut_without_a_meant_extra_is_still_read_as_nan(tmp_path):
     # as CutDataset.concat writes it: the cut of a dataset that had no heading_deg holds nan on every row
-    columns = {**small_columns(), "heading_deg": [np.nan] * 4 + [10.0] * 8}
+    columns = {**small_columns(), "heading_deg": [np.nan] * 4 + [0.0, 90.0, 180.0, 45.0] * 2}
     assert load_dataset(write_csv(tmp_path / "runs.csv", columns)).n_cuts == 3
-    one, other = small_columns(), {**small_columns(1), "heading_deg": [5.0] * 12}
+    one, other = small_columns(), {**small_columns(1), "heading_deg": [0.0, 90.0, 180.0, 45.0] * 3}
     other["cut_id"] = [f"d{k}" for k in range(3) for _ in range(4)]
     both = CutDataset.concat([CutDataset(one), CutDataset(other)])
     assert np.isnan(both["heading_deg"][:12]).all()

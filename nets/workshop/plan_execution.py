@@ -12,6 +12,7 @@ from typing import Mapping
 import numpy as np
 
 from nets.errors import NetsError
+from nets.frame_limits import GRAIN_CONSISTENCY_DEG, grain_angle_deg
 from nets.workshop.commands import FrameCommands
 from nets.workshop.physics import FrameOutcomes
 from nets.workshop.woods import check_wood_seed, draw_wood
@@ -21,7 +22,6 @@ from robot_model.gouge import DEFAULT_GOUGE, Gouge
 PLAN_VERSION = 1
 _FRAME_FIELDS = ("x_mm", "y_mm", "heading_deg", "s_mm", "grain_angle_deg", "tool_angle_deg",
                  "depth_mm", "feed_mm_s", "target_length_mm")
-GRAIN_CONSISTENCY_DEG = 1.0
 _LARGEST_FLOAT = float(np.finfo(np.float64).max)
 KNOWN_GOUGES = {DEFAULT_GOUGE.name: DEFAULT_GOUGE}
 
@@ -115,12 +115,6 @@ def execute_plan(plan: Mapping, seed: int = 0) -> PlanExecution:
     outcomes = workshop.carve(commands, grain_direction_deg=grain_direction)
     return PlanExecution(cut_ids, cut_of_frame, arrays["x_mm"], arrays["y_mm"], arrays["heading_deg"],
                          outcomes, _cutting_time_s(commands))
-
-
-def grain_angle_deg(heading_deg, grain_direction_deg):
-    """Unsigned angle between a cut's heading and the board's with-the-grain heading, in [0, 180]."""
-    difference = np.mod(np.asarray(heading_deg, float) - grain_direction_deg, 360.0)
-    return np.where(difference > 180.0, 360.0 - difference, difference)
 
 
 def _check_grain(arrays, grain_direction, frame_names):
