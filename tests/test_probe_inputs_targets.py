@@ -48,9 +48,12 @@ def png_with(tmp_path, **fields) -> Path:
 
 @pytest.mark.parametrize("text, said", [
     ("1_0", "{image} text field adaptive-carving:pixel_mm is '1_0'; it must be a number written in plain decimal "
-            "digits"),
+            "digits, without spaces"),
     ("\uff12", "{image} text field adaptive-carving:pixel_mm is '\uff12'; it must be a number written in plain "
-                "decimal digits"),
+                "decimal digits, without spaces"),
+    # probe 9, S4: padded, as a CSV cell or a form field is refused
+    (" 4", "{image} text field adaptive-carving:pixel_mm is ' 4'; it must be a number written in plain decimal "
+           "digits, without spaces"),
     ("-1", "pixel size is -1.0 mm (text field adaptive-carving:pixel_mm of {image}); it must be from 0.01 to 50 mm"),
     ("1e999", "pixel size is inf mm (text field adaptive-carving:pixel_mm of {image}); it must be from 0.01 to 50 mm")])
 def test_a_png_pixel_size_text_field_is_read_as_plain_decimal_in_range(tmp_path, capsys, text, said):

@@ -272,9 +272,11 @@ def _field(fields: dict, name: str, path):
     if name not in fields:
         return None
     text = fields[name]
-    if not _DECIMAL.fullmatch(text.strip(" \t")):   # str.strip would also take non-ASCII spaces off
+    # Unstripped: ' 4' is refused, as a padded CSV cell or form field is (nets.dataset_cells.plain_decimal_text,
+    # which targets does not import); carve target writes repr(float), never a space.
+    if not _DECIMAL.fullmatch(text):
         raise TargetError(f"{path} text field {KEY}{name} is {text[:40]!r}; it must be a number written in plain "
-                          "decimal digits")
+                          "decimal digits, without spaces")
     return float(text)
 
 
