@@ -211,6 +211,16 @@ def test_bad_uploads_are_refused_with_the_reason(server, tmp_path, part, name, c
     assert str(app.state.uploads.directory) not in response.json()["detail"]
 
 
+def test_invert_on_an_uploaded_png_that_says_which_way_its_greys_run_is_refused(server, tmp_path):
+    # probe 9, S5: a PNG carve target wrote carries its pixel size and full-scale depth; invert would flip it
+    _, client = server
+    written = save_target(pattern("groove", pixel_mm=4.0), tmp_path / "groove.png").read_bytes()
+    response = client.post("/plans", files={"file": ("groove.png", written)}, data={"invert": "true"})
+    assert response.status_code == 422
+    assert "--invert is given, but the uploaded .png file says in its text field adaptive-carving:full_scale_depth_mm " \
+           "that white is its surface" in response.json()["detail"]
+
+
 def test_an_uploaded_png_and_stl_are_planned(server, tmp_path):
     _, client = server
     png = submit(client, files={"file": ("relief.png", png_bytes(tmp_path))}, pixel_mm="1", depth_mm="3",

@@ -62,6 +62,17 @@ def test_a_png_pixel_size_text_field_is_read_as_plain_decimal_in_range(tmp_path,
     assert not out.exists()
 
 
+def test_invert_on_a_png_that_says_which_way_its_greys_run_is_refused_as_ambiguous(tmp_path, capsys):
+    # probe 9, S5: carve target's PNG loads back as written; --invert turned 2.6 cm^3 of removal into 9.4
+    image, out = png_with(tmp_path), tmp_path / "o.npy"
+    assert refusal(["target", image, "--invert", "--out", out], capsys) == (
+        f"carve target: --invert is given, but {image} says in its text field adaptive-carving:full_scale_depth_mm "
+        "that white is its surface and black 2 mm deep, so which is meant is ambiguous: leave --invert out, or give "
+        "an image without that field")
+    assert not out.exists()
+    assert main(["target", str(image), "--out", str(out)]) == 0 and out.exists()
+
+
 def test_an_npy_header_with_an_expression_for_a_shape_names_the_shape(tmp_path, capsys):
     header = b"{'descr': '<f8', 'fortran_order': False, 'shape': (2**64, 1), }"
     header += b" " * (63 - (10 + len(header)) % 64) + b"\n"

@@ -86,6 +86,10 @@ def read(path, pixel_mm: float | None = None, depth_mm: float | None = None, boa
                           f"{path}); it must be a finite number > 0 mm")
     pixel_mm = agreed(pixel_mm, stored_pixel_mm, "pixel size", "--pixel-mm", "pixel_mm", path)
     depth_mm = agreed(depth_mm, stored_depth_mm, "full-scale depth", "--depth-mm", "full_scale_depth_mm", path)
+    if invert and stored_depth_mm is not None:   # the field says which way its greys run, as carve target writes it
+        raise TargetError(f"--invert is given, but {path} says in its text field {KEY}full_scale_depth_mm that white is "
+                          f"its surface and black {_digits(stored_depth_mm)} mm deep, so which is meant is ambiguous: "
+                          "leave --invert out, or give an image without that field")
     if pixel_mm is None:
         raise TargetError(f"a .png target needs --pixel-mm (its pixel size in mm): {path} does not carry one")
     if depth_mm is None:
