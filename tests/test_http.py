@@ -211,6 +211,14 @@ def test_bad_uploads_are_refused_with_the_reason(server, tmp_path, part, name, c
     assert str(app.state.uploads.directory) not in response.json()["detail"]
 
 
+def test_a_form_invert_other_than_true_or_false_says_what_it_got_once(server, tmp_path):
+    # probe 9: the detail read "must be true or false (got '1') (got '1')"
+    response = server[1].post("/plans", files={"file": ("relief.png", png_bytes(tmp_path))},
+                              data={"pixel_mm": "1", "invert": "1"})
+    assert response.status_code == 422
+    assert response.json()["detail"] == "invert: Value error, must be true or false (got '1')"
+
+
 def test_invert_on_an_uploaded_png_that_says_which_way_its_greys_run_is_refused(server, tmp_path):
     # probe 9, S5: a PNG carve target wrote carries its pixel size and full-scale depth; invert would flip it
     _, client = server

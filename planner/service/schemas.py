@@ -84,7 +84,7 @@ class UploadOptions(PlanOptions):
         # or Python's True and False, as a Grasshopper script's str(True) sends them)
         if isinstance(value, str):
             if value.lower() not in ("true", "false"):
-                raise ValueError(f"must be true or false (got {value[:40]!r})")
+                raise ValueError("must be true or false")   # the detail adds "(got ...)", as for every field
             return value.lower() == "true"
         return value
 
