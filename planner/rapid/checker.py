@@ -282,6 +282,7 @@ def _tables(modules, issues) -> tuple:
     data, routines, seen = {}, {}, {}
     for module in modules:
         _name(issues, seen, module.name, f"MODULE {module.name} ({module.path.name})")
+        _builtin(issues, module.name, f"MODULE {module.name} ({module.path.name} line {module.line})", "module")
         for declaration in module.declarations:
             at = where(declaration)
             _name(issues, seen, declaration.name, at)
@@ -299,14 +300,19 @@ def _tables(modules, issues) -> tuple:
         for routine in module.routines:
             at = f"PROC {routine.name} ({routine.path.name} line {routine.line})"
             _name(issues, seen, routine.name, at)
-            if kind := builtin_kind(routine.name):
-                issues.append(RapidIssue("name", f"{at}: name {routine.name!r} is that of a RAPID {kind} (ABB, RAPID "
-                                                 "Instructions, Functions and Data types); a routine of the program "
-                                                 f"may not take it (the controller refuses it, or it hides the {kind})"))
+            _builtin(issues, routine.name, at, "routine")
             routines[routine.name.lower()] = routine
     steps = {key: [_step(s, f"{r.path.name} line {s.line}", data, routines, issues) for s in r.statements]
              for key, r in routines.items()}
     return data, routines, steps
+
+
+def _builtin(issues: list, name: str, at: str, what: str) -> None:
+    """A module or routine named as one of RAPID's own instructions or functions: the names share a namespace."""
+    if kind := builtin_kind(name):
+        issues.append(RapidIssue("name", f"{at}: name {name!r} is that of a RAPID {kind} (ABB, RAPID Instructions, "
+                                         f"Functions and Data types); a {what} of the program may not take it (the "
+                                         f"controller refuses it, or it hides the {kind})"))
 
 
 def _step(statement, place: str, data: dict, routines: dict, issues: list):

@@ -105,6 +105,7 @@ class Module:
     declarations: tuple
     routines: tuple
     path: Path
+    line: int = 1   # of its MODULE keyword
 
 
 @cache
@@ -253,6 +254,7 @@ class _Parser:
         return self.take()[1]
 
     def module(self) -> Module:
+        line = self.peek()[2]
         self.keyword("MODULE", "at the start of the module")
         name = self.identifier("the module")
         if self.accept("("):
@@ -277,7 +279,7 @@ class _Parser:
         self.take()
         if self.peek()[0] != "end":
             self.fail(f"text after ENDMODULE: {self.peek()[1]!r}; a file holds one module")
-        return Module(name, tuple(declarations), tuple(routines), self.path)
+        return Module(name, tuple(declarations), tuple(routines), self.path, line)
 
     def declaration(self, local: int) -> Declaration:
         self.i += local

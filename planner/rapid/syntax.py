@@ -76,17 +76,19 @@ def identifier_problem(name: str) -> str | None:
 def identifier(text: str, max_length: int = MAX_IDENTIFIER) -> str:
     """A valid identifier made from any text: other characters become ``_``, then it is cut to length.
 
-    Text that does not start with a letter, or is a reserved word, gets an ``m`` in front.
+    Text that does not start with a letter, or is a reserved word or the name of one of RAPID's own
+    instructions or functions (`builtin_kind`), gets an ``m`` in front.
 
     Examples
     --------
     >>> identifier('plan "1"; MoveJ')
     'plan__1___MoveJ'
-    >>> identifier("2024-flutes"), identifier("module")
-    ('m2024_flutes', 'mmodule')
+    >>> identifier("2024-flutes"), identifier("module"), identifier("MoveL")
+    ('m2024_flutes', 'mmodule', 'mMoveL')
     """
     name = re.sub(r"[^A-Za-z0-9_]", "_", text)
-    if not name[:1].isalpha() or not name[:1].isascii() or name.upper() in RESERVED_WORDS:
+    if (not name[:1].isalpha() or not name[:1].isascii() or name.upper() in RESERVED_WORDS
+            or builtin_kind(name[:max_length])):
         name = "m" + name
     return name[:max_length]
 
