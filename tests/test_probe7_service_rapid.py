@@ -183,3 +183,28 @@ def test_a_module_named_as_a_rapid_instruction_is_renamed_by_carve_rapid_and_ref
         ("name", "MODULE MoveL (probe.mod line 1): name 'MoveL' is that of a RAPID instruction (ABB, RAPID "
                  "Instructions, Functions and Data types); a module of the program may not take it (the controller "
                  "refuses it, or it hides the instruction)")]
+
+
+def test_cutting_moves_run_with_two_tooldata_tcps_are_reported_without_a_plan(tmp_path, capsys):
+    """Probe 9 (S7): a second tooldata tShort of TCP [0, 0, 100] ran one cutting MoveL and check-rapid passed."""
+    from planner.cli import main
+    from rapid_edits import line_of, replaced_once, report_on
+    from test_probe4_rapid import MODULE, TOOLDATA
+
+    assert report_on(MODULE, tmp_path).notes == ()
+    short = TOOLDATA.replace("tGouge", "tShort").replace("[0, 0, 210]", "[0, 0, 100]")
+    text = replaced_once(TOOLDATA, f"{TOOLDATA}\n  {short}", MODULE)
+    first = next(line for line in text.splitlines() if line.lstrip().startswith("MoveL") and "tGouge" in line)
+    text = replaced_once(first, first.replace("tGouge", "tShort"), text)
+    second = next(line for line in text.splitlines() if line.lstrip().startswith("MoveL") and "tGouge" in line)
+    target_of = lambda line: line.split()[1].rstrip(",")   # noqa: E731
+    expected = (f"the MoveL moves run with two TCPs for one gouge: tooldata tShort (probe.mod line "
+                f"{line_of(text, 'tooldata tShort')}) at [0, 0, 100] mm and rolled 0 deg (first by robtarget "
+                f"{target_of(first)} (MoveL, probe.mod line {line_of(text, first.replace('tGouge', 'tShort'))})), "
+                f"tooldata tGouge (probe.mod line {line_of(text, 'tooldata tGouge')}) at [0, 0, 210] mm and rolled "
+                f"0 deg (first by robtarget {target_of(second)} (MoveL, probe.mod line {line_of(text, second)})), "
+                "[0, 0, 110] mm (110 mm) and 0 deg apart")
+    report = report_on(text, tmp_path)
+    assert len(report.notes) == 1 and report.notes[0].startswith(expected), report.notes
+    main(["check-rapid", str(tmp_path / "probe.mod")])
+    assert capsys.readouterr().out.splitlines()[1:] == [f"  warning: {report.notes[0]}"]

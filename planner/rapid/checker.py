@@ -30,7 +30,8 @@ the token and column, comes first); then its own rules:
   given the plan, each plan cut's frame targets moved to once each, in order (``cut_order``), each
   where its plan frame puts the tool, in position and orientation (``plan_poses``), and every work
   object the moves run in the plan's robot workobject (``cell``); a tooldata whose TCP is not the gouge
-  carve rapid writes is a note of the report, not an issue (``tool_match``: a calibrated TCP is no fault);
+  carve rapid writes is a note of the report, not an issue (``tool_match``: a calibrated TCP is no fault), and
+  so, plan or none, are MoveL moves run with tooldata of two TCPs (one gouge has one);
 - floor: given the board's thickness (the plan's, the caller's, or the program's one ``! Board:``
   header line; two are an issue), every target at most that less ``BOARD_FLOOR_MM`` below the board's top;
 - calls: ``main``'s calls followed to at most ``calls.MAX_CALL_DEPTH`` deep, ``MAX_RUN_CALLS`` calls and
@@ -59,7 +60,7 @@ from planner.rapid.feeds import board_line_problem, board_thickness_comment, flo
 from planner.rapid.reach import Move, check_moves
 from planner.rapid.reader import Name, RapidSyntaxError, parse_module, program_paths, read_text
 from planner.rapid.grammar import rapidchecker_messages
-from planner.rapid.tool_match import tool_notes
+from planner.rapid.tool_match import mixed_tool_notes, tool_notes
 from planner.rapid.syntax import MAX_NUM, PREDEFINED_ZONES, builtin_kind, identifier_problem
 from planner.rapid.writer import DEFAULT_ROBOT, ISO_REDUCED_SPEED_MM_S, PART_HEADER_LINES
 from robot_model import Robot
@@ -267,6 +268,7 @@ def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, pla
                    + frame_order_problems(moves, plan) + plan_pose_problems(moves, plan)
                    + workobject_problems(moves, plan)]
         notes += tool_notes(moves)
+    notes += mixed_tool_notes(moves)
     issues += [RapidIssue(check, message) for check, message in reorientation_problems(moves) + zone_problems(moves)
                + entry_problems(moves) + heading_problems(moves)]
     if floor is not None:
