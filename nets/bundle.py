@@ -24,7 +24,7 @@ import numpy as np
 
 from nets.domain import DomainOfValidity
 from nets.errors import NetsError
-from nets.features import DESIGNER
+from nets.features import DESIGNER, column_unit
 from nets.numpy_mlp import NUMPY_ACTIVATIONS, numpy_forward
 from robot_model.files import MiB, atomic_output, bounded_input, file_sha256, missing_folder
 from robot_model.json_input import load_json
@@ -257,6 +257,14 @@ def _load_net(directory: Path, name: str, entry) -> TrainedNet:
     if not all(isinstance(n, int) and not isinstance(n, bool) and n >= 1 for n in sizes):
         raise NetsError(f"{where} has layer sizes {_shown(list(sizes))}; each must be a whole number >= 1")
     inputs, outputs = (_columns(_field(entry, key, list, where), key, where) for key in ("inputs", "outputs"))
+    for key, columns in (("inputs", inputs), ("outputs", outputs)):
+        for k, column in enumerate(columns):
+            # the planner reads and gives every column in contract 1's unit, whatever the manifest says
+            expected = "0/1" if name == DESIGNER and key == "outputs" else column_unit(column["name"])
+            if expected is not None and column["unit"] != expected:
+                raise NetsError(f"{where}: {key} {k} ({column['name']}) has unit {_shown(column['unit'])}, but the "
+                                f"planner reads and gives {column['name']} in {expected!r} (contract 1's unit); the "
+                                f"manifest must say {expected!r}")
     if len(sizes) < 2 or sizes[0] != len(inputs) or sizes[-1] != len(outputs):
         raise NetsError(f"{where}: layer sizes {_shown(list(sizes))} do not fit {len(inputs)} inputs and "
                         f"{len(outputs)} outputs")

@@ -17,6 +17,15 @@ from nets.errors import NetsError
 _UNITS = {rule.name: rule.unit for rule in COLUMN_RULES} | {"success": "0/1"}
 
 
+def column_unit(name: str) -> str | None:
+    """The unit nets read and give a dataset column in (contract 1's), or None for a column it does not name.
+
+    >>> column_unit("tool_angle_deg"), column_unit("success"), column_unit("rough_surface")
+    ('deg', '0/1', None)
+    """
+    return _UNITS.get(name)
+
+
 @dataclass(frozen=True)
 class FeatureSet:
     """The input and output columns of one kind of net.

@@ -131,6 +131,16 @@ def test_a_damaged_bundle_is_refused(copy, damage, message):
     assert message in str(error.value)
 
 
+def test_a_net_column_in_another_unit_than_the_planners_is_refused_naming_both(copy):
+    # probe 9, S8: tool_angle_deg said to be in rad, weights untouched, was read and fed degrees
+    edit_manifest(copy, lambda m: m["nets"]["forward"]["inputs"][0].update(unit="rad"))
+    with pytest.raises(NetsError) as error:
+        ModelBundle.load(copy)
+    assert str(error.value) == (f"net 'forward' of bundle {copy}: inputs 0 (tool_angle_deg) has unit 'rad', but the "
+                                "planner reads and gives tool_angle_deg in 'deg' (contract 1's unit); the manifest "
+                                "must say 'deg'")
+
+
 def test_a_weight_file_that_is_not_an_npz_is_refused(copy):
     import hashlib
 
