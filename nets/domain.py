@@ -213,6 +213,10 @@ class DomainOfValidity:
         for key, values in arrays.items():
             if not np.isfinite(values).all():
                 raise NetsError(f"domain {key} holds a NaN or infinite value; every number must be finite")
+        if (crossed := np.flatnonzero(arrays["low"] > arrays["high"])).size:   # an empty box: no input inside it
+            k = int(crossed[0])
+            raise NetsError(f"domain column {columns[k]!r} has low {float(arrays['low'][k])!r} above its high "
+                            f"{float(arrays['high'][k])!r}; low must be <= high, or the domain holds no input")
         if not (arrays["scale"] > 0).all() or not (np.isfinite(bandwidth) and bandwidth > 0):
             raise NetsError(f"domain scale and bandwidth must be > 0; they are {arrays['scale'].tolist()} and "
                             f"{bandwidth!r}")

@@ -123,6 +123,13 @@ def test_saving_replaces_a_bundle_whole_and_refuses_other_folders(trained, tmp_p
      "the scaling in forward.npz differs from the manifest's"),
     (lambda p: edit_manifest(p, lambda m: m["nets"].pop("classifier")), "has no 'classifier' net"),
     (lambda p: edit_manifest(p, lambda m: m["domain"].update(low=[0.0])), "domain low has shape (1,); expected (6,)"),
+    # probe 9, S9: low and high swapped, an empty domain, changed the plan without a word
+    (lambda p: edit_manifest(p, lambda m: m["domain"].update(low=[100.0] + m["domain"]["low"][1:],
+                                                             high=[10.0] + m["domain"]["high"][1:])),
+     "domain column 'tool_angle_deg' has low 100.0 above its high 10.0; low must be <= high, or the domain holds no "
+     "input"),
+    (lambda p: edit_manifest(p, lambda m: m["domain"]["high"].__setitem__(0, float("inf"))),
+     "domain high holds a NaN or infinite value"),
 ])
 def test_a_damaged_bundle_is_refused(copy, damage, message):
     damage(copy)
