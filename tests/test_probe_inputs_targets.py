@@ -100,3 +100,15 @@ def test_a_mesh_corner_a_long_way_off_is_refused_without_numpy_warnings(tmp_path
     assert message == (f"carve target: triangle 3 of {mesh} has a corner at [1e+30, 20.0, -2.0] mm; every coordinate "
                        f"must be within +-{MAX_COORDINATE_MM:g} mm of the board's corner")
     assert [str(warning.message) for warning in caught] == [] and not out.exists()
+
+
+def test_a_ply_header_comment_holding_end_header_does_not_end_the_header(tmp_path, capsys):
+    # probe 9, M2: the real end_header line was refused as a vertex of 1 value
+    header = ["ply", "format ascii 1.0", "comment end_header", "element vertex 4", "property float x",
+              "property float y", "property float z", "element face 2", "property list uchar int vertex_indices",
+              "comment it ends at end_header, after this", "end_header"]
+    body = ["0 0 -1", "80 0 -1", "80 60 -1", "0 60 -1", "3 0 1 2", "3 0 2 3"]
+    mesh, out = tmp_path / "t.ply", tmp_path / "o.npy"
+    mesh.write_text("\n".join(header + body) + "\n")
+    assert main(["target", str(mesh), "--pixel-mm", "2", "--out", str(out)]) == 0
+    assert np.load(out).shape == (30, 40)

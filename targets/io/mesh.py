@@ -8,7 +8,9 @@ with +Y up, converted by a rotation of +90 degrees about x (glTF X, Y, Z = x, z,
 `sample` and `solid` are pure array functions; `read` and `write` are the file edges.
 """
 
+import io
 import math
+import re
 import warnings
 
 import numpy as np
@@ -197,7 +199,8 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
         with np.errstate(invalid="ignore", over="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             with open(path, "rb") as file:
-                mesh = trimesh.load_scene(file, file_type=file_type, resolver=_NoOtherFiles(path),
+                source = _without_header_comments(file) if file_type == "ply" else file
+                mesh = trimesh.load_scene(source, file_type=file_type, resolver=_NoOtherFiles(path),
                                           process=False).to_mesh()
     except ExternalReference as error:
         raise TargetError(str(error)) from None
@@ -293,6 +296,22 @@ PLY_TYPE_BYTES = {"char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ush
 PLY_HEADER_BYTES = 64 * 1024
 
 
+_PLY_HEADER_END = re.compile(rb"^end_header\r?$", re.MULTILINE)
+
+
+def _without_header_comments(file):
+    """The PLY ``file``, or where a header comment holds ``end_header`` (trimesh would end the header there),
+    its bytes with the header's comment lines left out: they carry no geometry."""
+    head = file.read(PLY_HEADER_BYTES)
+    found = _PLY_HEADER_END.search(head)
+    file.seek(0)
+    if found is None or b"end_header" not in head[:found.start()]:
+        return file
+    lines = head[:found.start()].splitlines(keepends=True)
+    kept = b"".join(line for line in lines if line.split()[:1] != [b"comment"])
+    return io.BytesIO(kept + head[found.start():] + file.read()[len(head):])
+
+
 def _check_ply_counts(path) -> None:
     """Refuse a PLY whose header claims more elements than its data holds: trimesh reads what is there and
     names no mismatch, so 4,000,000,000 vertices claimed and 4 given would be refused as "no triangles".
@@ -303,9 +322,11 @@ def _check_ply_counts(path) -> None:
     triangle without a word, and the values of a vertex line past its properties are dropped)."""
     with open(path, "rb") as file:
         head = file.read(PLY_HEADER_BYTES)
-        end = head.find(b"end_header")
-        if not head.startswith(b"ply") or end < 0:
+        # the line that is end_header and nothing else: a comment may hold any text, 'end_header' too
+        found = _PLY_HEADER_END.search(head)
+        if not head.startswith(b"ply") or found is None:
             return   # not a PLY header trimesh would read: it says why
+        end = found.start()
         start = head.find(b"\n", end) + 1 or len(head)
         elements, form = [], None   # [name, count, bytes, [(property, is_list)]]
         for number, line in enumerate(head[:end].decode("ascii", errors="replace").splitlines(), start=1):
