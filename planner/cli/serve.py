@@ -123,6 +123,9 @@ def read_api_key(path) -> str:
     from robot_model.files import bounded_input
 
     path = bounded_input(path, 4096, "API key file", PlannerError)
+    if Path(path).is_dir():   # before its mode: chmod 600 on a folder would not make it a key
+        raise PlannerError(f"the API key file {path} is a folder, not a file; give the path of the file that holds "
+                           "the key")
     mode = os.stat(path).st_mode & 0o777
     if mode & 0o077:   # as ssh holds a private key: a key others on the machine can read is no door
         raise PlannerError(f"the API key file {path} may be read or written by others (mode {mode:o}); make it the "
