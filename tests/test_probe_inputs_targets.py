@@ -112,3 +112,11 @@ def test_a_ply_header_comment_holding_end_header_does_not_end_the_header(tmp_pat
     mesh.write_text("\n".join(header + body) + "\n")
     assert main(["target", str(mesh), "--pixel-mm", "2", "--out", str(out)]) == 0
     assert np.load(out).shape == (30, 40)
+
+
+def test_a_folder_without_a_suffix_as_out_is_named_a_folder(tmp_path, capsys):
+    # probe 9, M4: --out . was refused as 'a file with no suffix'
+    array = tmp_path / "t.npy"
+    np.save(array, np.zeros((3, 4)))
+    assert refusal(["target", array, "--pixel-mm", 2, "--out", tmp_path], capsys) == (
+        f"carve target: cannot use {str(tmp_path)!r}: it is a folder; give a file path in it")

@@ -11,6 +11,7 @@ board x, z, -y), as glTF viewers and Blender's exporter take it, so a board writ
 flat in a viewer.
 """
 
+import errno
 import importlib
 import math
 import numbers
@@ -156,6 +157,8 @@ def save_target(heightfield: Heightfield, path, colour: bool = False) -> Path:
     True
     """
     path = Path(path)
+    if path.is_dir():   # before the suffix: '.' is a folder, not a file with no suffix (atomic_output's words)
+        raise IsADirectoryError(errno.EISDIR, "it is a folder; give a file path in it", str(path))
     suffix = path.suffix.lower()
     module = _format_module(suffix, WRITERS, "write")
     if colour and suffix != ".png":
