@@ -17,6 +17,7 @@ True
 ['belief_vs_carved_region_rmse_mm']
 """
 
+import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -29,8 +30,9 @@ from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
 from planner.stroke.designer import designer_label_terms
 from targets.board import Board
+from targets.errors import TargetError
 from targets.heightfield import Heightfield
-from targets.io import load_target
+from targets.io import PATTERN_PREFIX, load_target, shown_value
 
 
 def load_bundle(models=None) -> ModelBundle:
@@ -136,6 +138,9 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
         from planner.errors import PlannerError
 
         raise PlannerError(f"designer labels steer the learned planner; the {planner} planner does not use them")
+    if not isinstance(target, (Heightfield, str, os.PathLike)):
+        raise TargetError(f"target is {shown_value(target)}; it must be a file path (str or pathlib.Path), "
+                          f"'{PATTERN_PREFIX}NAME' or a Heightfield")
     heightfield = target if isinstance(target, Heightfield) else load_target(target, pixel_mm, depth_mm, board)
     heightfield = with_wood_seed(heightfield, wood_seed)
     bundle = None if planner == "boolean" else load_bundle(models)

@@ -1,6 +1,7 @@
 """Hostile target files (OBJ, PNG, .npy, STL): refused in one line that names the field or line at fault, with
 nothing written."""
 
+import re
 import struct
 import warnings
 from pathlib import Path
@@ -120,3 +121,19 @@ def test_a_folder_without_a_suffix_as_out_is_named_a_folder(tmp_path, capsys):
     np.save(array, np.zeros((3, 4)))
     assert refusal(["target", array, "--pixel-mm", 2, "--out", tmp_path], capsys) == (
         f"carve target: cannot use {str(tmp_path)!r}: it is a folder; give a file path in it")
+
+
+@pytest.mark.parametrize("source", [42, b"pattern:groove", None])
+def test_a_target_source_of_another_type_is_refused_naming_it_and_what_is_taken(source):
+    # probe 9, T1/T2: pathlib's TypeError ("expected str, bytes or os.PathLike object, not int") came out of the API
+    from planner.api import plan_target
+    from targets.errors import TargetError
+    from targets.io import load_target
+
+    shown = f"{type(source).__name__} {source!r}"
+    with pytest.raises(TargetError, match=re.escape(f"target is {shown}; it must be a file path (str or pathlib.Path), "
+                                                    "'pattern:NAME' or a Heightfield")):
+        plan_target(source, pixel_mm=4, planner="boolean")
+    with pytest.raises(TargetError, match=re.escape(f"a target source is {shown}; it must be a file path (str or "
+                                                    "pathlib.Path) or 'pattern:NAME'")):
+        load_target(source, pixel_mm=4)

@@ -15,6 +15,7 @@ import errno
 import importlib
 import math
 import numbers
+import os
 from pathlib import Path
 
 from targets.board import Board
@@ -83,6 +84,9 @@ def load_target(source, pixel_mm: float | None = None, depth_mm: float | None = 
         # Imported here so that file formats do not depend on the pattern library.
         from targets.patterns import pattern
         return pattern(source[len(PATTERN_PREFIX):], pixel_mm=pixel_mm, depth_mm=depth_mm, board=board)
+    if not isinstance(source, (str, os.PathLike)):   # pathlib's TypeError would name neither
+        raise TargetError(f"a target source is {shown_value(source)}; it must be a file path (str or pathlib.Path) "
+                          f"or '{PATTERN_PREFIX}NAME'")
     path = Path(source)
     try:
         return _read_file(path, pixel_mm, depth_mm, board, invert)
@@ -92,6 +96,12 @@ def load_target(source, pixel_mm: float | None = None, depth_mm: float | None = 
         # A name that does not print as itself (an escape, a NUL, a line break) would reach the terminal raw
         # from every reader's message, which names the file as given: shown escaped instead.
         raise TargetError(str(error).replace(str(path), shown_name(path))) from None
+
+
+def shown_value(value) -> str:
+    """A value of the wrong type as a message shows it: its type and the start of its ``repr``."""
+    text = repr(value)
+    return f"{type(value).__name__} {text if len(text) <= 40 else text[:37] + '...'}"
 
 
 def shown_name(path) -> str:
