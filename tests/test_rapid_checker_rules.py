@@ -15,7 +15,7 @@ import re
 import pytest
 
 from planner.plan import Cut, Plan
-from planner.rapid.checker import MAX_RAPIDCHECKER_MESSAGE
+from planner.rapid.grammar import MAX_RAPIDCHECKER_MESSAGE
 from planner.rapid.writer import rapid_program
 from rapid_edits import line_of, replaced_once, report_on
 
