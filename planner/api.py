@@ -21,7 +21,10 @@ import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+import numpy as np
+
 from nets.bundle import ModelBundle
+from planner.errors import PlannerError
 from planner.panel import PanelSettings, plan_panel
 from planner.passes import PassSettings
 from planner.plan import Plan
@@ -85,6 +88,8 @@ class PlannedCarving:
         """(Evaluation, carved Heightfield) on the workshop; computed once per seed."""
         from planner.evaluate import evaluate_plan
 
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise PlannerError(f"the workshop's seed is {type(seed).__name__} {seed!r}; it must be a whole number >= 0")
         if seed not in self._evaluations:
             self._evaluations[seed] = evaluate_plan(self.plan, self.target, seed=seed)
         return self._evaluations[seed]
@@ -135,8 +140,6 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
     """
     designer_constraints, designer_costs = designer_label_terms(avoid_labels, want_labels, label_margin, label_weight)
     if (designer_constraints or designer_costs) and planner != "learned":
-        from planner.errors import PlannerError
-
         raise PlannerError(f"designer labels steer the learned planner; the {planner} planner does not use them")
     if not isinstance(target, (Heightfield, str, os.PathLike)):
         raise TargetError(f"target is {shown_value(target)}; it must be a file path (str or pathlib.Path), "

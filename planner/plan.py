@@ -26,7 +26,7 @@ from planner.plan_checks import (MAX_HEADING_DEG, MAX_PASS_INDEX, UNITS, check_c
 from planner.plan_fields import (MAX_CUT_ID_CHARACTERS, BOARD_KEYS, CUT_KEYS, FRAME_KEYS, ROBOT_KEYS, TOOL_KEYS, TOP_KEYS, WORKOBJECT_KEYS,
                                  check_keys, check_notes, check_planner, check_text)
 from targets.board import BOARD_FLOOR_MM, MAX_BOARD_MM, MAX_THICKNESS_MM
-from robot_model.files import atomic_output, bounded_input, missing_folder
+from robot_model.files import atomic_output, bounded_input, file_path, missing_folder
 from robot_model.json_input import MAX_JSON_DEPTH, load_json
 
 PLAN_VERSION = 1
@@ -103,7 +103,7 @@ class Plan:
 
     def save(self, path) -> Path:
         """Write the plan as JSON, whole or not at all."""
-        path = Path(path)
+        path = file_path(path, "plan path", PlannerError)
         if not path.parent.is_dir():
             raise PlannerError(f"cannot write plan {path}: {missing_folder(path)}")
         with atomic_output(path, encoding="utf-8") as file:
@@ -168,7 +168,7 @@ class Plan:
 
     @classmethod
     def load(cls, path) -> "Plan":
-        path = Path(path)
+        path = file_path(path, "plan path", PlannerError)
         bounded_input(path, MAX_PLAN_BYTES, "plan", PlannerError)
         try:
             data = load_json(path.read_text(encoding="utf-8"), f"plan {path}", PlannerError)

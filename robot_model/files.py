@@ -214,6 +214,23 @@ def refuse_output_over_inputs(output, inputs, error=CarvingError, option: str = 
                         f"give another {option}")
 
 
+def file_path(value, what: str, error=CarvingError) -> Path:
+    """``value`` as a ``Path`` when it is a str or os.PathLike, else ``error`` naming its type: pathlib's own
+    ``TypeError`` names neither the argument nor what it takes.
+
+    Examples
+    --------
+    >>> file_path(42, "plan")
+    Traceback (most recent call last):
+    ...
+    robot_model.errors.CarvingError: plan is int 42; it must be a file path (str or pathlib.Path)
+    """
+    if isinstance(value, str) or (isinstance(value, os.PathLike) and isinstance(os.fspath(value), str)):
+        return Path(value)
+    shown = repr(value)[:80]
+    raise error(f"{what} is {type(value).__name__} {shown}; it must be a file path (str or pathlib.Path)")
+
+
 def refuse_unprintable_name(output, error=CarvingError, option: str = "--out") -> None:
     r"""Refuse, before any work, an output name that does not print as itself: a line break, a tab, a control
     or an invisible format character (``str.isprintable``) would break the one-line success message that

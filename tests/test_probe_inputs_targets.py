@@ -137,3 +137,24 @@ def test_a_target_source_of_another_type_is_refused_naming_it_and_what_is_taken(
     with pytest.raises(TargetError, match=re.escape(f"a target source is {shown}; it must be a file path (str or "
                                                     "pathlib.Path) or 'pattern:NAME'")):
         load_target(source, pixel_mm=4)
+
+
+def test_plan_and_rapid_paths_and_the_workshop_seed_of_another_type_are_refused_naming_them():
+    # probe 9, left over from T1/T2: pathlib's TypeError came out of these entry points, and
+    # numpy's ValueError out of evaluate(seed='a')
+    from planner.api import plan_target
+    from planner.errors import PlannerError
+    from planner.plan import Plan
+    from planner.rapid.checker import check_rapid
+    from planner.rapid.writer import write_rapid
+
+    carving = plan_target("pattern:groove", pixel_mm=4, planner="boolean")
+    for call, what in ((lambda: Plan.load(42), "plan path"), (lambda: carving.save(42), "plan path"),
+                       (lambda: write_rapid(carving.plan, 42), "RAPID module path"),
+                       (lambda: check_rapid(b"x.mod"), "RAPID module path")):
+        with pytest.raises(PlannerError, match=f"^{what} is (int 42|bytes b'x.mod'); it must be a file path "
+                                               r"\(str or pathlib.Path\)$"):
+            call()
+    for seed in ("a", -1, True):
+        with pytest.raises(PlannerError, match="the workshop's seed is .*; it must be a whole number >= 0"):
+            carving.evaluate(seed=seed)

@@ -34,7 +34,7 @@ from pathlib import Path
 
 from planner.errors import PlannerError
 from planner.rapid.syntax import RESERVED_WORDS, part_path
-from robot_model.files import bounded_input
+from robot_model.files import bounded_input, file_path
 
 MAX_MODULE_BYTES = 64 * 1024 * 1024
 MODULE_SUFFIX = ".mod"
@@ -126,7 +126,7 @@ def program_paths(path) -> list:
     out, the calls of its routines would be named as calls of routines the program lacks. Raises
     RapidSyntaxError for a program not named ``.mod``.
     """
-    path = Path(path)
+    path = file_path(path, "RAPID module path", RapidSyntaxError)
     bounded_input(path, MAX_MODULE_BYTES, "RAPID module", RapidSyntaxError)   # a device named as one, whatever its name
     if path.suffix.lower() != MODULE_SUFFIX:
         kind = f"a {path.suffix} file" if path.suffix else "a file without a suffix"

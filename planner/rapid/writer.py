@@ -24,7 +24,7 @@ from planner.rapid.render import render_program
 from planner.rapid.robconf import robconf
 from planner.rapid.syntax import PREDEFINED_ZONES, identifier, part_path
 from robot_model import BoardFrames, GougeTool, Robot, WorkObject, check_frames
-from robot_model.files import atomic_output
+from robot_model.files import atomic_output, file_path
 
 DEFAULT_ROBOT = "irb1600-10-1.45"
 ISO_REDUCED_SPEED_MM_S = 250.0
@@ -212,7 +212,8 @@ def write_rapid(plan, path, robot=DEFAULT_ROBOT, tool: GougeTool = GougeTool(),
                 workobject: WorkObject = WorkObject(), settings: RapidSettings = RapidSettings()) -> RapidProgram:
     """Check ``plan`` on ``robot`` and write it as RAPID to ``path`` (see ``rapid_program``); the module
     is named after the file."""
-    program = rapid_program(plan, identifier(Path(path).stem), robot, tool, workobject, settings)
+    path = file_path(path, "RAPID module path", PlannerError)
+    program = rapid_program(plan, identifier(path.stem), robot, tool, workobject, settings)
     program.write(path)
     return program
 
