@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robot_model.errors import RobotModelError
+from robot_model.values import finite_number
 
 MAX_WIDTH_MM = 100.0
 """Widest gouge accepted (mm): carving gouges are at most about 60 mm wide, so a plan's tool beyond
@@ -68,7 +69,10 @@ class Gouge:
     force_limit_n: float = 250.0
 
     def __post_init__(self):
-        if not np.isfinite(self.width_mm) or self.width_mm <= 0:
+        for field, must in (("width_mm", "a finite number > 0 mm"), ("radius_mm", "a finite number >= width_mm / 2"),
+                            ("bevel_deg", "a finite number in [5, 45] degrees"), ("force_limit_n", "a finite number > 0 N")):
+            finite_number(getattr(self, field), f"gouge {field}", RobotModelError, must)
+        if self.width_mm <= 0:
             raise RobotModelError(f"gouge width_mm is {self.width_mm}; it must be > 0 mm")
         if self.width_mm > MAX_WIDTH_MM:
             raise RobotModelError(f"gouge width_mm is {self.width_mm}; it must be <= {MAX_WIDTH_MM:g} mm, wider "

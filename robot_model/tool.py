@@ -21,6 +21,7 @@ import pinocchio as pin
 
 from robot_model.errors import RobotModelError
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
+from robot_model.values import finite_number, number_vector
 
 
 @dataclass(frozen=True)
@@ -59,13 +60,9 @@ class GougeTool:
 
     def __post_init__(self):
         for name in ("tcp_offset_mm", "cog_mm"):
-            value = np.asarray(getattr(self, name), dtype=float)
-            if value.shape != (3,) or not np.all(np.isfinite(value)):
-                raise RobotModelError(f"tool {name} is {getattr(self, name)!r}; "
-                                      "it must be 3 finite numbers (mm)")
-        if not np.isfinite(self.roll_deg):
-            raise RobotModelError(f"tool roll_deg is {self.roll_deg!r}; it must be finite (degrees)")
-        if not np.isfinite(self.mass_kg) or self.mass_kg <= 0:
+            number_vector(getattr(self, name), f"tool {name}", RobotModelError, 3, "3 finite numbers (mm)")
+        finite_number(self.roll_deg, "tool roll_deg", RobotModelError, "a finite number (degrees)")
+        if finite_number(self.mass_kg, "tool mass_kg", RobotModelError, "a finite number > 0 kg") <= 0:
             raise RobotModelError(f"tool mass_kg is {self.mass_kg!r}; it must be > 0 kg")
 
     def flange_to_tcp(self) -> pin.SE3:

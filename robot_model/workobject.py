@@ -22,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from robot_model.errors import RobotModelError
+from robot_model.values import finite_number, number_vector
 
 _FIELDS = ("x_mm", "y_mm", "heading_deg", "tool_angle_deg", "depth_mm")
 
@@ -56,12 +57,8 @@ class WorkObject:
     yaw_deg: float = 90.0
 
     def __post_init__(self):
-        origin = np.asarray(self.origin_mm, dtype=float)
-        if origin.shape != (3,) or not np.all(np.isfinite(origin)):
-            raise RobotModelError(f"work object origin_mm is {self.origin_mm!r}; "
-                                  "it must be 3 finite numbers (mm)")
-        if not np.isfinite(self.yaw_deg):
-            raise RobotModelError(f"work object yaw_deg is {self.yaw_deg!r}; it must be finite (degrees)")
+        number_vector(self.origin_mm, "work object origin_mm", RobotModelError, 3, "3 finite numbers (mm)")
+        finite_number(self.yaw_deg, "work object yaw_deg", RobotModelError, "a finite number (degrees)")
 
     def pose(self) -> pin.SE3:
         """The board frame in the base frame (metres): maps board points to base points."""

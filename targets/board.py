@@ -5,6 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robot_model.values import finite_number
 from targets.errors import TargetError
 
 WOOD_SEED_MAX = 2**31 - 1
@@ -55,12 +56,13 @@ class Board:
 
     def __post_init__(self):
         for name, high in (("length_mm", MAX_BOARD_MM), ("width_mm", MAX_BOARD_MM), ("thickness_mm", MAX_THICKNESS_MM)):
-            value = getattr(self, name)
-            if not np.isfinite(value) or not 0 < value <= high:
-                raise TargetError(f"board {name} is {value!r}; it must be a finite number > 0 and <= {high:g} mm")
-        if not (np.isfinite(self.grain_direction_deg) and abs(self.grain_direction_deg) <= 360.0):
-            raise TargetError(f"board grain_direction_deg is {self.grain_direction_deg!r}; it must be a finite angle "
-                              "within one turn, -360 to 360 deg")
+            must = f"a finite number > 0 and <= {high:g} mm"
+            value = finite_number(getattr(self, name), f"board {name}", TargetError, must)
+            if not 0 < value <= high:
+                raise TargetError(f"board {name} is {getattr(self, name)!r}; it must be {must}")
+        within = "a finite angle within one turn, -360 to 360 deg"
+        if abs(finite_number(self.grain_direction_deg, "board grain_direction_deg", TargetError, within)) > 360.0:
+            raise TargetError(f"board grain_direction_deg is {self.grain_direction_deg!r}; it must be {within}")
         object.__setattr__(self, "grain_direction_deg", float(np.mod(self.grain_direction_deg, 360.0)))
         if not isinstance(self.species, str) or self.species not in SPECIES_NAMES:
             shown = repr(self.species) if len(repr(self.species)) <= 40 else repr(self.species)[:37] + "..."

@@ -1,5 +1,7 @@
 """The gouge's chip geometry against independent computations."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -66,3 +68,13 @@ def test_sweep9_scales_the_force_limit_with_width_squared():
 def test_impossible_gouges_are_refused(fields, message):
     with pytest.raises(RobotModelError, match=message.replace("[", r"\[").replace("]", r"\]")):
         Gouge(**fields)
+
+
+@pytest.mark.parametrize("field, value, shown", [("width_mm", "20", "'20', a str"), ("width_mm", True, "True, a bool"),
+                                                 ("radius_mm", None, "None, a NoneType"),
+                                                 ("bevel_deg", 20j, "20j, a complex"),
+                                                 ("force_limit_n", np.array([1.0, 2.0]), "array([1., 2.]), a ndarray")])
+def test_gouge_numbers_must_be_real_numbers(field, value, shown):
+    """Probe 10, T1 and S2 (issue 14): numpy's TypeError came out of Gouge(width_mm='20'); True was a 1 mm gouge."""
+    with pytest.raises(RobotModelError, match=f"^gouge {field} is {re.escape(shown)}; it must be "):
+        Gouge(**{field: value, **({"radius_mm": 10.0} if field == "width_mm" else {})})

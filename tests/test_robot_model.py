@@ -243,3 +243,17 @@ def test_many_flange_poses_at_once_match_the_product_of_transforms(name):
         by_hand = _flange_by_hand(name, q[k])
         np.testing.assert_allclose(rotations[k], by_hand[:3, :3], atol=1e-12)
         np.testing.assert_allclose(positions[k], by_hand[:3, 3], atol=1e-12)
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: GougeTool(roll_deg="0"), "tool roll_deg is '0', a str; it must be a finite number (degrees)"),
+    (lambda: GougeTool(mass_kg=True), "tool mass_kg is True, a bool; it must be a finite number > 0 kg"),
+    (lambda: GougeTool(tcp_offset_mm="0,0,210"), "tool tcp_offset_mm is '0,0,210', a str; it must be 3 finite numbers (mm)"),
+    (lambda: GougeTool(cog_mm=(0, None, 70)), "tool cog_mm[1] is None, a NoneType; it must be 3 finite numbers (mm)"),
+    (lambda: WorkObject(yaw_deg="90"), "work object yaw_deg is '90', a str; it must be a finite number (degrees)"),
+    (lambda: WorkObject(origin_mm=(1, 2)), "work object origin_mm is (1, 2); it must be 3 finite numbers (mm)")])
+def test_tool_and_work_object_numbers_must_be_real_numbers(make, message):
+    """Probe 10, T1 and S2 (issue 14): numpy's TypeError or ValueError came out of these; True was a 1 kg tool."""
+    with pytest.raises(RobotModelError) as refused:
+        make()
+    assert str(refused.value) == message

@@ -1,5 +1,7 @@
 """Boards, heightfields, built-in patterns and surface metrics."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -111,3 +113,14 @@ def test_a_board_is_of_a_species_the_workshop_knows():
     for name in ("unobtainium", "lime\nMoveJ", "", None):
         with pytest.raises(TargetError, match="board species is .*; it must be one of lime, oak, pine"):
             Board(species=name)
+
+
+@pytest.mark.parametrize("fields, named", [
+    (("300", 200, 40), "length_mm is '300', a str"), ((300, None, 40), "width_mm is None, a NoneType"),
+    ((300 + 0j, 200, 40), "length_mm is (300+0j), a complex"), ((True, 200, 40), "length_mm is True, a bool"),
+    ((np.array([300.0, 301.0]), 200, 40), "length_mm is array([300., 301.]), a ndarray"),
+    ((300, 200, 40, "90"), "grain_direction_deg is '90', a str")])
+def test_board_numbers_must_be_real_numbers(fields, named):
+    """Probe 10, T1 and S2 (issue 14): a str, None, complex, bool or array refused by name, not numpy's TypeError."""
+    with pytest.raises(TargetError, match="^board " + re.escape(named) + "; it must be a finite "):
+        Board(*fields)

@@ -1,0 +1,87 @@
+"""Checks of the values given to a public entry point, shared by every package.
+
+Numbers from a Grasshopper panel or a CSV arrive as ``str``, and numpy, asked about one, answers
+with its own error from deep inside (``ufunc 'isfinite' not supported``). These checks run first,
+where the value is given, and refuse it in one line naming the quantity, the type, the value and
+what is taken, in the caller's own exception class.
+"""
+
+import math
+import numbers
+
+import numpy as np
+
+NUMBER_KINDS = "iuf"
+"""numpy dtype kinds that hold numbers of depth or length: signed and unsigned integers and floats
+(not bool, complex, str or object); the ``.npy`` target reader and ``Heightfield`` hold arrays to it."""
+
+
+def shown(value, limit: int = 40) -> str:
+    """``repr(value)`` cut to ``limit`` characters, for a message.
+
+    >>> shown("x" * 50)
+    "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx..."
+    """
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def finite_number(value, what: str, error, must: str = "a finite number") -> float:
+    """``value`` as a float; ``error`` naming ``what``, the type and the value for a bool, a value
+    that is not a real number (str, None, complex, array) or one that is not finite.
+
+    Python and numpy integers and floats are taken alike. ``must`` ends the message, e.g.
+    ``"a finite number > 0 mm"``; the caller checks the range itself.
+
+    Examples
+    --------
+    >>> finite_number(3, "board length_mm", ValueError), finite_number(np.int64(2), "pixel", ValueError)
+    (3.0, 2.0)
+    >>> finite_number("300", "board length_mm", ValueError, "a finite number > 0 mm")
+    Traceback (most recent call last):
+    ...
+    ValueError: board length_mm is '300', a str; it must be a finite number > 0 mm
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise error(f"{what} is {shown(value)}, a {type(value).__name__}; it must be {must}")
+    number = float(value)
+    if not math.isfinite(number):
+        raise error(f"{what} is {shown(value)}; it must be {must}")
+    return number
+
+
+def number_vector(value, what: str, error, length: int, must: str) -> tuple:
+    """``value``, a sequence of ``length`` finite real numbers, as a tuple of floats; ``error`` naming
+    ``what`` and the value otherwise (a str, a wrong length, an entry that is not a number).
+
+    Examples
+    --------
+    >>> number_vector([0, 0, 210], "tool tcp_offset_mm", ValueError, 3, "3 finite numbers (mm)")
+    (0.0, 0.0, 210.0)
+    >>> number_vector("0,0,210", "tool tcp_offset_mm", ValueError, 3, "3 finite numbers (mm)")
+    Traceback (most recent call last):
+    ...
+    ValueError: tool tcp_offset_mm is '0,0,210', a str; it must be 3 finite numbers (mm)
+    """
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or not hasattr(value, "__iter__"):
+        raise error(f"{what} is {shown(value)}, a {type(value).__name__}; it must be {must}")
+    entries = list(value) if np.ndim(value) <= 1 else None
+    if entries is None or len(entries) != length:
+        raise error(f"{what} is {shown(value)}; it must be {must}")
+    return tuple(finite_number(entry, f"{what}[{k}]", error, must) for k, entry in enumerate(entries))
+
+
+def of_type(value, expected, what: str, error, taken: str):
+    """``value`` if it is an instance of ``expected``; ``error`` naming ``what``, the type given and
+    ``taken`` (the type wanted, in words) otherwise.
+
+    Examples
+    --------
+    >>> of_type(None, int, "board", ValueError, "a targets.board.Board")
+    Traceback (most recent call last):
+    ...
+    ValueError: board is None, a NoneType; it must be a targets.board.Board
+    """
+    if not isinstance(value, expected):
+        raise error(f"{what} is {shown(value)}, a {type(value).__name__}; it must be {taken}")
+    return value
