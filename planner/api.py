@@ -32,6 +32,7 @@ from planner.reachability import RobotCell
 from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
 from planner.stroke.designer import designer_label_terms
+from robot_model.values import of_type
 from targets.board import Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
@@ -54,6 +55,7 @@ def with_wood_seed(target: Heightfield, wood_seed: int | None) -> Heightfield:
     >>> with_wood_seed(load_target("pattern:flutes", pixel_mm=2.0), 7).board.wood_seed
     7
     """
+    of_type(target, Heightfield, "target", TargetError, "a targets.heightfield.Heightfield")
     if wood_seed is None:
         return target
     return replace(target, board=replace(target.board, wood_seed=wood_seed))
@@ -138,6 +140,9 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
         The learned planner's stroke solver: IPOPT, or SQP on OSQP handing over to IPOPT where it
         does not converge (:mod:`planner.stroke.sqp`).
     """
+    of_type(robot, (RobotCell, str, type(None)), "robot", PlannerError,
+            "a planner.reachability.RobotCell, a robot's name (str) or None")
+    of_type(passes, PassSettings, "passes", PlannerError, "a planner.passes.PassSettings")
     designer_constraints, designer_costs = designer_label_terms(avoid_labels, want_labels, label_margin, label_weight)
     if (designer_constraints or designer_costs) and planner != "learned":
         raise PlannerError(f"designer labels steer the learned planner; the {planner} planner does not use them")

@@ -18,6 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from robot_model.errors import RobotModelError
+from robot_model.values import of_type
 
 JOINT_NAMES = ("joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6")
 _AXES = ("0 0 1", "0 1 0", "0 1 0", "1 0 0", "0 1 0", "1 0 0")
@@ -86,6 +87,11 @@ class RobotVariant:
         >>> variant.position_limits_deg[1]
         (-90.0, 150.0)
         """
+        of_type(limits, Mapping, "robot limits", RobotModelError,
+                "a mapping of joint name to limit fields, e.g. {'joint_2': {'upper_deg': 150}}")
+        for joint, fields in limits.items():
+            of_type(fields, Mapping, f"robot limits for {joint}", RobotModelError,
+                    "a mapping of limit fields, e.g. {'upper_deg': 150}")
         position = [list(pair) for pair in self.position_limits_deg]
         velocity, acceleration = list(self.velocity_limits_deg_s), list(self.acceleration_limits_deg_s2)
         for joint, fields in limits.items():
@@ -187,6 +193,7 @@ class Robot:
     @classmethod
     def load(cls, name: str, limits: Mapping | None = None) -> "Robot":
         """The named variant, its limits optionally replaced (see ``RobotVariant.with_limits``)."""
+        of_type(name, str, "robot name", RobotModelError, f"a str, one of {', '.join(sorted(VARIANTS))}")
         if name not in VARIANTS:
             raise RobotModelError(f"robot is {name!r}; known robots: {', '.join(sorted(VARIANTS))}")
         variant = VARIANTS[name]

@@ -21,9 +21,11 @@ import numpy as np
 import pinocchio as pin
 
 from robot_model import closed_form
+from robot_model.errors import RobotModelError
 from robot_model.irb1600 import JOINT_NAMES, SHOULDER_M, WRIST_TO_FLANGE_M, Robot
 from robot_model.tolerances import TOLERANCES
 from robot_model.tool import GougeTool
+from robot_model.values import of_type
 from robot_model.workobject import BoardFrames, WorkObject
 
 JOINT_MARGIN_DEG = 2.0
@@ -118,6 +120,10 @@ class InverseKinematics:
         ``q_seed_rad``, shape (6,), seeds the first frame; each later frame starts from the last
         converged one.
         """
+        for i, target in enumerate(of_type(tcp_targets, (list, tuple), "tcp_targets", RobotModelError,
+                                           "a list of pinocchio.SE3 (BoardFrames.tcp_targets gives one)")):
+            of_type(target, pin.SE3, f"tcp_targets[{i}]", RobotModelError,
+                    "a pinocchio.SE3 (pin.SE3(matrix) makes one from a 4x4)")
         n = len(tcp_targets)
         q, converged, iterations = np.zeros((n, 6)), np.zeros(n, bool), np.zeros(n, int)
         position, orientation, shortfall = np.zeros(n), np.zeros(n), np.zeros(n)
@@ -290,6 +296,7 @@ def check_joint_path(robot: Robot, q_rad, *, margin_deg: float = JOINT_MARGIN_DE
     ``flip_deg`` and joint 5 may not change sign. ``solved``, shape (N,) of bool, leaves out frames
     whose joint angles mean nothing (no IK solution); flips are checked between solved neighbours.
     """
+    of_type(robot, Robot, "robot", RobotModelError, "a robot_model.Robot (Robot.load(name) makes one)")
     q_deg = np.degrees(np.atleast_2d(np.asarray(q_rad, dtype=float)))
     solved = np.ones(len(q_deg), bool) if solved is None else np.asarray(solved, bool)
     limits = np.asarray(robot.variant.position_limits_deg, dtype=float)
@@ -362,6 +369,10 @@ def check_frames(frames: BoardFrames, robot: Robot, tool: GougeTool = GougeTool(
     >>> report.failed_frames, report.issues[0].check
     ([1], 'reach')
     """
+    of_type(frames, BoardFrames, "frames", RobotModelError, "a robot_model.BoardFrames")
+    of_type(robot, Robot, "robot", RobotModelError, "a robot_model.Robot (Robot.load(name) makes one)")
+    of_type(tool, GougeTool, "tool", RobotModelError, "a robot_model.GougeTool")
+    of_type(workobject, WorkObject, "workobject", RobotModelError, "a robot_model.WorkObject")
     ik = InverseKinematics(robot, tool).solve(frames.tcp_targets(workobject), q_seed_rad)
     issues = [_unsolved(robot, ik, int(i)) for i in np.flatnonzero(~ik.converged)]
     path = check_joint_path(robot, ik.q_rad, margin_deg=margin_deg, min_manipulability=min_manipulability,

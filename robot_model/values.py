@@ -17,13 +17,19 @@ NUMBER_KINDS = "iuf"
 
 
 def shown(value, limit: int = 40) -> str:
-    """``repr(value)`` cut to ``limit`` characters, for a message.
+    """``repr(value)`` on one line (an array's repr spans several), cut to ``limit`` characters.
 
-    >>> shown("x" * 50)
-    "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx..."
+    >>> shown("x" * 50), shown(np.zeros((2, 2)))
+    ("'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx...", 'array([[0., 0.], [0., 0.]])')
     """
-    text = repr(value)
+    text = " ".join(repr(value).split())
     return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def a_type(value) -> str:
+    """The type of ``value`` with its article, for a message: ``a str``, ``an int``."""
+    name = type(value).__name__
+    return f"{'an' if name[0] in 'aeiouAEIOU' else 'a'} {name}"
 
 
 def finite_number(value, what: str, error, must: str = "a finite number") -> float:
@@ -43,7 +49,7 @@ def finite_number(value, what: str, error, must: str = "a finite number") -> flo
     ValueError: board length_mm is '300', a str; it must be a finite number > 0 mm
     """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise error(f"{what} is {shown(value)}, a {type(value).__name__}; it must be {must}")
+        raise error(f"{what} is {shown(value)}, {a_type(value)}; it must be {must}")
     number = float(value)
     if not math.isfinite(number):
         raise error(f"{what} is {shown(value)}; it must be {must}")
@@ -64,7 +70,7 @@ def number_vector(value, what: str, error, length: int, must: str) -> tuple:
     ValueError: tool tcp_offset_mm is '0,0,210', a str; it must be 3 finite numbers (mm)
     """
     if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or not hasattr(value, "__iter__"):
-        raise error(f"{what} is {shown(value)}, a {type(value).__name__}; it must be {must}")
+        raise error(f"{what} is {shown(value)}, {a_type(value)}; it must be {must}")
     entries = list(value) if np.ndim(value) <= 1 else None
     if entries is None or len(entries) != length:
         raise error(f"{what} is {shown(value)}; it must be {must}")
@@ -83,5 +89,5 @@ def of_type(value, expected, what: str, error, taken: str):
     ValueError: board is None, a NoneType; it must be a targets.board.Board
     """
     if not isinstance(value, expected):
-        raise error(f"{what} is {shown(value)}, a {type(value).__name__}; it must be {taken}")
+        raise error(f"{what} is {shown(value)}, {a_type(value)}; it must be {taken}")
     return value

@@ -4,6 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robot_model.values import of_type
 from targets.board import BOARD_FLOOR_MM, Board
 from targets.errors import TargetError
 
@@ -45,6 +46,7 @@ class Heightfield:
     board: Board
 
     def __post_init__(self):
+        of_type(self.board, Board, "heightfield board", TargetError, "a targets.board.Board")
         pixel = self.pixel_mm
         _check_pixel(pixel)
         depth = np.asarray(self.depth_mm, dtype=float)

@@ -2,10 +2,13 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from nets.default_bundle import load_default_bundle
+from planner.api import plan_target, with_wood_seed
 from planner.errors import PlannerError
+from robot_model.errors import CarvingError
 from planner.evaluate import evaluate_plan
 from planner.panel import PanelSettings, plan_panel
 from planner.plan import Plan
@@ -125,3 +128,17 @@ def test_unreadable_plans_and_mismatched_targets_are_refused(plans, tmp_path):
         evaluate_plan(plans["boolean"].plan, other)
     with pytest.raises(PlannerError, match="planner 'magic' is unknown"):
         plan_panel(other, "magic")
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: with_wood_seed(np.zeros((2, 2)), 7),
+     "target is array([[0., 0.], [0., 0.]]), a ndarray; it must be a targets.heightfield.Heightfield"),
+    (lambda: plan_target("pattern:flutes", planner="boolean", pixel_mm=4, robot=1),
+     "robot is 1, an int; it must be a planner.reachability.RobotCell, a robot's name (str) or None"),
+    (lambda: plan_target("pattern:flutes", planner="boolean", pixel_mm=4, passes={}),
+     "passes is {}, a dict; it must be a planner.passes.PassSettings")])
+def test_plan_target_object_parameters_must_be_of_their_type(call, message):
+    """Probe 10, T2 (issue 14): AttributeError from planner/reachability.py and planner/passes.py."""
+    with pytest.raises(CarvingError) as refused:
+        call()
+    assert str(refused.value) == message

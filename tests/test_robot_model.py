@@ -257,3 +257,23 @@ def test_tool_and_work_object_numbers_must_be_real_numbers(make, message):
     with pytest.raises(RobotModelError) as refused:
         make()
     assert str(refused.value) == message
+
+
+def test_object_parameters_must_be_of_their_type():
+    """Probe 10, T2 (issue 14): AttributeError or 'unhashable type' from inside kinematics.py and irb1600.py."""
+    robot, frames = Robot.load("irb1600-10-1.45"), BoardFrames([150.0], 100.0, 0.0, 30.0, 2.0)
+    calls = {
+        "robot is 'irb1600-10-1.45', a str; it must be a robot_model.Robot (Robot.load(name) makes one)":
+            lambda: check_frames(frames, "irb1600-10-1.45"),
+        "tcp_targets[0] is array([[1., 0., 0., 0.], [0., 1., 0.,..., a ndarray; it must be a pinocchio.SE3 "
+        "(pin.SE3(matrix) makes one from a 4x4)": lambda: InverseKinematics(robot).solve([np.eye(4)]),
+        "robot name is ['irb1600-10-1.45'], a list; it must be a str, one of irb1600-10-1.45, irb1600-6-1.2":
+            lambda: Robot.load(["irb1600-10-1.45"]),
+        "robot limits is 'x', a str; it must be a mapping of joint name to limit fields, "
+        "e.g. {'joint_2': {'upper_deg': 150}}": lambda: Robot.load("irb1600-10-1.45", limits="x"),
+        "robot limits for joint_2 is 150, an int; it must be a mapping of limit fields, e.g. {'upper_deg': 150}":
+            lambda: Robot.load("irb1600-10-1.45", limits={"joint_2": 150})}
+    for message, call in calls.items():
+        with pytest.raises(RobotModelError) as refused:
+            call()
+        assert str(refused.value) == message

@@ -8,6 +8,7 @@ import pytest
 from targets.board import Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
+from targets.io import load_target, save_target
 from targets.metrics import surface_error
 from targets.patterns import PATTERNS, pattern
 
@@ -124,3 +125,19 @@ def test_board_numbers_must_be_real_numbers(fields, named):
     """Probe 10, T1 and S2 (issue 14): a str, None, complex, bool or array refused by name, not numpy's TypeError."""
     with pytest.raises(TargetError, match="^board " + re.escape(named) + "; it must be a finite "):
         Board(*fields)
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: Heightfield(np.zeros((10, 20)), 2.0, None),
+     "heightfield board is None, a NoneType; it must be a targets.board.Board"),
+    (lambda: Heightfield(np.zeros((10, 20)), 2.0, {"length_mm": 40}),
+     "heightfield board is {'length_mm': 40}, a dict; it must be a targets.board.Board"),
+    (lambda: load_target("pattern:rosette", pixel_mm=4, board={"length_mm": 300}),
+     "board is {'length_mm': 300}, a dict; it must be a targets.board.Board or None"),
+    (lambda: save_target(np.zeros((3, 3)), "never-written.npy"),
+     "the target to save is array([[0., 0., 0.], [0., 0., 0.], [0..., a ndarray; it must be a targets.heightfield.Heightfield")])
+def test_object_parameters_must_be_of_their_type(call, message):
+    """Probe 10, T2 (issue 14): an AttributeError ('no attribute thickness_mm') came out of these."""
+    with pytest.raises(TargetError) as refused:
+        call()
+    assert str(refused.value) == message

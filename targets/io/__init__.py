@@ -22,6 +22,7 @@ from targets.board import Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
 from robot_model.files import MiB, bounded_input
+from robot_model.values import of_type
 
 MAX_TARGET_BYTES = 1024 * MiB
 """The largest target file read (a mesh of tens of millions of triangles); checked before reading."""
@@ -72,6 +73,8 @@ def load_target(source, pixel_mm: float | None = None, depth_mm: float | None = 
     >>> target.shape, target.board.length_mm, target.board.width_mm, target.max_depth_mm
     ((2, 3), 1.5, 1.0, 2.5)
     """
+    if board is not None:
+        of_type(board, Board, "board", TargetError, "a targets.board.Board or None")
     if pixel_mm is not None and (isinstance(pixel_mm, bool) or not isinstance(pixel_mm, numbers.Real)
                                  or not math.isfinite(pixel_mm) or pixel_mm <= 0):
         raise TargetError(f"pixel size (--pixel-mm) is {pixel_mm!r} mm; it must be a finite number > 0 mm")
@@ -166,6 +169,7 @@ def save_target(heightfield: Heightfield, path, colour: bool = False) -> Path:
     >>> bool(np.allclose(load_target(written).depth_mm, target.depth_mm, atol=1.0 / 65535))
     True
     """
+    of_type(heightfield, Heightfield, "the target to save", TargetError, "a targets.heightfield.Heightfield")
     path = Path(path)
     if path.is_dir():   # before the suffix: '.' is a folder, not a file with no suffix (atomic_output's words)
         raise IsADirectoryError(errno.EISDIR, "it is a folder; give a file path in it", str(path))
