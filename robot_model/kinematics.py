@@ -25,7 +25,7 @@ from robot_model.errors import RobotModelError
 from robot_model.irb1600 import JOINT_NAMES, SHOULDER_M, WRIST_TO_FLANGE_M, Robot
 from robot_model.tolerances import TOLERANCES
 from robot_model.tool import GougeTool
-from robot_model.values import of_type
+from robot_model.values import of_type, real_array
 from robot_model.workobject import BoardFrames, WorkObject
 
 JOINT_MARGIN_DEG = 2.0
@@ -124,6 +124,11 @@ class InverseKinematics:
                                            "a list of pinocchio.SE3 (BoardFrames.tcp_targets gives one)")):
             of_type(target, pin.SE3, f"tcp_targets[{i}]", RobotModelError,
                     "a pinocchio.SE3 (pin.SE3(matrix) makes one from a 4x4)")
+        if q_seed_rad is not None:
+            seed = real_array(q_seed_rad, "q_seed_rad", RobotModelError, "shape (6,), one angle per joint (rad)")
+            if seed.shape != (6,):
+                raise RobotModelError(f"q_seed_rad has shape {seed.shape}; it must have shape (6,), one angle per joint "
+                                      "(rad)")
         n = len(tcp_targets)
         q, converged, iterations = np.zeros((n, 6)), np.zeros(n, bool), np.zeros(n, int)
         position, orientation, shortfall = np.zeros(n), np.zeros(n), np.zeros(n)
@@ -297,7 +302,10 @@ def check_joint_path(robot: Robot, q_rad, *, margin_deg: float = JOINT_MARGIN_DE
     whose joint angles mean nothing (no IK solution); flips are checked between solved neighbours.
     """
     of_type(robot, Robot, "robot", RobotModelError, "a robot_model.Robot (Robot.load(name) makes one)")
-    q_deg = np.degrees(np.atleast_2d(np.asarray(q_rad, dtype=float)))
+    must = "shape (N, 6), one row of 6 joint angles (rad) per frame"
+    q_deg = np.degrees(np.atleast_2d(real_array(q_rad, "q_rad", RobotModelError, must)))
+    if q_deg.ndim != 2 or q_deg.shape[1] != 6:
+        raise RobotModelError(f"q_rad has shape {np.shape(q_rad)}; it must have {must}")
     solved = np.ones(len(q_deg), bool) if solved is None else np.asarray(solved, bool)
     limits = np.asarray(robot.variant.position_limits_deg, dtype=float)
     manipulability = np.full(len(q_deg), np.nan)

@@ -91,3 +91,28 @@ def of_type(value, expected, what: str, error, taken: str):
     if not isinstance(value, expected):
         raise error(f"{what} is {shown(value)}, {a_type(value)}; it must be {taken}")
     return value
+
+
+def real_array(value, what: str, error, must: str) -> np.ndarray:
+    """``value`` as a float array; ``error`` naming ``what`` for a str, or for nested lists whose rows are
+    not all as long (numpy's 'inhomogeneous shape'). The caller checks the shape.
+
+    Examples
+    --------
+    >>> real_array([[1, 2], [3, 4]], "depth_mm", ValueError, "a 2-D array of numbers (mm)").dtype
+    dtype('float64')
+    >>> real_array([[1, 2], [3]], "depth_mm", ValueError, "a 2-D array of numbers (mm)")
+    Traceback (most recent call last):
+    ...
+    ValueError: depth_mm is ragged (its rows are not all as long); it must be a 2-D array of numbers (mm)
+    """
+    if isinstance(value, (str, bytes)):
+        raise error(f"{what} is {shown(value)}, {a_type(value)}; it must be {must}")
+    try:
+        array = np.asarray(value)
+    except ValueError:   # numpy's "inhomogeneous shape": nested sequences of unequal lengths
+        raise error(f"{what} is ragged (its rows are not all as long); it must be {must}") from None
+    try:
+        return array.astype(float)
+    except (TypeError, ValueError):
+        raise error(f"{what} holds an array of dtype {array.dtype}; it must be {must}") from None

@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from robot_model.errors import RobotModelError
-from robot_model.values import finite_number, number_vector
+from robot_model.values import finite_number, number_vector, real_array
 
 _FIELDS = ("x_mm", "y_mm", "heading_deg", "tool_angle_deg", "depth_mm")
 
@@ -115,7 +115,8 @@ class BoardFrames:
     depth_mm: np.ndarray
 
     def __post_init__(self):
-        arrays = [np.atleast_1d(np.asarray(getattr(self, name), dtype=float)) for name in _FIELDS]
+        arrays = [np.atleast_1d(real_array(getattr(self, name), name, RobotModelError,
+                                           "a number or an array of numbers (mm or degrees)")) for name in _FIELDS]
         n = max(len(array) for array in arrays)
         for name, array in zip(_FIELDS, arrays):
             if array.ndim != 1 or len(array) not in (1, n):
@@ -133,6 +134,10 @@ class BoardFrames:
     @classmethod
     def from_plan(cls, frames: Sequence[Mapping]) -> "BoardFrames":
         """The frames of a plan's cut: contract 2's list of dicts, each with the five fields."""
+        for k, frame in enumerate(frames):
+            missing = [name for name in _FIELDS if not isinstance(frame, Mapping) or name not in frame]
+            if missing:
+                raise RobotModelError(f"frame {k} of the plan has no {missing[0]}; every frame needs {', '.join(_FIELDS)}")
         return cls(*(np.array([frame[name] for frame in frames], dtype=float) for name in _FIELDS))
 
     def __len__(self) -> int:

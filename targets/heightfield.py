@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot_model.values import of_type
+from robot_model.values import finite_number, of_type, real_array
 from targets.board import BOARD_FLOOR_MM, Board
 from targets.errors import TargetError
 
@@ -49,7 +49,7 @@ class Heightfield:
         of_type(self.board, Board, "heightfield board", TargetError, "a targets.board.Board")
         pixel = self.pixel_mm
         _check_pixel(pixel)
-        depth = np.asarray(self.depth_mm, dtype=float)
+        depth = real_array(self.depth_mm, "heightfield depth_mm", TargetError, "a non-empty 2-D array of numbers (mm)")
         if depth.ndim != 2 or depth.size == 0:
             raise TargetError(f"a heightfield needs a non-empty 2-D array of depths; got shape {depth.shape}")
         bad = ~np.isfinite(depth)
@@ -116,12 +116,17 @@ class Heightfield:
 
     def depth_at(self, x_mm, y_mm) -> np.ndarray:
         """Depth of the pixel under each board point (nearest pixel; 0 outside the board)."""
-        j = np.floor(np.asarray(x_mm, float) / self.pixel_mm).astype(int)
-        i = np.floor(np.asarray(y_mm, float) / self.pixel_mm).astype(int)
+        x, y = (_point_coordinate(value, name) for value, name in ((x_mm, "x_mm"), (y_mm, "y_mm")))
+        j = np.floor(x / self.pixel_mm).astype(int)
+        i = np.floor(y / self.pixel_mm).astype(int)
         inside = (i >= 0) & (i < self.shape[0]) & (j >= 0) & (j < self.shape[1])
         out = np.zeros(np.broadcast(i, j).shape)
         out[inside] = self.depth_mm[i[inside], j[inside]]
         return out
+
+
+def _point_coordinate(value, name: str) -> np.ndarray:
+    return real_array(value, f"depth_at {name}", TargetError, "a number or an array of numbers (mm)")
 
 
 def _check_pixel(pixel) -> None:

@@ -277,3 +277,22 @@ def test_object_parameters_must_be_of_their_type():
         with pytest.raises(RobotModelError) as refused:
             call()
         assert str(refused.value) == message
+
+
+def test_array_shapes_and_contents_are_checked_where_given():
+    """Probe 10, T3 (issue 14): Pinocchio's C++ file path, numpy's broadcast or float() errors and a bare
+    KeyError came out of these."""
+    robot, frames = Robot.load("irb1600-10-1.45"), BoardFrames([150.0], 100.0, 0.0, 30.0, 2.0)
+    calls = {
+        "q_rad has shape (5, 5); it must have shape (N, 6), one row of 6 joint angles (rad) per frame":
+            lambda: check_joint_path(robot, np.zeros((5, 5))),
+        "q_seed_rad has shape (3,); it must have shape (6,), one angle per joint (rad)":
+            lambda: check_frames(frames, robot, q_seed_rad=np.zeros(3)),
+        "x_mm is 'a', a str; it must be a number or an array of numbers (mm or degrees)":
+            lambda: BoardFrames("a", 1, 0, 30, 2),
+        "frame 0 of the plan has no y_mm; every frame needs x_mm, y_mm, heading_deg, tool_angle_deg, depth_mm":
+            lambda: BoardFrames.from_plan([{"x_mm": 1}])}
+    for message, call in calls.items():
+        with pytest.raises(RobotModelError) as refused:
+            call()
+        assert str(refused.value) == message

@@ -141,3 +141,19 @@ def test_object_parameters_must_be_of_their_type(call, message):
     with pytest.raises(TargetError) as refused:
         call()
     assert str(refused.value) == message
+
+
+@pytest.mark.parametrize("depth, message", [
+    ([[0.0] * 20, [0.0] * 19], "heightfield depth_mm is ragged (its rows are not all as long); it must be a "
+                               "non-empty 2-D array of numbers (mm)")])
+def test_heightfield_depths_must_be_an_array_of_numbers(depth, message):
+    """Probe 10, T3 (issue 14): numpy's 'inhomogeneous shape' error came out of a ragged list."""
+    with pytest.raises(TargetError) as refused:
+        Heightfield(depth, 2.0, Board(40, 4, 40))
+    assert str(refused.value) == message
+
+
+def test_depth_at_refuses_points_that_are_not_numbers():
+    """Probe 10, T3 (issue 14): depth_at('a', 'b') let numpy's ValueError out."""
+    with pytest.raises(TargetError, match=r"^depth_at x_mm is 'a', a str; it must be a number or an array of "):
+        Heightfield.flat(Board(40, 20, 40), 2.0).depth_at("a", "b")
