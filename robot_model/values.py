@@ -94,8 +94,10 @@ def of_type(value, expected, what: str, error, taken: str):
 
 
 def real_array(value, what: str, error, must: str) -> np.ndarray:
-    """``value`` as a float array; ``error`` naming ``what`` for a str, or for nested lists whose rows are
-    not all as long (numpy's 'inhomogeneous shape'). The caller checks the shape.
+    """``value`` as a float array; ``error`` naming ``what`` for a str, a masked array (whose mask a float
+    array would drop), nested lists whose rows are not all as long (numpy's 'inhomogeneous shape'), or
+    an array of a dtype outside :data:`NUMBER_KINDS` (bool, complex, str, object), which casting to
+    float would take as 1.0, drop the imaginary part of, or parse. The caller checks the shape.
 
     Examples
     --------
@@ -108,11 +110,13 @@ def real_array(value, what: str, error, must: str) -> np.ndarray:
     """
     if isinstance(value, (str, bytes)):
         raise error(f"{what} is {shown(value)}, {a_type(value)}; it must be {must}")
+    if np.ma.isMaskedArray(value):
+        raise error(f"{what} is a masked array, whose mask would be dropped; it must be {must}, the masked "
+                    "cells filled")
     try:
         array = np.asarray(value)
     except ValueError:   # numpy's "inhomogeneous shape": nested sequences of unequal lengths
         raise error(f"{what} is ragged (its rows are not all as long); it must be {must}") from None
-    try:
-        return array.astype(float)
-    except (TypeError, ValueError):
-        raise error(f"{what} holds an array of dtype {array.dtype}; it must be {must}") from None
+    if array.dtype.kind not in NUMBER_KINDS:
+        raise error(f"{what} holds an array of dtype {array.dtype}; it must be {must}")
+    return array.astype(float)

@@ -126,7 +126,13 @@ class Heightfield:
 
 
 def _point_coordinate(value, name: str) -> np.ndarray:
-    return real_array(value, f"depth_at {name}", TargetError, "a number or an array of numbers (mm)")
+    """A point's coordinate as an array; a NaN or infinite one is refused, not taken as off the board."""
+    coordinate = real_array(value, f"depth_at {name}", TargetError, "a number or an array of numbers (mm)")
+    bad = np.flatnonzero(~np.isfinite(coordinate))
+    if bad.size:
+        raise TargetError(f"depth_at {name} is {coordinate.flat[bad[0]]} at index {bad[0]}; every point must be "
+                          "finite (mm)")
+    return coordinate
 
 
 def _check_pixel(pixel) -> None:

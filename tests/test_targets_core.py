@@ -157,3 +157,27 @@ def test_depth_at_refuses_points_that_are_not_numbers():
     """Probe 10, T3 (issue 14): depth_at('a', 'b') let numpy's ValueError out."""
     with pytest.raises(TargetError, match=r"^depth_at x_mm is 'a', a str; it must be a number or an array of "):
         Heightfield.flat(Board(40, 20, 40), 2.0).depth_at("a", "b")
+
+
+@pytest.mark.parametrize("depth, message", [
+    (np.ones((2, 20), bool), "heightfield depth_mm holds an array of dtype bool; it must be a non-empty 2-D array of "
+                             "numbers (mm)"),
+    (np.zeros((2, 20), complex) + 1j, "heightfield depth_mm holds an array of dtype complex128; it must be a non-empty "
+                                      "2-D array of numbers (mm)"),
+    (np.full((2, 20), "1"), "heightfield depth_mm holds an array of dtype <U1; it must be a non-empty 2-D array of "
+                            "numbers (mm)"),
+    (np.ma.masked_array(np.zeros((2, 20)), mask=np.eye(2, 20, dtype=bool)),
+     "heightfield depth_mm is a masked array, whose mask would be dropped; it must be a non-empty 2-D array of "
+     "numbers (mm), the masked cells filled")])
+def test_heightfield_depths_are_held_to_the_npy_readers_dtype_rule(depth, message):
+    """Probe 10, S1 (issue 14): bool, complex, str and masked arrays were taken as depths (True as 1 mm, the
+    imaginary part and the mask dropped), though targets.io.npy refuses them."""
+    with pytest.raises(TargetError) as refused:
+        Heightfield(depth, 2.0, Board(40, 4, 40))
+    assert str(refused.value) == message
+
+
+def test_depth_at_refuses_points_that_are_not_finite():
+    """Probe 10, S1 (issue 14): depth_at(nan, nan) gave 0.0, a NaN point taken as off the board."""
+    with pytest.raises(TargetError, match=r"^depth_at x_mm is nan at index 0; every point must be finite \(mm\)$"):
+        Heightfield.flat(Board(40, 20, 40), 2.0).depth_at(float("nan"), float("nan"))

@@ -9,6 +9,7 @@ import tokenize
 import numpy as np
 
 from robot_model.files import atomic_output
+from robot_model.values import NUMBER_KINDS
 from targets.board import Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
@@ -48,7 +49,7 @@ def read(path, pixel_mm: float, board: Board | None = None) -> Heightfield:
     if not isinstance(depth, np.ndarray):
         depth.close()
         raise TargetError(f"{path} is an .npz archive of arrays; a .npy target must hold one 2-D array of depths (mm)")
-    if depth.dtype.kind not in "iuf":
+    if depth.dtype.kind not in NUMBER_KINDS:   # Heightfield holds an array given to it to the same rule
         raise TargetError(f"{path} holds an array of dtype {depth.dtype}; a .npy target must hold numbers "
                           "(depth in mm)")
     if depth.ndim != 2 or depth.size == 0:
