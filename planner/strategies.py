@@ -40,10 +40,10 @@ in about 0.15 s; see BENCHMARKS.md). The last attempt may start just before the 
 it again, so a stroke ends within about twice the limit."""
 
 FIRST_LOOK_ITERATIONS = 50
-"""IPOPT iterations the inverse net's start gets before the carver's start is tried: on the demo's
-225 strokes (the shipped bundle) 97 % of the solves that converged from it took fewer, and those
-that took more were mostly short strokes it never solved (150 iterations, then Infeasible or
-Maximum_Iterations)."""
+"""IPOPT iterations the inverse net's start gets before it is judged (``solve_from_starts``): on the
+demo's 225 strokes (the shipped bundle) 97 % of the solves that converged from it took fewer, and
+most that took more were short strokes it never solved (150 iterations, then Infeasible or
+Maximum_Iterations); one still feasible at the look goes on from where it stopped."""
 
 BOOLEAN_ANGLE_DEG = 30.0
 BOOLEAN_FEED_MM_S = 20.0
@@ -183,32 +183,47 @@ class LearnedPlanner:
                        for p in self._solve(sub_request(request, run), int(run[0]), clock)]
         return pieces
 
+    def solve_from_starts(self, request: StrokeRequest, constraints, proposed, clock: "_StrokeClock"):
+        """The stroke NLP under ``constraints``, from one start after another until one converges.
+
+        The inverse net's ``proposed`` start is the better one on most strokes, but on some short
+        ones it leads IPOPT astray for its whole budget where the carver's start converges in a
+        dozen iterations. So it gets a first look of FIRST_LOOK_ITERATIONS; if that ends on a
+        feasible point the solve was on its way and goes on from there with the full budget,
+        otherwise the carver's start is tried, and the proposal's full budget comes last. Returns
+        the converged solution, or the last failed one, or None when the clock ran out first.
+        """
+        starts = [(proposed, FIRST_LOOK_ITERATIONS), (None, None), (proposed, None)]
+        solution = None
+        while starts:
+            warm, max_iterations = starts.pop(0)
+            if clock.spent():
+                return None
+            solution = self.problem(request.n_frames, constraints, max_iterations).solve(request, warm_start=warm)
+            clock.last_status = solution.status
+            if solution.success:
+                return solution
+            if max_iterations is not None and not solution.violated:
+                starts = [((solution.tool_angle_deg, solution.depth_mm, solution.feed_mm_s), None), (None, None)]
+        return solution
+
     def _solve(self, request: StrokeRequest, offset: int, clock: "_StrokeClock") -> list:
         """The attempts on one run of frames: as asked, relaxed step by step, then in halves,
         while the stroke's ``clock`` allows."""
-        attempts = _attempts(self.constraints)
         last = None
         proposed = self.warm_start(request)
-        # The inverse net's proposal is the better start on most strokes, but on some short ones it
-        # leads IPOPT astray for its whole budget where the carver's start converges in a dozen
-        # iterations: it gets a first look of FIRST_LOOK_ITERATIONS, and its full budget only
-        # after the carver's start has failed too.
-        starts = ((proposed, FIRST_LOOK_ITERATIONS), (None, None), (proposed, None))
-        for constraints, note in attempts:
-            for warm, max_iterations in starts:
-                problem = self.problem(request.n_frames, constraints, max_iterations)
-                if clock.spent():
-                    status = f" (the last attempt: {clock.last_status})"
-                    return [Piece(offset + np.arange(request.n_frames), request, None,
-                                  f"dropped: the stroke's solver time limit of {self.time_limit_s:g} s ran out{status}")]
-                solution = problem.solve(request, warm_start=warm)
-                clock.last_status = solution.status
-                if solution.success:
-                    planned = PlannedStroke(solution.tool_angle_deg, solution.depth_mm, solution.feed_mm_s,
-                                            solution.predicted, solution.status, solution.solve_time_s,
-                                            solution.iterations)
-                    return [Piece(offset + np.arange(request.n_frames), request, planned, note or "")]
-                last = solution
+        for constraints, note in _attempts(self.constraints):
+            solution = self.solve_from_starts(request, constraints, proposed, clock)
+            if solution is None:
+                status = f" (the last attempt: {clock.last_status})"
+                return [Piece(offset + np.arange(request.n_frames), request, None,
+                              f"dropped: the stroke's solver time limit of {self.time_limit_s:g} s ran out{status}")]
+            if solution.success:
+                planned = PlannedStroke(solution.tool_angle_deg, solution.depth_mm, solution.feed_mm_s,
+                                        solution.predicted, solution.status, solution.solve_time_s,
+                                        solution.iterations)
+                return [Piece(offset + np.arange(request.n_frames), request, planned, note or "")]
+            last = solution
         reason = f"{last.status}; violated: {', '.join(last.violated) or 'none named'}"
         if request.n_frames >= 4:
             half = request.n_frames // 2

@@ -190,26 +190,34 @@ def test_the_inverse_nets_start_gets_a_first_look_then_the_carvers_start_then_it
     from planner.strategies import FIRST_LOOK_ITERATIONS, LearnedPlanner
 
     planner, calls = LearnedPlanner(bundle), []
-    succeed_at = {"call": None}
+    plant = {"succeed_at": None, "feasible_look": False}
 
     class Recording:
         def __init__(self, max_iterations):
             self.max_iterations = max_iterations
 
         def solve(self, stroke, warm_start=None):
-            calls.append(("carver" if warm_start is None else "inverse", self.max_iterations))
-            ok = len(calls) == succeed_at["call"]
+            start = "carver" if warm_start is None else "inverse" if warm_start[0][0] == 31.0 else "look's end"
+            calls.append((start, self.max_iterations))
+            ok = len(calls) == plant["succeed_at"]
+            feasible = plant["feasible_look"] and self.max_iterations is not None
             m = stroke.n_frames
-            return StrokeSolution("Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", ok, np.full(m, 30.0),
-                                  np.full(m, 1.0), np.full(m, 20.0), {"depth_mm": np.full(m, 1.0)})
+            return StrokeSolution("Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", ok, np.full(m, 44.0),
+                                  np.full(m, 1.0), np.full(m, 20.0), {"depth_mm": np.full(m, 1.0)},
+                                  violated=() if ok or feasible else ("no_overcut",))
 
     monkeypatch.setattr(LearnedPlanner, "problem", lambda self, n, constraints=None, max_iterations=None:
                         Recording(max_iterations))
+    monkeypatch.setattr(LearnedPlanner, "warm_start", lambda self, r: tuple(np.full(r.n_frames, v) for v in (31.0, 1.0, 15.0)))
     pieces = planner.plan(request(3))   # too short to split: every attempt is a whole-stroke solve
     one_round = [("inverse", FIRST_LOOK_ITERATIONS), ("carver", None), ("inverse", None)]
     assert calls == one_round * 2      # as asked, then with the classifier margin relaxed
     assert pieces[0].planned is None and pieces[0].note.startswith("dropped")
     calls.clear()
-    succeed_at["call"] = 2              # the carver's start converges: nothing more is tried
+    plant["succeed_at"] = 2             # the carver's start converges: nothing more is tried
     pieces = planner.plan(request(3))
     assert calls == one_round[:2] and pieces[0].planned is not None and not pieces[0].note
+    calls.clear()
+    plant.update(succeed_at=None, feasible_look=True)   # the look ends feasible: it goes on from there
+    planner.plan(request(3))
+    assert calls[:3] == [("inverse", FIRST_LOOK_ITERATIONS), ("look's end", None), ("carver", None)]
