@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from nets.bundle import ModelBundle
+from planner.cli import ranges
 from planner.errors import PlannerError
 from planner.panel import PanelSettings, plan_panel
 from planner.passes import PassSettings
@@ -32,7 +33,8 @@ from planner.reachability import RobotCell
 from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
 from planner.stroke.designer import designer_label_terms
-from robot_model.values import of_type
+from planner.stroke.problem import SOLVERS
+from robot_model.values import of_type, shown
 from targets.board import Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
@@ -143,6 +145,10 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
     of_type(robot, (RobotCell, str, type(None)), "robot", PlannerError,
             "a planner.reachability.RobotCell, a robot's name (str) or None")
     of_type(passes, PassSettings, "passes", PlannerError, "a planner.passes.PassSettings")
+    if workers is not None:   # carve plan's own range, so that the API and the CLI take the same values
+        ranges.WORKERS.check(workers, "workers", PlannerError)
+    if solver not in SOLVERS:   # checked here: only the learned planner reaches the stroke solver
+        raise PlannerError(f"the stroke solver is {shown(solver)}; choose one of {', '.join(SOLVERS)}")
     designer_constraints, designer_costs = designer_label_terms(avoid_labels, want_labels, label_margin, label_weight)
     if (designer_constraints or designer_costs) and planner != "learned":
         raise PlannerError(f"designer labels steer the learned planner; the {planner} planner does not use them")

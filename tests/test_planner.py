@@ -142,3 +142,16 @@ def test_plan_target_object_parameters_must_be_of_their_type(call, message):
     with pytest.raises(CarvingError) as refused:
         call()
     assert str(refused.value) == message
+
+
+@pytest.mark.parametrize("options, message", [
+    (dict(workers=0), "workers is 0; it must be an integer in [1, 256]"),
+    (dict(workers=-1), "workers is -1; it must be an integer in [1, 256]"),
+    (dict(workers=1.5), "workers is 1.5, a float; it must be an integer in [1, 256]"),
+    (dict(solver="snopt"), "the stroke solver is 'snopt'; choose one of ipopt, sqp")])
+def test_plan_target_holds_workers_and_solver_to_the_cli_ranges(options, message):
+    """Probe 10, S5 (issue 14): the Boolean planner returned a plan for workers 0, -1 and 1.5 and solver 'snopt',
+    which carve plan refuses."""
+    with pytest.raises(PlannerError) as refused:
+        plan_target("pattern:flutes", planner="boolean", pixel_mm=4, **options)
+    assert str(refused.value) == message

@@ -9,10 +9,12 @@ fullwidth digits, and ``float`` takes ``nan`` and ``inf``, none of which a user 
 """
 
 import argparse
+import numbers
 import re
 import unicodedata
 
 from planner.plan_fields import UNSEEN_CATEGORIES
+from robot_model.values import a_type, shown
 
 _INTEGER = re.compile(r"[+-]?[0-9]+", re.ASCII)
 _DECIMAL = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?", re.ASCII)
@@ -60,6 +62,23 @@ class number:
         if too_low or value > self.high:   # also a float too large to be finite (1e999 reads as inf)
             raise argparse.ArgumentTypeError(f"{text.strip()} is out of range; it must be {self.wanted}")
         return value
+
+    def check(self, value, what: str, error):
+        """``value``, given in Python rather than typed, held to the same range; ``error`` naming ``what``
+        otherwise (a bool, a str, or a float where an integer is wanted, is refused too).
+
+        >>> WORKERS.check(0, "workers", ValueError)
+        Traceback (most recent call last):
+        ...
+        ValueError: workers is 0; it must be an integer in [1, 256]
+        """
+        kind = numbers.Integral if self.kind is int else numbers.Real
+        if isinstance(value, bool) or not isinstance(value, kind):
+            raise error(f"{what} is {shown(value)}, {a_type(value)}; it must be {self.wanted}")
+        too_low = value <= self.low if self.above else value < self.low
+        if not too_low and value <= self.high:   # false for NaN too
+            return value
+        raise error(f"{what} is {shown(value)}; it must be {self.wanted}")
 
 
 WORKERS = number(int, 1, MAX_WORKERS)
