@@ -136,7 +136,6 @@ def _point_coordinate(value, name: str) -> np.ndarray:
 
 
 def _check_pixel(pixel) -> None:
-    if isinstance(pixel, bool) or not isinstance(pixel, (int, float, np.floating)) or not np.isfinite(pixel) \
-            or not MIN_PIXEL_MM <= pixel <= MAX_PIXEL_MM:
-        raise TargetError(f"pixel size is {pixel!r}; it must be a finite number from {MIN_PIXEL_MM:g} to "
-                          f"{MAX_PIXEL_MM:g} mm")
+    must = f"a finite number from {MIN_PIXEL_MM:g} to {MAX_PIXEL_MM:g} mm"
+    if not MIN_PIXEL_MM <= finite_number(pixel, "pixel size", TargetError, must) <= MAX_PIXEL_MM:
+        raise TargetError(f"pixel size is {pixel!r}; it must be {must}")

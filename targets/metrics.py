@@ -11,6 +11,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from robot_model.values import finite_number
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
 
@@ -162,6 +163,5 @@ def region_rmse_mm(a: Heightfield, b: Heightfield, target: Heightfield,
 
 
 def _check_setting(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) or not math.isfinite(value) \
-            or value < 0:
+    if finite_number(value, name, TargetError, "a finite number >= 0 mm") < 0:
         raise TargetError(f"{name} is {value!r}; it must be a finite number >= 0 mm")

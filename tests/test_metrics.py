@@ -82,7 +82,7 @@ def test_every_board_wide_field_is_kept(row):
 @pytest.mark.parametrize("setting, value", [("region_tolerance_mm", -0.1), ("band_mm", float("nan")),
                                             ("band_mm", True)])
 def test_bad_settings_are_refused_by_name(row, setting, value):
-    with pytest.raises(TargetError, match=f"{setting} is {value!r}; it must be a finite number >= 0 mm"):
+    with pytest.raises(TargetError, match=f"{setting} is {value!r}(, a bool)?; it must be a finite number >= 0 mm"):
         surface_error(*row, **{setting: value})
 
 

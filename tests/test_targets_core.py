@@ -181,3 +181,12 @@ def test_depth_at_refuses_points_that_are_not_finite():
     """Probe 10, S1 (issue 14): depth_at(nan, nan) gave 0.0, a NaN point taken as off the board."""
     with pytest.raises(TargetError, match=r"^depth_at x_mm is nan at index 0; every point must be finite \(mm\)$"):
         Heightfield.flat(Board(40, 20, 40), 2.0).depth_at(float("nan"), float("nan"))
+
+
+def test_numpy_integers_are_taken_where_numpy_floats_are():
+    """Probe 10, M1 (issue 14): a pixel size of np.int64(2) was refused as 'not a finite number from 0.01 to 50 mm'."""
+    board = Board(40, 20, 40)
+    assert Heightfield(np.zeros((10, 20)), np.int64(2), board).pixel_mm == 2.0
+    assert load_target("pattern:flutes", pixel_mm=np.int64(4)).pixel_mm == 4.0
+    flat = Heightfield.flat(board, 2.0)
+    assert surface_error(flat, flat, region_tolerance_mm=np.int64(1), band_mm=np.int64(1)).rmse_mm == 0.0
