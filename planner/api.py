@@ -34,7 +34,7 @@ from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
 from planner.stroke.designer import designer_label_terms
 from planner.stroke.problem import SOLVERS
-from robot_model.values import of_type, shown
+from robot_model.values import name_sequence, of_type, shown
 from targets.board import Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
@@ -149,6 +149,8 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
         ranges.WORKERS.check(workers, "workers", PlannerError)
     if solver not in SOLVERS:   # checked here: only the learned planner reaches the stroke solver
         raise PlannerError(f"the stroke solver is {shown(solver)}; choose one of {', '.join(SOLVERS)}")
+    avoid_labels, want_labels = (name_sequence(labels, what, PlannerError, "label names", ("rough_surface",))
+                                 for labels, what in ((avoid_labels, "avoid_labels"), (want_labels, "want_labels")))
     designer_constraints, designer_costs = designer_label_terms(avoid_labels, want_labels, label_margin, label_weight)
     if (designer_constraints or designer_costs) and planner != "learned":
         raise PlannerError(f"designer labels steer the learned planner; the {planner} planner does not use them")

@@ -120,3 +120,21 @@ def real_array(value, what: str, error, must: str) -> np.ndarray:
     if array.dtype.kind not in NUMBER_KINDS:
         raise error(f"{what} holds an array of dtype {array.dtype}; it must be {must}")
     return array.astype(float)
+
+
+def name_sequence(value, what: str, error, noun: str, example: tuple) -> tuple:
+    """``value``, a tuple, list or other collection of names, as a tuple; ``error`` naming ``what`` for a
+    single str (which iterating would read letter by letter) or a value that is not a collection.
+
+    Examples
+    --------
+    >>> name_sequence(["rough_surface"], "avoid_labels", ValueError, "label names", ("rough_surface",))
+    ('rough_surface',)
+    >>> name_sequence("rough_surface", "avoid_labels", ValueError, "label names", ("rough_surface",))
+    Traceback (most recent call last):
+    ...
+    ValueError: avoid_labels is 'rough_surface', a str; it must be a tuple or list of label names, e.g. ('rough_surface',)
+    """
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__") or not hasattr(value, "__len__"):
+        raise error(f"{what} is {shown(value)}, {a_type(value)}; it must be a tuple or list of {noun}, e.g. {example!r}")
+    return tuple(value)

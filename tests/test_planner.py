@@ -155,3 +155,13 @@ def test_plan_target_holds_workers_and_solver_to_the_cli_ranges(options, message
     with pytest.raises(PlannerError) as refused:
         plan_target("pattern:flutes", planner="boolean", pixel_mm=4, **options)
     assert str(refused.value) == message
+
+
+@pytest.mark.parametrize("option", ["avoid_labels", "want_labels"])
+def test_a_str_of_labels_is_refused_not_read_letter_by_letter(option):
+    """Probe 10, M2 (issue 14): avoid_labels='rough_surface' was read as the labels 'r', 'o', ... and refused as
+    "designer label 'r' is named 2 times"."""
+    with pytest.raises(PlannerError) as refused:
+        plan_target("pattern:flutes", pixel_mm=4, workers=1, **{option: "rough_surface"})
+    assert str(refused.value) == (f"{option} is 'rough_surface', a str; it must be a tuple or list of label names, "
+                                  "e.g. ('rough_surface',)")
