@@ -8,6 +8,9 @@ regular expression that skipped strings before parsing (the earlier check) backt
 unclosed string of escaped quotes, quadratic in its length (an outside probe's 200 kB plan ran
 past two minutes, its 200 MB one past 24 GB of memory).
 
+A UTF-8 byte-order mark before the document (Windows Notepad writes one) is skipped, as RFC 8259 allows
+a parser to and as the project's CSV readers (``utf-8-sig``) skip it.
+
 A key given twice in one object is refused too: Python keeps the last, other readers the first, so
 ``{"depth_mm": 50, "depth_mm": 1}`` would be one plan here and another in the workshop's tools.
 """
@@ -74,10 +77,11 @@ def _refuse_constant(name):
 
 
 def load_json(text: str, what: str, error, allow_nan: bool = False):
-    """``text`` parsed as JSON; ``error`` in one line naming ``what`` for JSON that is invalid, nests
-    deeper than :data:`MAX_JSON_DEPTH`, holds a key twice in one object (naming the key and the
-    object's path), or (unless ``allow_nan``, for a reader that checks every value itself) holds NaN
-    or Infinity, which strict JSON has no word for, or an integer of more than :data:`MAX_INT_DIGITS` digits.
+    """``text`` parsed as JSON, a byte-order mark before it skipped; ``error`` in one line naming ``what``
+    for JSON that is invalid, nests deeper than :data:`MAX_JSON_DEPTH`, holds a key twice in one object
+    (naming the key and the object's path), or (unless ``allow_nan``, for a reader that checks every value
+    itself) holds NaN or Infinity, which strict JSON has no word for, or an integer of more than
+    :data:`MAX_INT_DIGITS` digits.
 
     Examples
     --------
@@ -93,6 +97,7 @@ def load_json(text: str, what: str, error, allow_nan: bool = False):
     ...     print(str(refused).split(";")[0])
     plan has the key 'depth_mm' twice in cuts[0]
     """
+    text = text.removeprefix("\ufeff")
     too_deep = f"{what} nests arrays and objects deeper than {MAX_JSON_DEPTH} levels; no input of the project needs " \
                "more than a few"
     repeated = []   # (the first object that holds a key twice, that key)

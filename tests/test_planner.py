@@ -8,10 +8,10 @@ import pytest
 from nets.default_bundle import load_default_bundle
 from planner.api import plan_target, with_wood_seed
 from planner.errors import PlannerError
-from robot_model.errors import CarvingError
 from planner.evaluate import evaluate_plan
 from planner.panel import PanelSettings, plan_panel
 from planner.plan import Plan
+from robot_model.errors import CarvingError
 from targets.board import Board
 from targets.patterns import pattern
 
@@ -165,3 +165,13 @@ def test_a_str_of_labels_is_refused_not_read_letter_by_letter(option):
         plan_target("pattern:flutes", pixel_mm=4, workers=1, **{option: "rough_surface"})
     assert str(refused.value) == (f"{option} is 'rough_surface', a str; it must be a tuple or list of label names, "
                                   "e.g. ('rough_surface',)")
+
+
+def test_a_plan_saved_with_a_byte_order_mark_loads(tmp_path):
+    """Probe 10, M3 (issue 14): a plan saved by Notepad, a UTF-8 byte-order mark first, was 'not valid JSON'
+    (Python's 'Unexpected UTF-8 BOM'); the dataset and recording CSV readers take the mark, so the JSON readers do."""
+    plan = plan_target("pattern:flutes", planner="boolean", pixel_mm=4, workers=1).plan
+    path = plan.save(tmp_path / "plan.json")
+    marked = tmp_path / "marked.json"
+    marked.write_bytes(b"\xef\xbb\xbf" + path.read_bytes())
+    assert Plan.load(marked).to_dict() == Plan.load(path).to_dict()
