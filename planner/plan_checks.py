@@ -15,7 +15,7 @@ from nets.dataset_extras import GROOVE_WIDTH_PER_TOOL_WIDTH
 from nets.frame_limits import (ARC_OVER_CHORD, GRAIN_CONSISTENCY_DEG, HELD_MM, MAX_FEED_MM_S, MIN_FEED_MM_S,
                                S_BEHIND_CHORD_MM, grain_angle_deg)
 from planner.errors import PlannerError
-from robot_model.gouge import size_in_name
+from robot_model.gouge import misstated_size
 from robot_model.irb1600 import VARIANTS
 
 UNITS = {"length": "mm", "angle": "deg", "time": "s", "force": "N"}
@@ -50,9 +50,6 @@ MAX_PREDICTED_WIDTH_OVER_TOOL = GROOVE_WIDTH_PER_TOOL_WIDTH
 """The widest groove a plan may predict, in widths of its tool: as wide as a dataset may record one
 (``nets.dataset_extras``), since a net predicts within what it was trained on. Torn-out fibres widen a
 groove past the gouge (the workshop's widest, 3.35 times, in pine); five tools is no groove that gouge cut."""
-NAME_DIGITS_REL = 1e-5
-"""How closely a size a tool's name states (written with 6 significant digits, the format spec "g")
-must match the tool's own."""
 MAX_ORIGIN_MM = 10000.0
 """|origin_mm| of a plan's work object, each axis, as the CLI's ``--board-origin-mm``."""
 MAX_PASS_INDEX = 1000
@@ -138,11 +135,8 @@ def check_robot(robot):
 def check_tool_name(tool):
     """A tool named as ``Gouge.sweep9`` or ``Gouge.of_size`` names it (``gouge-9-20``) must be that size:
     the workshop takes a known name for that gouge, and a reader takes the name for what it says."""
-    stated = size_in_name(tool.get("name", ""))
-    if stated is None:
-        return
-    if not all(math.isclose(tool[key], size, rel_tol=NAME_DIGITS_REL) for key, size in zip(("width_mm", "radius_mm"),
-                                                                                           stated)):
+    stated = misstated_size(tool.get("name", ""), tool["width_mm"], tool["radius_mm"])
+    if stated is not None:
         raise PlannerError(f"name in plan tool is {shown(tool['name'])}, a gouge {stated[0]:g} mm wide of radius "
                            f"{stated[1]:g} mm, but the tool's width_mm is {tool['width_mm']!r} and radius_mm "
                            f"{tool['radius_mm']!r}; a tool's name must state its size (or name it otherwise)")

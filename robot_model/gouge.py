@@ -18,18 +18,22 @@ Deeper than the wings the tool is buried: the groove is as wide as the tool, and
 a rectangle of the tool's width above the full segment.
 """
 
+import math
 import re
 from dataclasses import dataclass
 
 import numpy as np
 
 from robot_model.errors import RobotModelError
-from robot_model.values import finite_number
+from robot_model.values import finite_number, of_type, shown
 
 MAX_WIDTH_MM = 100.0
 """Widest gouge accepted (mm): carving gouges are at most about 60 mm wide, so a plan's tool beyond
 this is a mistake of units or of the file, not a tool (and its force limit would overflow)."""
 _G = r"([0-9]+(?:\.[0-9]+)?(?:e[+-][0-9]+)?)"   # a number as the format spec "g" writes it
+NAME_DIGITS_REL = 1e-5
+"""How closely a size a gouge's name states (written with 6 significant digits, the format spec "g")
+must match the gouge's own."""
 #: The names ``sweep9`` and ``of_size`` give, which state the gouge's size: ``gouge-9-W`` and ``gouge-W-rR``.
 SIZED_NAMES = (re.compile(f"gouge-9-{_G}"), re.compile(f"gouge-{_G}-r{_G}"))
 
@@ -69,6 +73,7 @@ class Gouge:
     force_limit_n: float = 250.0
 
     def __post_init__(self):
+        of_type(self.name, str, "gouge name", RobotModelError, "a str, e.g. 'gouge-9-20'")
         for field, must in (("width_mm", "a finite number > 0 mm"), ("radius_mm", "a finite number >= width_mm / 2"),
                             ("bevel_deg", "a finite number in [5, 45] degrees"), ("force_limit_n", "a finite number > 0 N")):
             finite_number(getattr(self, field), f"gouge {field}", RobotModelError, must)
@@ -86,6 +91,11 @@ class Gouge:
             raise RobotModelError(f"gouge bevel_deg is {self.bevel_deg}; it must be in [5, 45] degrees")
         if not np.isfinite(self.force_limit_n) or self.force_limit_n <= 0:
             raise RobotModelError(f"gouge force_limit_n is {self.force_limit_n}; it must be > 0 N")
+        stated = misstated_size(self.name, self.width_mm, self.radius_mm)
+        if stated is not None:
+            raise RobotModelError(f"gouge name is {shown(self.name)}, a gouge {stated[0]:g} mm wide of radius "
+                                  f"{stated[1]:g} mm, but its width_mm is {self.width_mm!r} and radius_mm "
+                                  f"{self.radius_mm!r}; a gouge's name must state its size (or name it otherwise)")
 
     @classmethod
     def of_size(cls, width_mm: float, radius_mm: float, name: str | None = None, **overrides) -> "Gouge":
@@ -158,6 +168,22 @@ def size_in_name(name: str) -> tuple | None:
     if sweep:
         return float(sweep[1]), float(sweep[1]) / 2
     return (float(sized[1]), float(sized[2])) if sized else None
+
+
+def misstated_size(name: str, width_mm, radius_mm) -> tuple | None:
+    """The ``(width_mm, radius_mm)`` that ``name`` states where they are not the gouge's own (within
+    :data:`NAME_DIGITS_REL`), else None: the rule of `Gouge` and of the plan reader alike.
+
+    Examples
+    --------
+    >>> misstated_size("gouge-9-30", 20.0, 10.0), misstated_size("gouge-9-20", 20.0, 10.0), misstated_size("g", 1, 9)
+    ((30.0, 15.0), None, None)
+    """
+    stated = size_in_name(name)
+    if stated is None or all(math.isclose(own, size, rel_tol=NAME_DIGITS_REL)
+                             for own, size in zip((width_mm, radius_mm), stated)):
+        return None
+    return stated
 
 
 DEFAULT_GOUGE = Gouge()

@@ -21,7 +21,7 @@ import pinocchio as pin
 
 from robot_model.errors import RobotModelError
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
-from robot_model.values import finite_number, number_vector
+from robot_model.values import finite_number, number_vector, of_type
 
 
 @dataclass(frozen=True)
@@ -59,6 +59,7 @@ class GougeTool:
     cog_mm: tuple = (0.0, 0.0, 70.0)
 
     def __post_init__(self):
+        of_type(self.gouge, Gouge, "tool gouge", RobotModelError, "a robot_model.Gouge")
         for name in ("tcp_offset_mm", "cog_mm"):
             number_vector(getattr(self, name), f"tool {name}", RobotModelError, 3, "3 finite numbers (mm)")
         finite_number(self.roll_deg, "tool roll_deg", RobotModelError, "a finite number (degrees)")

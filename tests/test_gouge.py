@@ -78,3 +78,15 @@ def test_gouge_numbers_must_be_real_numbers(field, value, shown):
     """Probe 10, T1 and S2 (issue 14): numpy's TypeError came out of Gouge(width_mm='20'); True was a 1 mm gouge."""
     with pytest.raises(RobotModelError, match=f"^gouge {field} is {re.escape(shown)}; it must be "):
         Gouge(**{field: value, **({"radius_mm": 10.0} if field == "width_mm" else {})})
+
+
+@pytest.mark.parametrize("name, message", [
+    ("gouge-9-30", "gouge name is 'gouge-9-30', a gouge 30 mm wide of radius 15 mm, but its width_mm is 20.0 and "
+                   "radius_mm 10.0; a gouge's name must state its size (or name it otherwise)"),
+    (None, "gouge name is None, a NoneType; it must be a str, e.g. 'gouge-9-20'")])
+def test_gouge_names_are_held_to_the_plan_readers_rule(name, message):
+    """Probe 10, S4 (issue 14): Gouge(name='gouge-9-30') 20 mm wide was taken, though carve evaluate refuses that
+    tool in a plan; a name of None too."""
+    with pytest.raises(RobotModelError) as refused:
+        Gouge(name=name)
+    assert str(refused.value) == message

@@ -296,3 +296,9 @@ def test_array_shapes_and_contents_are_checked_where_given():
         with pytest.raises(RobotModelError) as refused:
             call()
         assert str(refused.value) == message
+
+
+def test_a_tool_needs_a_gouge():
+    """Probe 10, S4 (issue 14): GougeTool(gouge=None) was taken, a tool without a blade."""
+    with pytest.raises(RobotModelError, match=r"^tool gouge is None, a NoneType; it must be a robot_model.Gouge$"):
+        GougeTool(gouge=None)
