@@ -25,7 +25,7 @@ from robot_model.errors import RobotModelError
 from robot_model.irb1600 import JOINT_NAMES, SHOULDER_M, WRIST_TO_FLANGE_M, Robot
 from robot_model.tolerances import TOLERANCES
 from robot_model.tool import GougeTool
-from robot_model.values import of_type, real_array
+from robot_model.values import finite_number, of_type, real_array, whole_number
 from robot_model.workobject import BoardFrames, WorkObject
 
 JOINT_MARGIN_DEG = 2.0
@@ -108,6 +108,14 @@ class InverseKinematics:
 
     def __init__(self, robot: Robot, tool: GougeTool = GougeTool(), max_iterations: int = 100,
                  damping: float = 1e-10, max_step_rad: float = 0.3):
+        of_type(robot, Robot, "robot", RobotModelError, "a robot_model.Robot (Robot.load(name) makes one)")
+        of_type(tool, GougeTool, "tool", RobotModelError, "a robot_model.GougeTool")
+        steps = "a whole number >= 0 (Newton steps per seed)"
+        if whole_number(max_iterations, "max_iterations", RobotModelError, steps) < 0:
+            raise RobotModelError(f"max_iterations is {max_iterations!r}; it must be {steps}")
+        for name, value in (("damping", damping), ("max_step_rad", max_step_rad)):
+            if finite_number(value, name, RobotModelError, "a finite number > 0") <= 0:
+                raise RobotModelError(f"{name} is {value!r}; it must be a finite number > 0")
         self.robot = robot
         self.tool = tool
         self.max_iterations = max_iterations
@@ -306,6 +314,9 @@ def check_joint_path(robot: Robot, q_rad, *, margin_deg: float = JOINT_MARGIN_DE
     q_deg = np.degrees(np.atleast_2d(real_array(q_rad, "q_rad", RobotModelError, must)))
     if q_deg.ndim != 2 or q_deg.shape[1] != 6:
         raise RobotModelError(f"q_rad has shape {np.shape(q_rad)}; it must have {must}")
+    if solved is not None and np.shape(solved) != (len(q_deg),):
+        raise RobotModelError(f"solved has shape {np.shape(solved)} for {len(q_deg)} frames; it must have shape "
+                              f"({len(q_deg)},), one flag per frame")
     solved = np.ones(len(q_deg), bool) if solved is None else np.asarray(solved, bool)
     limits = np.asarray(robot.variant.position_limits_deg, dtype=float)
     manipulability = np.full(len(q_deg), np.nan)

@@ -56,6 +56,20 @@ def finite_number(value, what: str, error, must: str = "a finite number") -> flo
     return number
 
 
+def whole_number(value, what: str, error, must: str) -> int:
+    """``value`` as an int; ``error`` naming ``what``, the type and the value for a bool or a value that is
+    not a whole number (a float, a str). The caller checks the range.
+
+    >>> whole_number(1.5, "max_iterations", ValueError, "a whole number >= 0")
+    Traceback (most recent call last):
+    ...
+    ValueError: max_iterations is 1.5, a float; it must be a whole number >= 0
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise error(f"{what} is {shown(value)}, {a_type(value)}; it must be {must}")
+    return int(value)
+
+
 def number_vector(value, what: str, error, length: int, must: str) -> tuple:
     """``value``, a sequence of ``length`` finite real numbers, as a tuple of floats; ``error`` naming
     ``what`` and the value otherwise (a str, a wrong length, an entry that is not a number).

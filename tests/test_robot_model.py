@@ -302,3 +302,21 @@ def test_a_tool_needs_a_gouge():
     """Probe 10, S4 (issue 14): GougeTool(gouge=None) was taken, a tool without a blade."""
     with pytest.raises(RobotModelError, match=r"^tool gouge is None, a NoneType; it must be a robot_model.Gouge$"):
         GougeTool(gouge=None)
+
+
+def test_solver_settings_and_solved_flags_are_checked():
+    """Probe 10, S6 (issue 14): max_iterations=-1 was taken, and a `solved` of 1 entry for 3 frames left
+    frames 1 and 2 unchecked without a word."""
+    robot = Robot.load("irb1600-10-1.45")
+    calls = {
+        "max_iterations is -1; it must be a whole number >= 0 (Newton steps per seed)":
+            lambda: InverseKinematics(robot, max_iterations=-1),
+        "max_iterations is 1.5, a float; it must be a whole number >= 0 (Newton steps per seed)":
+            lambda: InverseKinematics(robot, max_iterations=1.5),
+        "damping is -1.0; it must be a finite number > 0": lambda: InverseKinematics(robot, damping=-1.0),
+        "solved has shape (1,) for 3 frames; it must have shape (3,), one flag per frame":
+            lambda: check_joint_path(robot, np.zeros((3, 6)), solved=[True])}
+    for message, call in calls.items():
+        with pytest.raises(RobotModelError) as refused:
+            call()
+        assert str(refused.value) == message
