@@ -31,6 +31,9 @@ MAX_WIDTH_MM = 100.0
 """Widest gouge accepted (mm): carving gouges are at most about 60 mm wide, so a plan's tool beyond
 this is a mistake of units or of the file, not a tool (and its force limit would overflow)."""
 _G = r"([0-9]+(?:\.[0-9]+)?(?:e[+-][0-9]+)?)"   # a number as the format spec "g" writes it
+MIN_WIDTH_MM = 1.0
+"""Narrowest gouge accepted (mm): carving gouges and veiners start at about 1 mm wide, so a narrower
+one is a width given in metres (0.02 for 20 mm), not a tool."""
 NAME_DIGITS_REL = 1e-5
 """How closely a size a gouge's name states (written with 6 significant digits, the format spec "g")
 must match the gouge's own."""
@@ -74,11 +77,12 @@ class Gouge:
 
     def __post_init__(self):
         of_type(self.name, str, "gouge name", RobotModelError, "a str, e.g. 'gouge-9-20'")
-        for field, must in (("width_mm", "a finite number > 0 mm"), ("radius_mm", "a finite number >= width_mm / 2"),
+        for field, must in (("width_mm", f"a finite number >= {MIN_WIDTH_MM:g} mm"), ("radius_mm", "a finite number >= width_mm / 2"),
                             ("bevel_deg", "a finite number in [5, 45] degrees"), ("force_limit_n", "a finite number > 0 N")):
             finite_number(getattr(self, field), f"gouge {field}", RobotModelError, must)
-        if self.width_mm <= 0:
-            raise RobotModelError(f"gouge width_mm is {self.width_mm}; it must be > 0 mm")
+        if self.width_mm < MIN_WIDTH_MM:
+            raise RobotModelError(f"gouge width_mm is {self.width_mm}; it must be >= {MIN_WIDTH_MM:g} mm, as wide as "
+                                  "the narrowest carving gouge (a width in metres?)")
         if self.width_mm > MAX_WIDTH_MM:
             raise RobotModelError(f"gouge width_mm is {self.width_mm}; it must be <= {MAX_WIDTH_MM:g} mm, wider "
                                   "than any carving gouge")

@@ -23,6 +23,11 @@ from robot_model.errors import RobotModelError
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
 from robot_model.values import finite_number, number_vector, of_type
 
+MAX_MASS_KG = 10.0
+"""Heaviest tool accepted (kg): the IRB 1600-10's rated payload, 10 kg, tool included (ABB's IRB 1600
+data sheet, docs/robot.md [DS]; the 6 kg variant's own limit is checked where RAPID is written,
+``planner.rapid.payload``). A heavier tool is a mass in grams (1200 for 1.2 kg)."""
+
 
 @dataclass(frozen=True)
 class GougeTool:
@@ -63,8 +68,10 @@ class GougeTool:
         for name in ("tcp_offset_mm", "cog_mm"):
             number_vector(getattr(self, name), f"tool {name}", RobotModelError, 3, "3 finite numbers (mm)")
         finite_number(self.roll_deg, "tool roll_deg", RobotModelError, "a finite number (degrees)")
-        if finite_number(self.mass_kg, "tool mass_kg", RobotModelError, "a finite number > 0 kg") <= 0:
-            raise RobotModelError(f"tool mass_kg is {self.mass_kg!r}; it must be > 0 kg")
+        heaviest = f"<= {MAX_MASS_KG:g} kg, the IRB 1600-10's rated payload"
+        if not 0 < finite_number(self.mass_kg, "tool mass_kg", RobotModelError, f"a finite number > 0 and {heaviest}") \
+                <= MAX_MASS_KG:
+            raise RobotModelError(f"tool mass_kg is {self.mass_kg!r}; it must be > 0 and {heaviest} (a mass in grams?)")
 
     def flange_to_tcp(self) -> pin.SE3:
         """Pose of the TCP frame in the flange frame ``tool0`` (metres)."""

@@ -55,10 +55,12 @@ class Board:
     wood_seed: int | None = None
 
     def __post_init__(self):
-        for name, high in (("length_mm", MAX_BOARD_MM), ("width_mm", MAX_BOARD_MM), ("thickness_mm", MAX_THICKNESS_MM)):
-            must = f"a finite number > 0 and <= {high:g} mm"
+        floor = f" (a cut leaves {BOARD_FLOOR_MM:g} mm of board under it)"
+        for name, low, high, why in (("length_mm", 0.0, MAX_BOARD_MM, ""), ("width_mm", 0.0, MAX_BOARD_MM, ""),
+                                     ("thickness_mm", BOARD_FLOOR_MM, MAX_THICKNESS_MM, floor)):
+            must = f"a finite number > {low:g} and <= {high:g} mm{why}"
             value = finite_number(getattr(self, name), f"board {name}", TargetError, must)
-            if not 0 < value <= high:
+            if not low < value <= high:
                 raise TargetError(f"board {name} is {getattr(self, name)!r}; it must be {must}")
         within = "a finite angle within one turn, -360 to 360 deg"
         if abs(finite_number(self.grain_direction_deg, "board grain_direction_deg", TargetError, within)) > 360.0:

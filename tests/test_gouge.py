@@ -60,7 +60,7 @@ def test_sweep9_scales_the_force_limit_with_width_squared():
 
 
 @pytest.mark.parametrize("fields, message", [
-    (dict(width_mm=0.0), "width_mm is 0.0; it must be > 0 mm"),
+    (dict(width_mm=0.0), "width_mm is 0.0; it must be >= 1 mm"),
     (dict(radius_mm=5.0), "radius_mm is 5.0; it must be >= width_mm / 2 = 10.0 mm"),
     (dict(bevel_deg=60.0), "bevel_deg is 60.0; it must be in [5, 45] degrees"),
     (dict(force_limit_n=float("nan")), "force_limit_n is nan"),
@@ -90,3 +90,10 @@ def test_gouge_names_are_held_to_the_plan_readers_rule(name, message):
     with pytest.raises(RobotModelError) as refused:
         Gouge(name=name)
     assert str(refused.value) == message
+
+
+def test_a_gouge_narrower_than_1_mm_is_refused_as_a_unit_mix_up():
+    """Probe 10, S3 (issue 14): Gouge(width_mm=0.02, radius_mm=0.01), a 20 mm gouge in metres, was taken."""
+    with pytest.raises(RobotModelError, match=r"^gouge width_mm is 0.02; it must be >= 1 mm, as wide as the "
+                                              r"narrowest carving gouge \(a width in metres\?\)$"):
+        Gouge(name="g", width_mm=0.02, radius_mm=0.01)

@@ -242,9 +242,11 @@ def test_a_tool_load_the_arm_cannot_carry_or_no_load_at_all_is_refused_once(load
 def test_a_tool_at_its_rated_payload_passes_and_the_writer_refuses_a_heavier_one(tmp_path):
     text = edited(TOOLDATA, TOOLDATA.replace("[1.2, [0, 0, 70]", "[10, [0, 0, 70]"))
     assert report_on(text, tmp_path).is_success()
-    with pytest.raises(PlannerError, match=r"^tool: the load's mass is 10\.5 kg, over the 10 kg rated payload of an "
-                                           r"irb1600-10-1\.45 \(ABB's product specification\)$"):
-        rapid_program(PLAN, "probe", tool=GougeTool(mass_kg=10.5))
+    # A tool over the IRB 1600-10's 10 kg is refused as it is made (robot_model.tool.MAX_MASS_KG, probe 10);
+    # the writer holds the 6 kg variant to its own payload.
+    with pytest.raises(PlannerError, match=r"^tool: the load's mass is 7 kg, over the 6 kg rated payload of an "
+                                           r"irb1600-6-1\.2 \(ABB's product specification\)$"):
+        rapid_program(PLAN, "probe", robot="irb1600-6-1.2", tool=GougeTool(mass_kg=7.0))
 
 
 def test_every_robot_variant_has_its_rated_payload():

@@ -247,7 +247,8 @@ def test_many_flange_poses_at_once_match_the_product_of_transforms(name):
 
 @pytest.mark.parametrize("make, message", [
     (lambda: GougeTool(roll_deg="0"), "tool roll_deg is '0', a str; it must be a finite number (degrees)"),
-    (lambda: GougeTool(mass_kg=True), "tool mass_kg is True, a bool; it must be a finite number > 0 kg"),
+    (lambda: GougeTool(mass_kg=True), "tool mass_kg is True, a bool; it must be a finite number > 0 and "
+     "<= 10 kg, the IRB 1600-10's rated payload"),
     (lambda: GougeTool(tcp_offset_mm="0,0,210"), "tool tcp_offset_mm is '0,0,210', a str; it must be 3 finite numbers (mm)"),
     (lambda: GougeTool(cog_mm=(0, None, 70)), "tool cog_mm[1] is None, a NoneType; it must be 3 finite numbers (mm)"),
     (lambda: WorkObject(yaw_deg="90"), "work object yaw_deg is '90', a str; it must be a finite number (degrees)"),
@@ -320,3 +321,10 @@ def test_solver_settings_and_solved_flags_are_checked():
         with pytest.raises(RobotModelError) as refused:
             call()
         assert str(refused.value) == message
+
+
+def test_a_tool_heavier_than_the_largest_rated_payload_is_refused():
+    """Probe 10, S3 (issue 14): GougeTool(mass_kg=1200), 1.2 kg in grams, was taken."""
+    with pytest.raises(RobotModelError, match=r"^tool mass_kg is 1200; it must be > 0 and <= 10 kg, the IRB "
+                                              r"1600-10's rated payload \(a mass in grams\?\)$"):
+        GougeTool(mass_kg=1200)

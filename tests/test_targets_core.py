@@ -75,10 +75,10 @@ def test_pixel_layout_follows_contract_3():
 
 
 def test_boards_refuse_impossible_sizes_and_fold_the_grain():
-    with pytest.raises(TargetError, match="board thickness_mm is 0; it must be a finite number > 0 and <= 1000 mm"):
+    with pytest.raises(TargetError, match="board thickness_mm is 0; it must be a finite number > 2 and <= 1000 mm"):
         Board(300, 200, 0)
     # No board a plan could not be read back with (a PNG's text fields once made a 5000 mm thick one).
-    with pytest.raises(TargetError, match="board thickness_mm is 5000; it must be a finite number > 0 and <= 1000 mm"):
+    with pytest.raises(TargetError, match="board thickness_mm is 5000; it must be a finite number > 2 and <= 1000 mm"):
         Board(300, 200, 5000)
     with pytest.raises(TargetError, match=r"board grain_direction_deg is 1e\+300; it must be a finite angle within one"):
         Board(grain_direction_deg=1e300)
@@ -190,3 +190,11 @@ def test_numpy_integers_are_taken_where_numpy_floats_are():
     assert load_target("pattern:flutes", pixel_mm=np.int64(4)).pixel_mm == 4.0
     flat = Heightfield.flat(board, 2.0)
     assert surface_error(flat, flat, region_tolerance_mm=np.int64(1), band_mm=np.int64(1)).rmse_mm == 0.0
+
+
+def test_a_board_no_thicker_than_the_floor_is_refused_where_it_is_made():
+    """Probe 10, S3 (issue 14): Board(300, 200, 1.0) was taken, and refused only where a heightfield was made
+    ('may be at most -1 mm deep')."""
+    with pytest.raises(TargetError, match=r"^board thickness_mm is 1.0; it must be a finite number > 2 and <= 1000 mm "
+                                          r"\(a cut leaves 2 mm of board under it\)$"):
+        Board(300, 200, 1.0)
