@@ -153,3 +153,11 @@ def test_plan_refuses_bad_input_in_one_line(tmp_path):
     assert done.returncode != 0 and done.stderr.count("\n") == 1 and "pattern 'spiral' is unknown" in done.stderr
     done = carve("evaluate", tmp_path / "missing.json", "--target", "pattern:flutes")
     assert done.returncode != 0 and "does not exist" in done.stderr
+
+
+def test_workshop_refuses_an_output_that_is_not_csv(tmp_path):
+    """Probe 10, S7 (issue 14): carve workshop --out ws.json wrote CSV into a .json file and exited 0."""
+    done = carve("workshop", "--session", "human", "--cuts", "2", "--frames", "4", "--out", tmp_path / "ws.json")
+    assert done.returncode != 0 and done.stderr.count("\n") == 1 and not (tmp_path / "ws.json").exists()
+    assert done.stderr == (f"carve workshop: --out {tmp_path / 'ws.json'} ends in .json; a cut dataset is written as "
+                           "CSV (contract 1): give a file ending in .csv\n")

@@ -1,5 +1,7 @@
 """``carve workshop``: a simulated recording session, written as a cut dataset."""
 
+from pathlib import Path
+
 import numpy as np
 
 from nets.dataset import CutDataset, load_dataset, save_dataset
@@ -48,6 +50,10 @@ def add_parser(commands):
 
 
 def run(args):
+    suffix = Path(args.out).suffix
+    if suffix.lower() != ".csv":   # carve target picks its format by the suffix; a dataset has one format
+        raise NetsError(f"--out {args.out} ends in {suffix or 'no suffix'}; a cut dataset is written as CSV "
+                        "(contract 1): give a file ending in .csv")
     if args.human and args.session != "robot":
         raise NetsError(f"--human is only used by the robot session, not by {args.session!r}")
     cuts = DEFAULT_CUTS[args.session] if args.cuts is None else args.cuts
