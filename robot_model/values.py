@@ -70,9 +70,9 @@ def whole_number(value, what: str, error, must: str) -> int:
     return int(value)
 
 
-def number_vector(value, what: str, error, length: int, must: str) -> tuple:
-    """``value``, a sequence of ``length`` finite real numbers, as a tuple of floats; ``error`` naming
-    ``what`` and the value otherwise (a str, a wrong length, an entry that is not a number).
+def number_vector(value, what: str, error, length: int | None, must: str) -> tuple:
+    """``value``, a sequence of ``length`` finite real numbers (None: one or more), as a tuple of floats;
+    ``error`` naming ``what`` and the value otherwise (a str, a wrong length, an entry that is not a number).
 
     Examples
     --------
@@ -86,7 +86,7 @@ def number_vector(value, what: str, error, length: int, must: str) -> tuple:
     if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or not hasattr(value, "__iter__"):
         raise error(f"{what} is {shown(value)}, {a_type(value)}; it must be {must}")
     entries = list(value) if np.ndim(value) <= 1 else None
-    if entries is None or len(entries) != length:
+    if entries is None or (len(entries) != length if length is not None else not entries):
         raise error(f"{what} is {shown(value)}; it must be {must}")
     return tuple(finite_number(entry, f"{what}[{k}]", error, must) for k, entry in enumerate(entries))
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robot_model.gouge import Gouge
+from robot_model.values import real_array
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
 
@@ -49,7 +50,8 @@ class Stroke:
     name: str = "stroke"
 
     def __post_init__(self):
-        arrays = [np.atleast_1d(np.asarray(getattr(self, k), dtype=float)) for k in ("x_mm", "y_mm", "depth_mm", "width_mm")]
+        arrays = [np.atleast_1d(real_array(getattr(self, k), f"stroke {k}", TargetError, "a number or an array of "
+                                           "numbers (mm)")) for k in ("x_mm", "y_mm", "depth_mm", "width_mm")]
         n = arrays[0].shape[0]
         if n < 2 or any(a.shape != (n,) for a in arrays):
             raise TargetError(f"stroke {self.name!r} needs at least 2 frames with x, y, depth and width each of the "

@@ -29,6 +29,7 @@ import numpy as np
 from scipy import ndimage
 
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
+from robot_model.values import finite_number, number_vector, whole_number
 from targets.carving import carve
 from targets.errors import TargetError
 from targets.form_strokes import form_layouts
@@ -88,15 +89,19 @@ class LayoutSettings:
     form_margin_share: float = 0.3
 
     def __post_init__(self):
-        if not np.isfinite(self.form_margin_mm) or self.form_margin_mm < 0:
+        if finite_number(self.form_margin_mm, "layout form_margin_mm", TargetError, "a finite number >= 0") < 0:
             raise TargetError(f"layout form_margin_mm is {self.form_margin_mm!r}; it must be a finite number >= 0")
-        if not 0 <= self.form_margin_share < 1:
+        if not 0 <= finite_number(self.form_margin_share, "layout form_margin_share", TargetError, ">= 0 and < 1") < 1:
             raise TargetError(f"layout form_margin_share is {self.form_margin_share!r}; it must be >= 0 and < 1")
         for name in ("max_cut_mm", "stepover_ratio", "frame_spacing_mm", "tolerance_mm", "min_cut_mm"):
             value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0:
+            if finite_number(value, f"layout {name}", TargetError, "a finite number > 0") <= 0:
                 raise TargetError(f"layout {name} is {value!r}; it must be a finite number > 0")
-        if not 1 <= self.max_passes:
+        for name in ("min_stroke_mm", "sparse_overcut_mm"):
+            finite_number(getattr(self, name), f"layout {name}", TargetError, "a finite number (mm)")
+        number_vector(self.directions_deg, "layout directions_deg", TargetError, None,
+                      "a tuple of one or more finite angles (degrees)")
+        if whole_number(self.max_passes, "layout max_passes", TargetError, "a whole number >= 1") < 1:
             raise TargetError(f"layout max_passes is {self.max_passes}; it must be >= 1")
 
 

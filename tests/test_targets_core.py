@@ -6,9 +6,11 @@ import numpy as np
 import pytest
 
 from targets.board import Board
+from targets.carving import Stroke
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
 from targets.io import load_target, save_target
+from targets.layout import LayoutSettings
 from targets.metrics import surface_error
 from targets.patterns import PATTERNS, pattern
 
@@ -198,3 +200,17 @@ def test_a_board_no_thicker_than_the_floor_is_refused_where_it_is_made():
     with pytest.raises(TargetError, match=r"^board thickness_mm is 1.0; it must be a finite number > 2 and <= 1000 mm "
                                           r"\(a cut leaves 2 mm of board under it\)$"):
         Board(300, 200, 1.0)
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: LayoutSettings(max_cut_mm="2.5"), "layout max_cut_mm is '2.5', a str; it must be a finite number > 0"),
+    (lambda: LayoutSettings(form_margin_share=None),
+     "layout form_margin_share is None, a NoneType; it must be >= 0 and < 1"),
+    (lambda: LayoutSettings(max_passes=2.5), "layout max_passes is 2.5, a float; it must be a whole number >= 1"),
+    (lambda: Stroke("a", [0, 1], 1, 1), "stroke x_mm is 'a', a str; it must be a number or an array of numbers (mm)")])
+def test_layout_and_stroke_numbers_must_be_numbers(make, message):
+    """Probe 10, T1 (issue 14), the other dataclasses of targets/ that take numbers: numpy's TypeError or
+    ValueError came out of these."""
+    with pytest.raises(TargetError) as refused:
+        make()
+    assert str(refused.value) == message
