@@ -17,6 +17,7 @@ from nets.frame_limits import (ARC_OVER_CHORD, GRAIN_CONSISTENCY_DEG, HELD_MM, M
 from planner.errors import PlannerError
 from robot_model.gouge import misstated_size
 from robot_model.irb1600 import VARIANTS
+from robot_model.workobject import MAX_ORIGIN_MM
 
 UNITS = {"length": "mm", "angle": "deg", "time": "s", "force": "N"}
 """Contract 2's units, the only ones a plan is read in."""
@@ -50,8 +51,6 @@ MAX_PREDICTED_WIDTH_OVER_TOOL = GROOVE_WIDTH_PER_TOOL_WIDTH
 """The widest groove a plan may predict, in widths of its tool: as wide as a dataset may record one
 (``nets.dataset_extras``), since a net predicts within what it was trained on. Torn-out fibres widen a
 groove past the gouge (the workshop's widest, 3.35 times, in pine); five tools is no groove that gouge cut."""
-MAX_ORIGIN_MM = 10000.0
-"""|origin_mm| of a plan's work object, each axis, as the CLI's ``--board-origin-mm``."""
 MAX_PASS_INDEX = 1000
 """The highest ``pass`` a cut may be of. A pass takes one layer off the board: the thickest board a plan may
 hold (1000 mm, ``targets.board.MAX_THICKNESS_MM``) in layers of 1 mm, twenty-five times finer than the

@@ -24,6 +24,10 @@ import pinocchio as pin
 from robot_model.errors import RobotModelError
 from robot_model.values import finite_number, number_vector, real_array
 
+MAX_ORIGIN_MM = 10000.0
+"""|origin_mm| of a work object, each axis (mm): 10 m from the robot's base is past any cell it stands in
+(the IRB 1600 reaches 1.45 m), so a farther one is a unit mix-up. A plan's work object and the CLI's
+``--board-origin-mm`` are held to it too."""
 _FIELDS = ("x_mm", "y_mm", "heading_deg", "tool_angle_deg", "depth_mm")
 
 
@@ -57,7 +61,11 @@ class WorkObject:
     yaw_deg: float = 90.0
 
     def __post_init__(self):
-        number_vector(self.origin_mm, "work object origin_mm", RobotModelError, 3, "3 finite numbers (mm)")
+        origin = number_vector(self.origin_mm, "work object origin_mm", RobotModelError, 3, "3 finite numbers (mm)")
+        for k, value in enumerate(origin):
+            if abs(value) > MAX_ORIGIN_MM:
+                raise RobotModelError(f"work object origin_mm[{k}] is {value!r}; it must be a number in "
+                                      f"[{-MAX_ORIGIN_MM:g}, {MAX_ORIGIN_MM:g}] mm (as a plan's and --board-origin-mm)")
         finite_number(self.yaw_deg, "work object yaw_deg", RobotModelError, "a finite number (degrees)")
 
     def pose(self) -> pin.SE3:

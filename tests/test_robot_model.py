@@ -328,3 +328,11 @@ def test_a_tool_heavier_than_the_largest_rated_payload_is_refused():
     with pytest.raises(RobotModelError, match=r"^tool mass_kg is 1200; it must be > 0 and <= 10 kg, the IRB "
                                               r"1600-10's rated payload \(a mass in grams\?\)$"):
         GougeTool(mass_kg=1200)
+
+
+def test_a_work_object_out_of_any_cell_is_refused():
+    """Probe 10, S3 (issue 14): WorkObject(origin_mm=(1e9, 0, 0)), 1000 km from the robot, was taken; a plan
+    holding it is refused (planner.plan_checks), and now the work object is, by the same bound."""
+    with pytest.raises(RobotModelError, match=r"^work object origin_mm\[0\] is 1000000000.0; it must be a number in "
+                                              r"\[-10000, 10000\] mm \(as a plan's and --board-origin-mm\)$"):
+        WorkObject(origin_mm=(1e9, 0, 0))
