@@ -77,15 +77,17 @@ class Gouge:
 
     def __post_init__(self):
         of_type(self.name, str, "gouge name", RobotModelError, "a str, e.g. 'gouge-9-20'")
-        for field, must in (("width_mm", f"a finite number >= {MIN_WIDTH_MM:g} mm"), ("radius_mm", "a finite number >= width_mm / 2"),
-                            ("bevel_deg", "a finite number in [5, 45] degrees"), ("force_limit_n", "a finite number > 0 N")):
-            finite_number(getattr(self, field), f"gouge {field}", RobotModelError, must)
+        # The width first: the force limit of_size derives from it is only as sound as the width.
+        finite_number(self.width_mm, "gouge width_mm", RobotModelError, f"a finite number >= {MIN_WIDTH_MM:g} mm")
         if self.width_mm < MIN_WIDTH_MM:
             raise RobotModelError(f"gouge width_mm is {self.width_mm}; it must be >= {MIN_WIDTH_MM:g} mm, as wide as "
                                   "the narrowest carving gouge (a width in metres?)")
         if self.width_mm > MAX_WIDTH_MM:
             raise RobotModelError(f"gouge width_mm is {self.width_mm}; it must be <= {MAX_WIDTH_MM:g} mm, wider "
                                   "than any carving gouge")
+        for field, must in (("radius_mm", "a finite number >= width_mm / 2"),
+                            ("bevel_deg", "a finite number in [5, 45] degrees"), ("force_limit_n", "a finite number > 0 N")):
+            finite_number(getattr(self, field), f"gouge {field}", RobotModelError, must)
         if not np.isfinite(self.radius_mm) or self.radius_mm < self.width_mm / 2:
             raise RobotModelError(
                 f"gouge radius_mm is {self.radius_mm}; it must be >= width_mm / 2 = "
