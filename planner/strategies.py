@@ -31,8 +31,11 @@ from planner.stroke.designer import check_designer_terms
 from planner.stroke.problem import SOLVERS
 from robot_model.gouge import DEFAULT_GOUGE
 
-FRAME_BUCKETS = (8, 16, 24, 32, 48, 64)
-"""Problem sizes: a stroke is solved by the smallest problem that holds it (padding is masked)."""
+FRAME_BUCKETS = (4, 8, 12, 16, 24, 32, 48, 64)
+"""Problem sizes: a stroke is solved by the smallest problem that holds it (padding is masked, but
+its frames are still evaluated). 4 and 12 because most strokes of a panel at 5 mm frames are 3 to
+13 frames long: on the demo's 225 strokes they cut IPOPT's time to 0.80-0.86 of (8, 16, ...) with
+every objective within 1 % (bench/bench_stroke_starts.py's strokes, 2026-12-25)."""
 
 STROKE_TIME_LIMIT_S = 30.0
 """Seconds one stroke may spend in the solver, all its attempts together (a 40-frame stroke solves

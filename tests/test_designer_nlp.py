@@ -229,7 +229,7 @@ def test_a_stroke_that_cannot_keep_to_the_label_is_relaxed_and_says_so(offset_de
 def test_the_learned_planner_builds_one_problem_per_size_for_the_designer_terms(even_bundle):
     bundle = even_bundle
     planner = LearnedPlanner(bundle, constraints=margin())
-    first, second = planner.plan(request(16, grain=150.0)), planner.plan(request(10, grain=150.0))
+    first, second = planner.plan(request(16, grain=150.0)), planner.plan(request(14, grain=150.0))
     assert all(p.note == "" for p in first + second)
     # one size, one set of terms (a problem per IPOPT budget: the first look and the full one)
     assert {key[:2] for key in planner._problems} == {(16, planner.constraints)}
