@@ -225,8 +225,25 @@ def test_invert_on_an_uploaded_png_that_says_which_way_its_greys_run_is_refused(
     written = save_target(pattern("groove", pixel_mm=4.0), tmp_path / "groove.png").read_bytes()
     response = client.post("/plans", files={"file": ("groove.png", written)}, data={"invert": "true"})
     assert response.status_code == 422
-    assert "--invert is given, but the uploaded .png file says in its text field adaptive-carving:full_scale_depth_mm " \
+    assert "invert is given, but the uploaded .png file says in its text field adaptive-carving:full_scale_depth_mm " \
            "that white is its surface" in response.json()["detail"]
+
+
+def test_an_uploaded_target_with_nothing_to_carve_is_refused_and_invert_named_as_the_form_field(server, tmp_path):
+    # probe 11: an all-zero (or 0.05 mm deep) .npy was queued and planned to 0 cuts, its evaluation
+    # reading coverage 1.0; a pattern that shallow is refused as a job for nothing
+    _, client = server
+    for depth in (0.0, 0.05):
+        path = tmp_path / f"flat{depth}.npy"
+        np.save(path, np.full((20, 20), depth))
+        response = client.post("/plans", files={"file": (path.name, path.read_bytes())},
+                               data={"pixel_mm": "4", "planner": "boolean"})
+        assert response.status_code == 422, response.text
+        assert response.json()["detail"].startswith(f"the uploaded .npy file is nowhere deeper than 0.1 mm (its deepest "
+                                                    f"point is {depth:.3g} mm)")
+    written = save_target(pattern("groove", pixel_mm=4.0), tmp_path / "groove.png").read_bytes()
+    detail = client.post("/plans", files={"file": ("groove.png", written)}, data={"invert": "true"}).json()["detail"]
+    assert detail.startswith("invert is given") and "--invert" not in detail
 
 
 def test_an_uploaded_png_and_stl_are_planned(server, tmp_path):

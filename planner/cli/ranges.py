@@ -115,7 +115,8 @@ LABEL_MARGIN = number(float, 0.0, 20.0)
 MODULE_LINES = number(int, 100, 10**8)
 PORT = number(int, 0, 65535)
 RATE_PER_MINUTE = number(int, 0, 10**6)
-QUEUE = number(int, 0, 100000)
+QUEUE = number(int, 1, 100000)
+"""Jobs that may wait: at least 1 (ServiceSettings refuses 0, which Python's queue.Queue reads as no bound)."""
 UPLOAD_MIB = number(float, 0.001, 4096.0, "MiB")
 """The largest upload: at least 0.001 MiB (1049 bytes, as the service counts whole bytes); a smaller one
 rounds to no byte at all."""

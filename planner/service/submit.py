@@ -23,6 +23,7 @@ from robot_model.errors import CarvingError
 from robot_model.json_input import load_json
 from targets.board import Board
 from targets.io import load_target
+from targets.metrics import REGION_TOLERANCE_MM
 from targets.patterns import DEFAULT_PIXEL_MM
 
 LOG = logging.getLogger("planner.service")
@@ -166,13 +167,18 @@ def _load(source, options, max_cells: int):
         LOG.exception("reading %s failed", shown)
         raise HTTPException(422, _scrubbed(f"cannot read {shown}: {one_line(error)}", source, shown)) from None
     _check_cells(heightfield.depth_mm.size, max_cells, shown)
+    deepest = float(heightfield.depth_mm.max())
+    if not deepest > REGION_TOLERANCE_MM:   # as a pattern's depth_mm is held: a job for nothing
+        raise HTTPException(422, f"{shown} is nowhere deeper than {REGION_TOLERANCE_MM:g} mm (its deepest point is "
+                                 f"{deepest:.3g} mm): no pixel is deep enough to carve, by the region tolerance "
+                                 "(targets/metrics.py)")
     return heightfield
 
 
 def _scrubbed(message: str, source, shown: str) -> str:
     """A reader's message in the client's terms: its fields for the command line's options, and no
     server path (an upload is named by what the client knows it as)."""
-    message = message.replace("--pixel-mm", "pixel_mm").replace("--depth-mm", "depth_mm")
+    message = message.replace("--pixel-mm", "pixel_mm").replace("--depth-mm", "depth_mm").replace("--invert", "invert")
     return message if isinstance(source, str) else message.replace(str(source), shown).replace(source.name, shown)
 
 
