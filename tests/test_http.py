@@ -607,3 +607,10 @@ def test_carve_serve_beyond_loopback_without_a_key_is_refused(tmp_path, capsys):
     assert main(["serve", "--host", "0.0.0.0", "--api-key-file", str(tmp_path)]) == 1
     assert capsys.readouterr().err.strip() == (f"carve serve: the API key file {tmp_path} is a folder, not a file; give "
                                                "the path of the file that holds the key")
+    # probe 11: a host that names no address started uvicorn, which said only "[Errno -2] Name or service
+    # not known"; .invalid never resolves (RFC 2606)
+    (tmp_path / "good-key").write_text("k" * 40 + "\n")
+    (tmp_path / "good-key").chmod(0o600)
+    assert main(["serve", "--host", "no-such-host.invalid", "--api-key-file", str(tmp_path / "good-key")]) == 1
+    assert capsys.readouterr().err.startswith("carve serve: --host no-such-host.invalid does not resolve to an address "
+                                              "on this machine (")

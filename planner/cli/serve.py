@@ -2,6 +2,7 @@
 
 import importlib.util
 import os
+import socket
 
 from planner.errors import PlannerError
 from planner.cli import ranges
@@ -149,6 +150,7 @@ def run(args):
         shown = args.host if args.host.isprintable() else repr(args.host[:60])
         raise PlannerError(f"--host {shown} serves beyond this machine: give --api-key-file FILE, so that only "
                            "clients with the key are served (docs/http.md, 'The key')")
+    _check_resolves(args.host, args.port)
     import uvicorn
 
     from planner.service import Rate, ServiceSettings, create_app
@@ -163,3 +165,14 @@ def run(args):
     proxies = {"proxy_headers": False} if args.trust_proxy is None else \
         {"proxy_headers": True, "forwarded_allow_ips": args.trust_proxy}
     uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level="info", **proxies)
+
+
+def _check_resolves(host: str, port: int) -> None:
+    """Refuse a --host that names no address here, before uvicorn starts and says only its errno."""
+    try:
+        socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+    except (socket.gaierror, UnicodeError) as error:
+        shown = host if host.isprintable() else repr(host[:60])
+        reason = error.strerror if isinstance(error, socket.gaierror) else str(error)
+        raise PlannerError(f"--host {shown} does not resolve to an address on this machine ({reason}); give an "
+                           "address to listen on, e.g. 127.0.0.1 or 0.0.0.0") from None
