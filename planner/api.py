@@ -34,7 +34,7 @@ from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
 from planner.stroke.designer import designer_label_terms
 from planner.stroke.problem import SOLVERS
-from robot_model.values import name_sequence, of_type, shown
+from robot_model.values import name_sequence, of_type, shown, whole_number
 from targets.board import Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
@@ -92,8 +92,9 @@ class PlannedCarving:
         """(Evaluation, carved Heightfield) on the workshop; computed once per seed."""
         from planner.evaluate import evaluate_plan
 
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise PlannerError(f"the workshop's seed is {type(seed).__name__} {seed!r}; it must be a whole number >= 0")
+        seed = whole_number(seed, "the workshop's seed", PlannerError, "a whole number >= 0")
+        if seed < 0:
+            raise PlannerError(f"the workshop's seed is {seed}; it must be a whole number >= 0")
         if seed not in self._evaluations:
             self._evaluations[seed] = evaluate_plan(self.plan, self.target, seed=seed)
         return self._evaluations[seed]

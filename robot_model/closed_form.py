@@ -57,9 +57,11 @@ def joint_solutions(upper_arm_m: float, limits_rad, rotations, translations) -> 
         q1 = heading if towards else heading + np.pi
         across = (radial if towards else -radial) - SHOULDER_M[0]
         q2, q3 = _arm(across, height, upper_arm_m, up)
+        q4, q5, q6 = _wrist(rotations, q1, q2 + q3)
         for flipped in (False, True):
-            q4, q5, q6 = _wrist(rotations, q1, q2 + q3, flipped)
-            configurations.append(np.stack([q1, q2, q3, q4, q5, q6], axis=-1))
+            # The wrist the other way round: Rx(q4 + pi) Ry(-q5) Rx(q6 + pi) is the same turn.
+            turns = (_wrapped(q4 + np.pi), -q5, _wrapped(q6 + np.pi)) if flipped else (q4, q5, q6)
+            configurations.append(np.stack([q1, q2, q3, *turns], axis=-1))
             faces.append(towards)
             elbows.append(up)
     q = (np.stack(configurations, axis=1)[:, :, None, :] + _WHOLE_TURNS).reshape(len(wrist), -1, 6)
@@ -82,20 +84,21 @@ def _arm(across, height, upper_arm_m, elbow_up):
     return q2, q3
 
 
-def _wrist(rotations, q1, q23, flipped):
-    # The forearm's frame is Rz(q1) Ry(q2 + q3); the wrist turns it by Rx(q4) Ry(q5) Rx(q6).
+def _wrist(rotations, q1, q23):
+    # The forearm's frame is Rz(q1) Ry(q2 + q3); the wrist turns it by Rx(q4) Ry(q5) Rx(q6), q5 >= 0 here.
     c1, s1, c23, s23 = np.cos(q1), np.sin(q1), np.cos(q23), np.sin(q23)
     forearm = np.zeros((len(q1), 3, 3))
     forearm[:, 0] = np.stack([c1 * c23, -s1, c1 * s23], axis=-1)
     forearm[:, 1] = np.stack([s1 * c23, c1, s1 * s23], axis=-1)
     forearm[:, 2] = np.stack([-s23, np.zeros_like(q1), c23], axis=-1)
     w = np.einsum("nji,njk,lk->nil", forearm, rotations, _TOOL0_FROM_LINK6)
-    sine5 = np.hypot(w[:, 1, 0], w[:, 2, 0]) * (-1.0 if flipped else 1.0)
-    q5 = np.arctan2(sine5, w[:, 0, 0])
-    sign = -1.0 if flipped else 1.0
-    q4 = np.arctan2(sign * w[:, 1, 0], -sign * w[:, 2, 0])
-    q6 = np.arctan2(sign * w[:, 0, 1], sign * w[:, 0, 2])
-    return q4, q5, q6
+    q5 = np.arctan2(np.hypot(w[:, 1, 0], w[:, 2, 0]), w[:, 0, 0])
+    return np.arctan2(w[:, 1, 0], -w[:, 2, 0]), q5, np.arctan2(w[:, 0, 1], w[:, 0, 2])
+
+
+def _wrapped(angle):
+    """The angle in (-pi, pi]."""
+    return np.pi - np.mod(np.pi - angle, 2.0 * np.pi)
 
 
 def _into_range(angle, limits):

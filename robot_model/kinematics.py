@@ -164,7 +164,8 @@ class InverseKinematics:
         return IKResult(q, converged, position, orientation, iterations, shortfall)
 
     def _closed_form(self, tcp_targets) -> tuple:
-        flanges = [target * self.tool.flange_to_tcp().inverse() for target in tcp_targets]
+        tcp_to_flange = self.tool.flange_to_tcp().inverse()
+        flanges = [target * tcp_to_flange for target in tcp_targets]
         if not flanges:
             return None
         return closed_form.joint_solutions(self.robot.variant.upper_arm_m, self.robot.joint_limits_rad,
