@@ -6,7 +6,8 @@ Layout (one row per fiducial, at least three not on a line; a ``name`` column is
     corner-a,5.0,5.0,0.0,812.113,-40.201,1203.998
 
 Board places are in the board frame (mm); scan places are in the scan's own frame and its
-length unit (the unit given to the scan, mm by default).
+length unit (the unit given to the scan, mm by default). A name given to two rows is refused:
+the fit would count that fiducial twice, or take two places for one point.
 """
 
 import numpy as np
@@ -50,10 +51,21 @@ def read_fiducials(path) -> tuple[np.ndarray, np.ndarray]:
     data_lines = [line for _, line in kept[1:]]
     data = rows_fitted_to_header([row for row, _ in kept[1:]], data_lines, header, header_line,
                                  f"fiducials file {source}")
+    if "name" in header:
+        _refuse_repeated_names([row[header.index("name")] for row in data], data_lines, source)
     values = np.column_stack([
         numeric_cells([row[header.index(name)] for row in data], name, header.index(name), data_lines, source,
                       allow_empty=False) for name in FIDUCIAL_COLUMNS]) if data else np.zeros((0, 6))
     return values[:, :3], values[:, 3:]
+
+
+def _refuse_repeated_names(names: list[str], lines: list[int], source: str) -> None:
+    first_line = {}
+    for name, line in zip(names, lines):
+        if name and name in first_line:
+            raise RecordingError(f"fiducials file {source} names {name[:60]!r} twice, in lines {first_line[name]} and "
+                                 f"{line}; each fiducial must be listed once, under a name of its own")
+        first_line.setdefault(name, line)
 
 
 def write_fiducials(path, board_mm: np.ndarray, scan: np.ndarray):
