@@ -8,13 +8,13 @@ like the format the suffix claims. The file is removed once the target is read.
 
 import os
 import shutil
-import struct
 import tempfile
 import uuid
 from pathlib import Path, PurePosixPath
 
 from planner.errors import PlannerError
 from targets.io import READERS
+from targets.io.stl import BINARY_HEADER_BYTES
 
 CHUNK_BYTES = 1024 * 1024
 #: What the first bytes of a file of each format must be (STL and OBJ are checked apart).
@@ -95,8 +95,10 @@ def check_signature(path: Path, suffix: str):
     if suffix in SIGNATURES:
         fits = head.startswith(SIGNATURES[suffix])
     elif suffix == ".stl":
-        # ASCII STL opens with "solid"; binary STL is an 80-byte header, a count, 50 bytes per triangle.
-        fits = head.startswith(b"solid") or (size >= 84 and size == 84 + 50 * struct.unpack("<I", head[80:84])[0])
+        # ASCII STL opens with "solid"; any 84 bytes can be a binary STL's header and count. Whether its
+        # length fits the count is the reader's to say (targets/io/stl.py), with the count and the
+        # length, as it says it for the command line: here it would read as "not an STL" at all.
+        fits = head.startswith(b"solid") or size >= BINARY_HEADER_BYTES
     else:
         fits = b"\x00" not in head   # OBJ is text
     if not fits:

@@ -1,0 +1,38 @@
+"""The eleventh probe's findings in the HTTP service (issue 14): a cause blamed on something else."""
+
+import pytest
+
+from planner.service import ServiceSettings
+from targets.board import Board
+from targets.io import save_target
+from targets.patterns import pattern
+from test_http import live_server
+
+UNLIMITED = {"client_requests": None, "client_plans": None}
+
+
+@pytest.fixture(scope="module")
+def server():
+    with live_server(ServiceSettings(workers=1, queue_size=4, max_upload_bytes=2 ** 20, job_timeout_s=120,
+                                     **UNLIMITED)) as live:
+        yield live
+
+
+def test_a_binary_stl_cut_short_is_told_its_count_and_length_as_the_command_line_tells_them(server, tmp_path):
+    """MISLEADING stl_truncated: 'its first bytes do not fit the .stl format' for a binary STL 7 bytes short."""
+    whole = save_target(pattern("scallops", pixel_mm=2.0, board=Board(120, 60)), tmp_path / "s.stl").read_bytes()
+    assert not whole.startswith(b"solid")   # binary
+    count = int.from_bytes(whole[80:84], "little")
+    response = server[1].post("/plans", files={"file": ("r.stl", whole[:-7])},
+                              data={"planner": "boolean", "pixel_mm": "4"})
+    assert response.status_code == 422
+    assert response.json()["detail"] == (
+        f"the uploaded .stl file is a binary STL whose header gives {count:,} triangles, which take "
+        f"{len(whole):,} bytes (84 of header and count, 50 a triangle), but the file is {len(whole) - 7:,} bytes "
+        "long: it is cut short or its count is wrong")
+
+
+def test_a_file_too_short_for_an_stl_header_is_still_not_an_stl(server):
+    response = server[1].post("/plans", files={"file": ("r.stl", bytes(83))}, data={"pixel_mm": "4"})
+    assert response.status_code == 422
+    assert response.json()["detail"] == "the uploaded file is not a .stl file: its first bytes do not fit the .stl format"
