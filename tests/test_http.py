@@ -326,7 +326,7 @@ def test_an_upload_over_the_limit_is_413(busy_server):
     limit = 16 * 1024
     declared = client.post("/plans", files={"file": ("big.npy", b"\x93NUMPY" + bytes(8 * limit))}, data={})
     just_over = client.post("/plans", files={"file": ("big.npy", b"\x93NUMPY" + bytes(limit))}, data={})
-    streamed = client.post("/plans", content=iter([b"{" + b" " * limit] * 8),
+    streamed = client.post("/plans", content=iter([b"{" + b" " * limit] * 64),
                            headers={"content-type": "application/json"})
     for response in (declared, just_over, streamed):
         assert response.status_code == 413, response.text
@@ -551,7 +551,7 @@ def test_a_repeated_key_or_form_field_is_refused_not_one_of_them_kept(server, tm
 def test_a_form_field_past_64_kib_is_413(server, tmp_path):
     response = server[1].post("/plans", files={"file": ("relief.png", png_bytes(tmp_path))},
                               data={"pixel_mm": "1", "board": " " * (65 * 1024)})
-    assert response.status_code == 413 and "a form field is larger than 64 KiB" in response.json()["detail"]
+    assert response.status_code == 413 and "board: the form field is larger than 64 KiB" in response.json()["detail"]
 
 
 def test_a_query_seed_is_decimal_digits(server):

@@ -23,7 +23,7 @@ from planner.service.schemas import Health, PatternRequest, UploadOptions, valid
 from planner.service.settings import ServiceSettings
 from planner.service.api_key import ApiKey
 from planner.service.rate_limit import RateLimit
-from planner.service.uploads import FORM_OVERHEAD_BYTES, BodyLimit, UploadArea, UploadTooLarge, too_large_message
+from planner.service.uploads import BodyLimit, UploadArea, UploadTooLarge, body_limit_bytes, body_too_large_message
 
 DESCRIPTION = ("Plans robotic gouge carving: POST a pattern or a target file to /plans, poll /jobs/{id}, then "
                "fetch the plan, its evaluation on the virtual workshop (simulated) and its RAPID program.")
@@ -77,8 +77,9 @@ def create_app(settings: ServiceSettings | None = None) -> FastAPI:
     app = FastAPI(title="adaptive-carving", version=_version(), description=DESCRIPTION, lifespan=lifespan,
                   redirect_slashes=False, dependencies=[Depends(_each_query_parameter_once)])
     app.state.settings, app.state.runner = settings, JobRunner(settings)
-    app.add_middleware(BodyLimit, max_bytes=settings.max_upload_bytes + FORM_OVERHEAD_BYTES,
-                       message=too_large_message(settings.max_upload_bytes))
+    fields = len(UploadOptions.model_fields)
+    app.add_middleware(BodyLimit, max_bytes=body_limit_bytes(settings.max_upload_bytes, fields),
+                       message=body_too_large_message(settings.max_upload_bytes, fields))
     if settings.api_key is not None:   # added last, so it runs first: no body is read without the key
         app.add_middleware(ApiKey, key=settings.api_key)
     # Last, so first: a client past its rate is refused before anything else, wrong keys included.

@@ -18,7 +18,7 @@ from starlette.formparsers import MultiPartException, MultiPartParser
 from planner.service.isolation import one_line
 from planner.service.jobs import QueueFull
 from planner.service.schemas import JobAccepted, PatternRequest, UploadOptions, error_responses, validation_message
-from planner.service.uploads import upload_suffix
+from planner.service.uploads import FORM_FIELD_BYTES, upload_suffix
 from robot_model.errors import CarvingError
 from robot_model.json_input import load_json
 from targets.board import Board
@@ -29,8 +29,6 @@ from targets.patterns import DEFAULT_PIXEL_MM
 LOG = logging.getLogger("planner.service")
 #: Seconds a client refused for a full queue is asked to wait (Retry-After).
 RETRY_AFTER_S = 10
-#: Largest form field other than the file (bytes): the board's JSON is a few hundred.
-FORM_FIELD_BYTES = 64 * 1024
 router = APIRouter()
 
 
@@ -81,8 +79,10 @@ async def _from_form(request: Request, state):
             form = await parser.parse()
     except MultiPartException as error:   # a malformed form, too many parts, or a field too large
         if "maximum size" in str(error.message):
-            raise HTTPException(413, f"a form field is larger than {FORM_FIELD_BYTES // 1024} KiB, the most any "
-                                     "option (the board's JSON included) needs") from None
+            name = parser.current_name
+            shown = name if name.isidentifier() else repr(name[:40])
+            raise HTTPException(413, f"{shown}: the form field is larger than {FORM_FIELD_BYTES // 1024} KiB, the "
+                                     "most any option (the board's JSON included) needs") from None
         raise HTTPException(422, f"the multipart form cannot be read: {error.message}") from None
     if not parser.complete:   # the form library keeps the parts that ended and drops the one cut off
         for file in parser.open_files:

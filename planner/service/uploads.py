@@ -20,8 +20,10 @@ CHUNK_BYTES = 1024 * 1024
 #: What the first bytes of a file of each format must be (STL and OBJ are checked apart).
 SIGNATURES = {".npy": b"\x93NUMPY", ".png": b"\x89PNG\r\n\x1a\n", ".glb": b"glTF", ".ply": b"ply",
               ".3dm": b"3D Geometry File Format"}
-#: Room for a multipart request's boundaries and option fields beyond the file itself (bytes).
-FORM_OVERHEAD_BYTES = 64 * 1024
+#: Largest form field other than the file (bytes): the board's JSON is a few hundred.
+FORM_FIELD_BYTES = 64 * 1024
+#: Room for a multipart form's boundaries and part headers beyond its file and fields (bytes).
+FORM_BOUNDARY_BYTES = 64 * 1024
 
 
 class UploadTooLarge(Exception):
@@ -30,6 +32,28 @@ class UploadTooLarge(Exception):
 
 def too_large_message(max_bytes: int) -> str:
     return f"the upload is too large: a target file may be at most {max_bytes} bytes ({max_bytes / 2 ** 20:.3g} MiB)"
+
+
+def body_limit_bytes(max_file_bytes: int, fields: int) -> int:
+    """The largest request body read: a file at its limit, ``fields`` option fields each at theirs, and the
+    form's boundaries. Room for every field at its own limit lets the form's reader name the part that is over
+    it (a field or the file); a body declared longer than this is refused before it is read.
+
+    Examples
+    --------
+    >>> body_limit_bytes(1049, 5)
+    394265
+    """
+    return max_file_bytes + fields * FORM_FIELD_BYTES + FORM_BOUNDARY_BYTES
+
+
+def body_too_large_message(max_file_bytes: int, fields: int) -> str:
+    """The refusal of a body over :func:`body_limit_bytes`: which part is over is not known unread, so every
+    part's limit is named."""
+    return (f"the upload is too large: the request body is over {body_limit_bytes(max_file_bytes, fields):,} bytes, "
+            f"the most this service reads: a target file of at most {max_file_bytes} bytes "
+            f"({max_file_bytes / 2 ** 20:.3g} MiB), {fields} option fields of at most "
+            f"{FORM_FIELD_BYTES // 1024} KiB each, and the form's boundaries")
 
 
 def upload_suffix(client_name) -> str:
