@@ -1,5 +1,9 @@
 """The eleventh probe's findings in the HTTP service (issue 14): a cause blamed on something else."""
 
+import logging
+import socket
+import time
+
 import pytest
 
 from planner.service import ServiceSettings
@@ -69,3 +73,32 @@ def test_a_body_declared_past_every_parts_limit_is_refused_unread_naming_each_li
     assert response.json()["detail"] == (
         "the upload is too large: the request body is over 394,265 bytes, the most this service reads: a target "
         "file of at most 1049 bytes (0.001 MiB), 5 option fields of at most 64 KiB each, and the form's boundaries")
+
+
+def raw_request(client, data: bytes) -> bytes:
+    """Bytes sent as they are, on a connection of their own, and what the server answers until it closes."""
+    with socket.create_connection((client.base_url.host, client.base_url.port), timeout=10) as sock:
+        sock.sendall(data)
+        answer = b""
+        while chunk := sock.recv(65536):
+            answer += chunk
+    return answer
+
+
+def test_a_body_that_is_not_http_is_answered_by_uvicorn_and_logs_no_traceback(server):
+    """docs/http.md says what a request that is not HTTP gets (uvicorn's plain 400); a bad chunk size inside
+    a POST /plans body also left 'Exception in ASGI application' and a ClientDisconnect traceback in the log."""
+    records = []
+    handler = logging.Handler()
+    handler.emit = records.append
+    logger = logging.getLogger("uvicorn.error")
+    logger.addHandler(handler)
+    try:
+        answer = raw_request(server[1], b"POST /plans HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                                        b"Transfer-Encoding: chunked\r\n\r\nzz\r\n")
+        time.sleep(0.5)   # the app's task ends after the connection does
+    finally:
+        logger.removeHandler(handler)
+    assert answer.startswith(b"HTTP/1.1 400 ") and answer.endswith(b"Invalid HTTP request received.\r\n0\r\n\r\n")
+    assert [record.getMessage() for record in records if record.levelno >= logging.ERROR] == []
+    assert server[1].get("/health").status_code == 200

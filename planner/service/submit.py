@@ -14,6 +14,7 @@ from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
 from starlette.datastructures import UploadFile
 from starlette.formparsers import MultiPartException, MultiPartParser
+from starlette.requests import ClientDisconnect
 
 from planner.service.isolation import one_line
 from planner.service.jobs import QueueFull
@@ -58,6 +59,12 @@ async def create_plan(request: Request, response: Response):
         job = state.runner.submit(heightfield, options.planner, target)
     except QueueFull as error:
         raise HTTPException(503, str(error), headers={"Retry-After": str(RETRY_AFTER_S)}) from None
+    except ClientDisconnect:
+        # The connection ended inside the body: the client left, or uvicorn found the body not HTTP (a bad
+        # chunk size) and answered it its 400 itself. Nobody is left to answer; a traceback in the log would
+        # make a client's bad bytes look like the service's bug.
+        LOG.info("a client's connection ended before its POST /plans body did")
+        return Response(status_code=400)
     response.headers["Location"] = f"/jobs/{job.id}"
     return JobAccepted(job=job.id, status=job.status, status_url=f"/jobs/{job.id}")
 
