@@ -10,8 +10,10 @@ one line naming the file, the value and the rule. The sample itself still import
 import csv
 from pathlib import Path
 
+import pytest
+
 from cli_refusal import refusal
-from test_recordings_cli import SAMPLE, sample_arguments
+from test_recordings_cli import SAMPLE, TRUTH, sample_arguments
 
 
 def rows_of(path) -> list[list[str]]:
@@ -47,3 +49,25 @@ def test_a_fiducial_listed_twice_is_refused_naming_it_and_both_lines(tmp_path, c
     assert refused(tmp_path, capsys, replaced(sample_arguments(), "--fiducials", fiducials)) == (
         f"carve import-recording: fiducials file {fiducials} names 'f1' twice, in lines 2 and {len(rows) + 1}; each "
         "fiducial must be listed once, under a name of its own")
+
+
+# ---- the force log ---------------------------------------------------------------------------------
+
+def force_log(tmp_path, change) -> Path:
+    """The sample's force log (400 Hz, N) with ``change`` applied to its rows of cells (after the header)."""
+    header, *rows = rows_of(SAMPLE / "force.csv")
+    return write_rows(tmp_path / "force.csv", [header] + change(rows))
+
+
+def with_force(tmp_path, change, *extra) -> list:
+    return replaced(sample_arguments(scan=False), "--force", force_log(tmp_path, change)) + list(extra)
+
+
+@pytest.mark.parametrize("offset", [(), ("--clock-offset-s", TRUTH["clock_offset_s"])])
+def test_a_dead_sensors_flat_log_is_refused_with_or_without_the_clock_offset(tmp_path, capsys, offset):
+    """Given the offset, the all-zero log was imported: 0 N on frames 3 mm deep, the stall lost."""
+    arguments = with_force(tmp_path, lambda rows: [[row[0], "0", "0", "0"] for row in rows], *offset)
+    assert refused(tmp_path, capsys, arguments) == (
+        f"carve import-recording: the force in force log {tmp_path / 'force.csv'} is 0 N at every one of its 6214 "
+        "samples (flat); a log of cuts changes as the edge goes in and out of the wood: check that the sensor is "
+        "plugged in and logging")

@@ -6,7 +6,8 @@ The steps, each in its own module:
    recording (:mod:`~nets.recordings.pivot`) or as given;
 2. the board's pose, averaged over the take (:mod:`~nets.recordings.board_frame`), and the
    tip and shaft in the board frame, bridged and smoothed (:mod:`~nets.recordings.tip_track`);
-3. the force log (:mod:`~nets.recordings.force_log`) put on the motion-capture clock
+3. the force log (:mod:`~nets.recordings.force_log`), what it says checked
+   (:mod:`~nets.recordings.force_checks`), put on the motion-capture clock
    (:mod:`~nets.recordings.clock`);
 4. the cuts (:mod:`~nets.recordings.cut_detection`), each resampled into frames
    (:mod:`~nets.recordings.cut_frames`) with the force averaged about each frame and the stall
@@ -29,6 +30,7 @@ import numpy as np
 
 from nets.dataset import CutDataset
 from nets.errors import RecordingError
+from nets.recordings import force_checks
 from nets.recordings.board_frame import BoardFrame, ClampedBoard
 from nets.recordings.clock import DEFAULT_MAX_OFFSET_S, ClockAlignment, estimate_clock_offset
 from nets.recordings.cut_detection import CutDetection, find_cuts
@@ -242,6 +244,7 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
                              f"{settings.detection.min_length_mm:g} mm; check the board frame (its axes and origin), "
                              "the tip and the body names" + (f" ({'; '.join(skipped)})" if skipped else ""))
     force_log = read_force_log(force_path)
+    force_checks.check_live(force_log)
     clock = (ClockAlignment(float(settings.clock_offset_s)) if settings.clock_offset_s is not None
              else estimate_clock_offset(force_log, track, settings.max_clock_offset_s))
     force = force_log.shifted(clock.offset_s)
