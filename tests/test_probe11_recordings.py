@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from cli_refusal import refusal
+from planner.cli import main
 from test_recordings_cli import SAMPLE, TRUTH, sample_arguments
 
 
@@ -71,3 +72,18 @@ def test_a_dead_sensors_flat_log_is_refused_with_or_without_the_clock_offset(tmp
         f"carve import-recording: the force in force log {tmp_path / 'force.csv'} is 0 N at every one of its 6214 "
         "samples (flat); a log of cuts changes as the edge goes in and out of the wood: check that the sensor is "
         "plugged in and logging")
+
+
+def test_a_log_too_sparse_for_the_force_window_is_refused_naming_both_rates(tmp_path, capsys):
+    """Every 40th sample of 400 Hz: the 25 ms window held at most one, and peak and stall were lost."""
+    arguments = with_force(tmp_path, lambda rows: rows[::40])
+    assert refused(tmp_path, capsys, arguments) == (
+        f"carve import-recording: force log {tmp_path / 'force.csv'} is sampled at 10 Hz (0.1 s apart, median); each "
+        "frame's force is the mean over 25 ms, which must hold 2 samples or more: log at least 80 Hz")
+
+
+def test_a_log_at_the_least_rate_still_imports(tmp_path, capsys):
+    """Every 5th sample of 400 Hz is 80 Hz: two samples in every 25 ms window."""
+    arguments = with_force(tmp_path, lambda rows: rows[::5])
+    assert main(["import-recording", *map(str, arguments), "--out", str(tmp_path / "rows.csv")]) == 0
+    assert "wrote 3 recorded cuts" in capsys.readouterr().out
