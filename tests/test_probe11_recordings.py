@@ -10,9 +10,15 @@ one line naming the file, the value and the rule. The sample itself still import
 import csv
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from cli_refusal import refusal
+from nets.errors import RecordingError
+from nets.recordings.clock import ClockAlignment
+from nets.recordings.force_checks import check_tared
+from nets.recordings.force_log import ForceLog
+from nets.recordings.tip_track import TipTrack
 from planner.cli import main
 from test_recordings_cli import SAMPLE, TRUTH, sample_arguments
 
@@ -87,3 +93,30 @@ def test_a_log_at_the_least_rate_still_imports(tmp_path, capsys):
     arguments = with_force(tmp_path, lambda rows: rows[::5])
     assert main(["import-recording", *map(str, arguments), "--out", str(tmp_path / "rows.csv")]) == 0
     assert "wrote 3 recorded cuts" in capsys.readouterr().out
+
+
+def test_an_untared_log_is_refused_with_its_median_in_the_air(tmp_path, capsys):
+    """The probe's log: +100 N on fz throughout, so every frame's force 100 N too high."""
+    line = refused(tmp_path, capsys, with_force(tmp_path, lambda rows: [
+        row[:3] + [f"{float(row[3]) + 100:.3f}"] for row in rows]))
+    start, rest = line.split(" N while the tool is in the air (the take's ")
+    assert start.startswith(f"carve import-recording: force log {tmp_path / 'force.csv'} reads a median ")
+    assert float(start.rsplit(" ", 1)[1]) == pytest.approx(100.0, abs=1.0)
+    assert " samples with the tip more than 2 mm above the board), and at least " in rest
+    assert rest.endswith(" N at 95 % of its samples; a tared log reads at most 10 N in the air: tare the sensor (zero "
+                         "it with the tool held still out of the wood) and log again")
+
+
+def test_a_log_near_zero_but_not_in_the_air_names_the_clock_offset():
+    """A tared log on the wrong clock reads the cuts' force where the tool is in the air."""
+    t = np.arange(0.0, 10.0, 0.01)
+    depth = np.where(t < 2.0, -5.0, 2.0)                  # in the air for 2 s, then in the wood
+    tip = TipTrack(t, np.column_stack([t, 0 * t, -depth]), np.tile([0.0, 0.0, 1.0], (t.size, 1)), np.ones(t.size))
+    log = ForceLog(t, np.where(t < 8.0, 60.0, 0.5), "force.csv")   # shifted 8 s: its quiet end under the air
+    with pytest.raises(RecordingError) as caught:
+        check_tared(log, tip, ClockAlignment(-6.0))
+    assert str(caught.value) == (
+        "force log force.csv reads a median 60 N while the tool is in the air (the take's 200 samples with the tip "
+        "more than 2 mm above the board), though it reads 0.5 N or less at 5 % of its samples; a tared log reads at "
+        "most 10 N in the air, so the clock offset (-6.0000 s, as given) lines the cuts' force up with the tool in "
+        "the air: check the offset (clock_offset_s)")

@@ -1,4 +1,4 @@
-"""Whether a force log can be the cutting force of its take: live, sampled fast enough.
+"""Whether a force log can be the cutting force of its take: live, sampled fast enough, tared.
 
 The reader (:mod:`~nets.recordings.force_log`) checks the file's form; these check what it says,
 each against a bound argued here, since a log that fails one would be imported as rows that look
@@ -11,14 +11,29 @@ right and are not:
   (25 ms); with fewer than ``MIN_WINDOW_SAMPLES`` (2) samples in the window that mean is one
   sample, or an interpolation between two outside it, and the peaks (the stall label's force)
   fall between samples. So the log's rate must be at least ``2 / force_window_s``: 80 Hz.
+- **Tared.** Logged tared (zeroed with the tool held still out of the wood), the resultant
+  reads near zero while the tool is in the air: the sensor's noise (a median resultant of
+  about 1.6 N at the 1 N per axis of docs/workshop.md's sensor), the weight of the blade below
+  the sensor turned from where it was tared (at most twice its weight, 4 N for a 200 g blade
+  and ferrule) and the hand's accelerations on that mass (a few m/s^2: well under 1 N). The
+  median over the samples with the tip more than ``AIR_MM`` (2 mm, past the tracked depth's
+  noise) above the board must therefore be at most ``MAX_IN_AIR_N`` (10 N); an untared log
+  adds its bias to every frame. Such a log reads its bias everywhere, its lowest 5 %
+  (``LOW_PERCENT``) of samples too; one that reads near zero there but not in the air is on
+  the wrong clock, and the refusal names the offset instead.
 """
 
 import numpy as np
 
 from nets.errors import RecordingError
+from nets.recordings.clock import ClockAlignment
 from nets.recordings.force_log import ForceLog
+from nets.recordings.tip_track import TipTrack
 
 MIN_WINDOW_SAMPLES = 2
+AIR_MM = 2.0
+MAX_IN_AIR_N = 10.0
+LOW_PERCENT = 5.0
 
 
 def check_live(log: ForceLog) -> None:
@@ -53,3 +68,42 @@ def check_sample_rate(log: ForceLog, window_s: float) -> None:
         raise RecordingError(f"force log {log.source} is sampled at {rate_hz:.4g} Hz ({1.0 / rate_hz:.4g} s apart, "
                              f"median); each frame's force is the mean over {window_s * 1000:g} ms, which must hold "
                              f"{MIN_WINDOW_SAMPLES} samples or more: log at least {least_hz:g} Hz")
+
+
+def check_tared(log: ForceLog, tip: TipTrack, clock: ClockAlignment) -> None:
+    """Refuse a log that reads more than ``MAX_IN_AIR_N`` (median) while the tool is in the air.
+
+    An untared log reads its bias at every sample; a log that reads near zero for much of the
+    take, but not where the tool is in the air, is put on the wrong clock instead, and is
+    refused naming the offset.
+
+    Parameters
+    ----------
+    log : ForceLog
+        On the motion-capture clock.
+    tip : TipTrack
+        The tracked tip; its samples more than ``AIR_MM`` above the board, within the log,
+        are the tool in the air. A take with none is let be.
+    clock : ClockAlignment
+        How the log was put on that clock.
+    """
+    air = tip.tracked & (tip.depth_mm < -AIR_MM)
+    when = tip.time_s[air]
+    when = when[(when >= log.time_s[0]) & (when <= log.time_s[-1])]
+    if when.size == 0:
+        return
+    median = float(np.median(log.at(when)))
+    if median <= MAX_IN_AIR_N:
+        return
+    in_air = (f"force log {log.source} reads a median {median:.4g} N while the tool is in the air (the take's "
+              f"{when.size} samples with the tip more than {AIR_MM:g} mm above the board)")
+    low = float(np.percentile(log.force_n, LOW_PERCENT))
+    if low > MAX_IN_AIR_N:
+        raise RecordingError(f"{in_air}, and at least {low:.4g} N at {100 - LOW_PERCENT:g} % of its samples; a tared "
+                             f"log reads at most {MAX_IN_AIR_N:g} N in the air: tare the sensor (zero it with the tool "
+                             "held still out of the wood) and log again")
+    how = "estimated" if clock.estimated else "as given"
+    raise RecordingError(f"{in_air}, though it reads {low:.4g} N or less at {LOW_PERCENT:g} % of its samples; a tared "
+                         f"log reads at most {MAX_IN_AIR_N:g} N in the air, so the clock offset "
+                         f"({clock.offset_s:+.4f} s, {how}) lines the cuts' force up with the tool in the air: check "
+                         "the offset (clock_offset_s)")

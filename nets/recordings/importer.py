@@ -256,6 +256,7 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
     if not cuts:
         raise RecordingError(f"no cut of {recording.source} is as long as one frame spacing "
                              f"({settings.frame_spacing_mm:g} mm): {'; '.join(skipped)}")
+    force_checks.check_tared(force, track, clock)
     registration = None
     if scan_path is not None:
         cuts, registration = _scan_outcomes(cuts, scan_path, fiducials_path, setup, settings, skipped)
