@@ -95,6 +95,16 @@ def test_a_log_at_the_least_rate_still_imports(tmp_path, capsys):
     assert "wrote 3 recorded cuts" in capsys.readouterr().out
 
 
+def test_a_log_in_kilonewtons_is_refused_naming_the_unit(tmp_path, capsys):
+    """The probe's log: every component divided by 1000, 0.03-0.22 'N' on frames cutting 3 mm deep."""
+    def kilonewtons(rows):
+        return [[row[0]] + [f"{float(cell) / 1000:.6f}" for cell in row[1:4]] for row in rows]
+    line = refused(tmp_path, capsys, with_force(tmp_path, kilonewtons))
+    assert line.startswith(f"carve import-recording: force log {tmp_path / 'force.csv'} reads at most 0.22")
+    assert line.endswith("mm); a cut that deep takes at least 1 N: is the log in kN under its fx_n, fy_n, fz_n headers "
+                         "(a thousandth of the newtons)? log the force in newtons")
+
+
 def test_an_untared_log_is_refused_with_its_median_in_the_air(tmp_path, capsys):
     """The probe's log: +100 N on fz throughout, so every frame's force 100 N too high."""
     line = refused(tmp_path, capsys, with_force(tmp_path, lambda rows: [

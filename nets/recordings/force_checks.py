@@ -1,4 +1,4 @@
-"""Whether a force log can be the cutting force of its take: live, sampled fast enough, tared.
+"""Whether a force log can be the cutting force of its take: live, sampled fast enough, tared, in newtons.
 
 The reader (:mod:`~nets.recordings.force_log`) checks the file's form; these check what it says,
 each against a bound argued here, since a log that fails one would be imported as rows that look
@@ -21,6 +21,12 @@ right and are not:
   adds its bias to every frame. Such a log reads its bias everywhere, its lowest 5 %
   (``LOW_PERCENT``) of samples too; one that reads near zero there but not in the air is on
   the wrong clock, and the refusal names the offset instead.
+- **In newtons.** The workshop's force law (docs/workshop.md, section 4) with its constants
+  scaled by density to balsa (160 kg/m^3, a third of lime's) gives about 4 N for the lightest
+  cut a carver makes 1 mm deep, a 3 mm veiner (6 N with the bevel's sliding). So a log whose
+  frames cutting ``CUTTING_DEPTH_MM`` (1 mm) deep or more never reach ``MIN_CUTTING_FORCE_N``
+  (1 N, a quarter of that and about the sensor's noise) is not in newtons: a log in kN under
+  ``fx_n`` headers reads carving's 20 to 250 N as 0.02 to 0.25 N.
 """
 
 import numpy as np
@@ -34,6 +40,8 @@ MIN_WINDOW_SAMPLES = 2
 AIR_MM = 2.0
 MAX_IN_AIR_N = 10.0
 LOW_PERCENT = 5.0
+CUTTING_DEPTH_MM = 1.0
+MIN_CUTTING_FORCE_N = 1.0
 
 
 def check_live(log: ForceLog) -> None:
@@ -107,3 +115,31 @@ def check_tared(log: ForceLog, tip: TipTrack, clock: ClockAlignment) -> None:
                          f"log reads at most {MAX_IN_AIR_N:g} N in the air, so the clock offset "
                          f"({clock.offset_s:+.4f} s, {how}) lines the cuts' force up with the tool in the air: check "
                          "the offset (clock_offset_s)")
+
+
+def check_newtons(force_n: np.ndarray, depth_mm: np.ndarray, source: str) -> None:
+    """Refuse frame forces too small for the cuts' depths to be newtons.
+
+    Parameters
+    ----------
+    force_n, depth_mm : ndarray, shape (n,)
+        Every frame's force (N) and tracked depth (mm).
+    source : str
+        The force log, for the refusal.
+
+    Examples
+    --------
+    >>> check_newtons(np.array([0.05, 0.2]), np.array([0.5, 3.0]), "force.csv")
+    Traceback (most recent call last):
+    ...
+    nets.errors.RecordingError: force log force.csv reads at most 0.2 N over the 1 frames cutting ... in kN ...
+    """
+    deep = depth_mm >= CUTTING_DEPTH_MM
+    if not deep.any():
+        return
+    peak = float(force_n[deep].max())
+    if peak < MIN_CUTTING_FORCE_N:
+        raise RecordingError(f"force log {source} reads at most {peak:.3g} N over the {int(deep.sum())} frames cutting "
+                             f"{CUTTING_DEPTH_MM:g} mm deep or more (to {float(depth_mm.max()):.3g} mm); a cut that deep "
+                             f"takes at least {MIN_CUTTING_FORCE_N:g} N: is the log in kN under its fx_n, fy_n, fz_n "
+                             "headers (a thousandth of the newtons)? log the force in newtons")

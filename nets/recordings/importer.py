@@ -257,6 +257,8 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
         raise RecordingError(f"no cut of {recording.source} is as long as one frame spacing "
                              f"({settings.frame_spacing_mm:g} mm): {'; '.join(skipped)}")
     force_checks.check_tared(force, track, clock)
+    force_checks.check_newtons(np.concatenate([frames["force_n"] for frames in cuts]),
+                               np.concatenate([frames["target_depth_mm"] for frames in cuts]), force.source)
     registration = None
     if scan_path is not None:
         cuts, registration = _scan_outcomes(cuts, scan_path, fiducials_path, setup, settings, skipped)
