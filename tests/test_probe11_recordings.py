@@ -130,3 +130,33 @@ def test_a_log_near_zero_but_not_in_the_air_names_the_clock_offset():
         "more than 2 mm above the board), though it reads 0.5 N or less at 5 % of its samples; a tared log reads at "
         "most 10 N in the air, so the clock offset (-6.0000 s, as given) lines the cuts' force up with the tool in "
         "the air: check the offset (clock_offset_s)")
+
+
+# ---- the motion capture ----------------------------------------------------------------------------
+
+def test_a_take_with_the_tool_and_board_names_swapped_says_so(tmp_path, capsys):
+    """It blamed the clamp: 'the board moved by 103 mm ... clamp the board while carving'."""
+    rows = rows_of(SAMPLE / "take.csv")
+    tool, board = TRUTH["bodies"]["tool"], TRUTH["bodies"]["board"]
+    rows[3] = [{tool: board, board: tool}.get(cell, cell) for cell in rows[3]]   # line 4: the Name line
+    take = write_rows(tmp_path / "take.csv", rows, "\r\n")
+    line = refused(tmp_path, capsys, replaced(sample_arguments(scan=False), None, take))
+    assert line.startswith(f"carve import-recording: the board ({board!r}) moved by 103 mm from its mean pose at "
+                           f"sample 32 of {take}, while the tool ({tool!r}) stayed within 0.")
+    assert line.endswith(f" deg of its own; a clamped board stays put and a tool in the hand moves, so the two rigid "
+                         f"bodies look swapped: give the tool's as tool_body (--tool-body {board}) and the board's as "
+                         f"board_body (--board-body {tool})")
+
+
+def test_a_board_that_moved_beside_a_moving_tool_still_blames_the_clamp(tmp_path, capsys):
+    """The board's body drifting 5 mm over the take (the probe's board_drifts_5mm)."""
+    rows = rows_of(SAMPLE / "take.csv")
+    first = 7
+    n = len(rows) - first
+    for k, row in enumerate(rows[first:]):
+        if row[14]:   # the board's Position Y
+            row[14] = f"{float(row[14]) + 5.0 * k / n:.4f}"
+    take = write_rows(tmp_path / "take.csv", rows, "\r\n")
+    line = refused(tmp_path, capsys, replaced(sample_arguments(scan=False), None, take))
+    assert line.startswith(f"carve import-recording: the board ({TRUTH['bodies']['board']!r}) moved by 2.")
+    assert line.endswith("; it must stay within 2 mm: clamp the board while carving")

@@ -112,7 +112,8 @@ class ClampedBoard:
 
     @classmethod
     def from_track(cls, track: PoseTrack, frame: BoardFrame, max_shift_mm: float = 2.0,
-                   max_turn_deg: float = 1.0, source: str = "the recording") -> "ClampedBoard":
+                   max_turn_deg: float = 1.0, source: str = "the recording",
+                   tool: PoseTrack | None = None) -> "ClampedBoard":
         """The board's mean pose; refused when the board moved while it was recorded.
 
         Parameters
@@ -123,21 +124,30 @@ class ClampedBoard:
         max_shift_mm, max_turn_deg : float
             How far the body's origin and orientation may stray from their means (tracking
             noise is a few tenths of a mm and hundredths of a degree).
+        source : str
+            The recording, for refusals.
+        tool : PoseTrack, optional
+            The tool's rigid body. Where the board moved but the tool stayed within those
+            limits, the two bodies' names are swapped (a clamped board does not move, a tool
+            in a carver's hand does), and the refusal says so rather than blame the clamp.
         """
         rows = np.flatnonzero(track.tracked)
         if rows.size == 0:
             raise RecordingError(f"the board's rigid body {track.name!r} is never tracked in {source}")
-        rotations = track.rotation(rows)
-        mean_rotation = rotations.mean()
-        mean_position = track.position_mm[rows].mean(axis=0)
-        shift = np.linalg.norm(track.position_mm[rows] - mean_position, axis=1)
-        turn = np.rad2deg((mean_rotation.inv() * rotations).magnitude())
-        for name, value, limit, unit in (("moved", shift, max_shift_mm, "mm"), ("turned", turn, max_turn_deg, "deg")):
+        mean_rotation, mean_position, strays = _strays(track, rows)
+        for (name, unit, limit), value in zip((("moved", "mm", max_shift_mm), ("turned", "deg", max_turn_deg)), strays):
             if value.max() > limit:
                 i = int(rows[np.argmax(value)])
-                raise RecordingError(f"the board ({track.name!r}) {name} by {value.max():.3g} {unit} from its mean "
-                                     f"pose at sample {i} of {source}; it must stay within {limit:g} {unit}: clamp "
-                                     "the board while carving")
+                moved = (f"the board ({track.name!r}) {name} by {value.max():.3g} {unit} from its mean pose at sample "
+                         f"{i} of {source}")
+                still = _still(tool, max_shift_mm, max_turn_deg)
+                if still is not None:
+                    raise RecordingError(f"{moved}, while the tool ({tool.name!r}) stayed within {still[0]:.3g} mm and "
+                                         f"{still[1]:.3g} deg of its own; a clamped board stays put and a tool in the "
+                                         "hand moves, so the two rigid bodies look swapped: give the tool's as "
+                                         f"tool_body (--tool-body {track.name}) and the board's as board_body "
+                                         f"(--board-body {tool.name})")
+                raise RecordingError(f"{moved}; it must stay within {limit:g} {unit}: clamp the board while carving")
         rotation, origin = frame.pose_in_volume(mean_rotation, mean_position)
         return cls(rotation, origin)
 
@@ -148,3 +158,23 @@ class ClampedBoard:
     def directions_to_board(self, vectors: np.ndarray) -> np.ndarray:
         """Directions in the capture volume, shape (n, 3), in the board frame."""
         return self.rotation.inv().apply(vectors)
+
+
+def _strays(track: PoseTrack, rows: np.ndarray) -> tuple[Rotation, np.ndarray, tuple[np.ndarray, np.ndarray]]:
+    """A body's mean pose over ``rows``, and how far each row's origin (mm) and orientation (deg) stray from it."""
+    rotations = track.rotation(rows)
+    mean_rotation = rotations.mean()
+    mean_position = track.position_mm[rows].mean(axis=0)
+    shift = np.linalg.norm(track.position_mm[rows] - mean_position, axis=1)
+    turn = np.rad2deg((mean_rotation.inv() * rotations).magnitude())
+    return mean_rotation, mean_position, (shift, turn)
+
+
+def _still(track: PoseTrack | None, max_shift_mm: float, max_turn_deg: float) -> tuple[float, float] | None:
+    """The largest stray (mm, deg) of a tracked body that stayed within both limits, else None."""
+    if track is None or not track.tracked.any():
+        return None
+    _, _, (shift, turn) = _strays(track, np.flatnonzero(track.tracked))
+    if shift.max() > max_shift_mm or turn.max() > max_turn_deg:
+        return None
+    return float(shift.max()), float(turn.max())

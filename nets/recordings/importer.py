@@ -232,7 +232,8 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
     recording = read_mocap(mocap_path)
     pivot, tip = _tip(pivot_path, tip_mm, setup.tool_body)
     tool = ToolGeometry(tuple(tip), setup.shaft_axis)
-    board = ClampedBoard.from_track(recording.body(setup.board_body), setup.board_frame, source=recording.source)
+    board = ClampedBoard.from_track(recording.body(setup.board_body), setup.board_frame, source=recording.source,
+                                    tool=recording.body(setup.tool_body))
     track = track_tip(recording.time_s, recording.frame_rate_hz, recording.body(setup.tool_body), tool, board,
                       settings.smoothing)
     # Cuts found by depth alone first: a board frame or tip gone wrong shows as no cut at all,
