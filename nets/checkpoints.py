@@ -6,7 +6,9 @@ command run again reads back what was kept, fits only the rest, and writes the b
 uninterrupted run writes. An entry is keyed by the SHA-256 of the training data's content, the
 net's recipe, the folds, the seed and the library versions, so nothing is reused for other data
 or settings. Entries are ``.npz`` files (never pickle) written whole or not at all; one that
-cannot be read is fitted again. The folder goes once the bundle is written.
+cannot be read is fitted again. The folder goes once the bundle is written. A training refused
+for its data or settings (a rerun is refused the same way) discards the entries it wrote or read,
+which no run could use, and the folder if that leaves it empty; an interrupt keeps them.
 """
 
 import hashlib
@@ -76,6 +78,19 @@ class TrainingCheckpoints:
 
     def remove(self):
         shutil.rmtree(self.folder, ignore_errors=True)
+
+    def discard(self):
+        """Remove the entries this object wrote or read back, and the folder if nothing else is in it.
+
+        For a training refused for its data or settings: its entries are keyed by them, so no run
+        would use them; entries of other data or settings (another run's, interrupted) stay.
+        """
+        for name in dict.fromkeys(self.saved + self.reused):
+            (self.folder / f"{name}.npz").unlink(missing_ok=True)
+        try:
+            self.folder.rmdir()
+        except OSError:   # other entries are in it, or it is gone
+            pass
 
     def kept(self) -> int:
         """Entries in the folder now: what a rerun reads back. Counted on disk, not from ``saved``: an

@@ -12,9 +12,14 @@ import numpy as np
 from sklearn.base import clone
 from tqdm import tqdm
 
-from nets.dataset import CutDataset, grouped_kfold
+from nets.dataset import CutDataset, check_folds, grouped_kfold
 from nets.errors import NetsError
-from nets.features import FeatureSet
+from nets.features import FeatureSet, frame_mask
+
+#: What each kind of rows (``FeatureSet.rows``) takes, for a refusal to name.
+ROWS_TEXT = {"all": "cuts", "reached": "cuts",
+             "completed": "completed cuts (no frame damaging the tool)",
+             "clean": "clean cuts (completed, removing material at every frame)"}
 
 
 @dataclass(frozen=True)
@@ -96,13 +101,12 @@ def cross_validate(estimator, features: FeatureSet, dataset: CutDataset, n_folds
     """
     if kept is not None and transfer is not None:
         raise NetsError("cross-validation keeps its folds for one dataset only; give kept or transfer, not both")
-    rows = features.select(dataset)
+    rows, folds = checked_folds(features, dataset, n_folds, seed)
     X, Y = features.matrices(rows)
     classification = hasattr(estimator, "predict_proba")
     # An output learned from other frames than the rest is NaN where it is not known: scored where it is.
     score = (lambda p, y: (p == y).mean(axis=0)) if classification else (lambda p, y: np.nanmean(np.abs(p - y), axis=0))
     X_other, Y_other = features.matrices(features.select(transfer)) if transfer is not None else (None, None)
-    folds = grouped_kfold(rows, n_folds, seed)
     per_fold, transferred, predictions = [], [], np.zeros_like(Y)
     for k, (train, test) in enumerate(tqdm(folds, desc=f"{features.name} ({n_folds}-fold)", unit="fold",
                                            disable=not progress, leave=False)):
@@ -130,6 +134,77 @@ def cross_validate(estimator, features: FeatureSet, dataset: CutDataset, n_folds
     return FoldScores(features.name, features.outputs, "classification" if classification else "regression",
                       np.array(per_fold), confusion, combined, len(rows), rows.n_cuts,
                       np.array(transferred) if transferred else None)
+
+
+def selections(features: FeatureSet, dataset: CutDataset) -> list:
+    """Every selection of cuts a cross-validation of ``features`` scores an output on: ``(outputs, rows,
+    cut_ids)`` for each kind of rows its outputs learn from (:attr:`FeatureSet.rows`), in order of
+    the outputs."""
+    kinds = {}
+    for output in features.outputs:
+        kinds.setdefault(features.rows_of(output), []).append(output)
+    chosen = []
+    for kind, outputs in kinds.items():
+        cuts = np.unique(dataset.cut_index[frame_mask(dataset, kind)])
+        chosen.append((tuple(outputs), kind, tuple(dataset.cut_ids[k] for k in cuts)))
+    return chosen
+
+
+def too_few_cuts(features: FeatureSet, dataset: CutDataset, n_folds: int):
+    """``(cuts, why)`` where ``n_folds`` is too many for the selection of ``features`` with the fewest
+    cuts (their number, and a refusal naming them), or None.
+
+    Grouped folds put every cut in one test fold: an output learned from fewer cuts than folds is
+    not in some fold's test rows, where it cannot be scored.
+    """
+    outputs, kind, cut_ids = min(selections(features, dataset), key=lambda chosen: len(chosen[2]))
+    if len(cut_ids) >= n_folds:
+        return None
+    learns = f"learns {', '.join(outputs)}" if len(outputs) < len(features.outputs) else "learns"
+    which = f"only {len(cut_ids)} of its {dataset.n_cuts} cuts are: {some(cut_ids)}" if cut_ids else \
+        f"none of its {dataset.n_cuts} cuts is"
+    remedy = f"give at most {len(cut_ids)} folds" if len(cut_ids) >= 2 else "it needs at least 2 such cuts"
+    return len(cut_ids), (f"n_folds is {n_folds} but the {features.name} net {learns} from the {ROWS_TEXT[kind]} "
+                          f"of {dataset.source}, and {which}; every test fold needs at least one whole cut: {remedy}")
+
+
+def checked_folds(features: FeatureSet, dataset: CutDataset, n_folds: int, seed: int):
+    """The rows ``features`` selects and their grouped folds, refused before anything is fitted where
+    some fold's test rows would hold none of an output's own rows (it could not be scored there).
+
+    Returns
+    -------
+    rows : CutDataset
+    folds : list of (ndarray, ndarray)
+        As :func:`nets.dataset.grouped_kfold` on ``rows``.
+
+    Raises
+    ------
+    NetsError
+        Naming the net, the output, which cuts it learns from, how many, and the fold.
+    """
+    check_folds(dataset, n_folds)
+    refusal = too_few_cuts(features, dataset, n_folds)
+    if refusal is not None:
+        raise NetsError(refusal[1])
+    rows = features.select(dataset)
+    folds = grouped_kfold(rows, n_folds, seed)
+    for outputs, kind, cut_ids in selections(features, rows):
+        mask = frame_mask(rows, kind)
+        for k, (_, test) in enumerate(folds):
+            if not mask[test].any():
+                raise NetsError(f"fold {k + 1} of the {features.name} net's {n_folds}-fold cross-validation "
+                                f"(seed {seed}) holds none of the {len(cut_ids)} {ROWS_TEXT[kind]} of "
+                                f"{dataset.source} that it learns {', '.join(outputs)} from ({some(cut_ids)}), so "
+                                "it cannot score them there; give fewer folds or another seed")
+    return rows, folds
+
+
+def some(names, limit: int = 5) -> str:
+    """The first ``limit`` of ``names``, comma-separated, and how many more."""
+    names = list(names)
+    shown = ", ".join(names[:limit])
+    return shown + (f" and {len(names) - limit} more" if len(names) > limit else "")
 
 
 def _sd(per_fold: np.ndarray) -> np.ndarray:

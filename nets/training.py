@@ -16,9 +16,10 @@ from importlib import metadata
 import numpy as np
 
 from nets.bundle import ModelBundle, TrainedNet
-from nets.crossval import cross_validate
-from nets.dataset import CutDataset
+from nets.crossval import checked_folds, cross_validate, too_few_cuts
+from nets.dataset import CutDataset, check_folds
 from nets.domain import DomainOfValidity
+from nets.errors import NetsError
 from nets.estimators import EnsembleClassifier, EnsembleRegressor, SmoothMLPClassifier, SmoothMLPRegressor
 from nets.features import CLASSIFIER, DESIGNER, FORWARD_PLANNING, INVERSE, FeatureSet, designer_features
 
@@ -107,30 +108,67 @@ def train_bundle(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: int = 5, 
     checkpoints : nets.checkpoints.TrainingCheckpoints, optional
         Where every fold and net is kept as it finishes, and read back from, so that a training
         interrupted and run again fits only what it had not finished, into the same bundle.
+
+    Raises
+    ------
+    NetsError
+        What :func:`check_training_data` refuses, before anything is fitted. On a refusal the entries
+        this training kept or read in ``checkpoints`` are discarded: a rerun is refused the same way.
     """
-    for recipe in recipes:   # refuse a label that is not 0/1 before any training, by its row in the data given
-        for label in recipe.features.designer_labels:
-            dataset.label(label)
     scores, nets = {}, {}
-    for recipe in recipes:
-        kept = checkpoints.for_net(recipe, dataset, n_folds, seed) if checkpoints is not None else None
-        scores[recipe.name] = cross_validate(recipe.estimator(seed), recipe.features, dataset, n_folds, seed, progress,
-                                             kept=kept)
-        nets[recipe.name] = kept.load_net() if kept is not None else None
-        if nets[recipe.name] is None:
-            X, Y = recipe.features.matrices(recipe.features.select(dataset))
-            nets[recipe.name] = TrainedNet.from_ensemble(recipe.name, recipe.features, recipe.ensemble(seed).fit(X, Y))
-            if kept is not None:
-                kept.save_net(nets[recipe.name])
-    # The domain is where whole grooves were learned (clean cuts), not where only a depth or a force
-    # was: completed cuts include a session's exploring cuts at 1-10 deg that carve nothing, and a
-    # cut drawn there is no cut at all.
-    forward_rows = FORWARD_PLANNING.select(dataset, outputs=("length_mm",))
-    domain = DomainOfValidity.from_inputs(FORWARD_PLANNING.matrices(forward_rows)[0], FORWARD_PLANNING.inputs,
-                                          seed=seed)
+    try:
+        check_training_data(dataset, recipes, n_folds, seed)
+        # The domain is where whole grooves were learned (clean cuts), not where only a depth or a force
+        # was: completed cuts include a session's exploring cuts at 1-10 deg that carve nothing, and a
+        # cut drawn there is no cut at all. Made first: it takes no fitting, and a refusal from it must
+        # not come after every net is fitted.
+        forward_rows = FORWARD_PLANNING.select(dataset, outputs=("length_mm",))
+        domain = DomainOfValidity.from_inputs(FORWARD_PLANNING.matrices(forward_rows)[0], FORWARD_PLANNING.inputs,
+                                              seed=seed)
+        for recipe in recipes:
+            kept = checkpoints.for_net(recipe, dataset, n_folds, seed) if checkpoints is not None else None
+            scores[recipe.name] = cross_validate(recipe.estimator(seed), recipe.features, dataset, n_folds, seed,
+                                                 progress, kept=kept)
+            nets[recipe.name] = kept.load_net() if kept is not None else None
+            if nets[recipe.name] is None:
+                X, Y = recipe.features.matrices(recipe.features.select(dataset))
+                nets[recipe.name] = TrainedNet.from_ensemble(recipe.name, recipe.features,
+                                                             recipe.ensemble(seed).fit(X, Y))
+                if kept is not None:
+                    kept.save_net(nets[recipe.name])
+    except NetsError:
+        # A refusal of these data and settings: run again, it is refused again, so what it kept would
+        # never be read back (an interrupt, which is no NetsError, keeps them to resume).
+        if checkpoints is not None:
+            checkpoints.discard()
+        raise
     bundle = ModelBundle(nets, domain, contract_cv(scores, n_folds), cv_details(scores),
                          training_data_record(dataset, files), library_versions())
     return TrainingReport(bundle, scores)
+
+
+def check_training_data(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: int = 5, seed: int = 0) -> None:
+    """Refuse, before anything is fitted, data that :func:`train_bundle` could not train or score.
+
+    Refused: a designer label that is not 0/1; and
+    ``n_folds`` where some net's cross-validation would hold a test fold without one of the cuts an
+    output learns from (checked against every selection of every net, and the folds it makes).
+
+    Raises
+    ------
+    NetsError
+        Naming the label's row, or the net and the cuts it learns from, and the count.
+    """
+    check_folds(dataset, n_folds)
+    for recipe in recipes:   # a label that is not 0/1 is refused by its row in the data given
+        for label in recipe.features.designer_labels:
+            dataset.label(label)
+    refusals = [refusal for recipe in recipes
+                if (refusal := too_few_cuts(recipe.features, dataset, n_folds)) is not None]
+    if refusals:   # the selection with the fewest cuts: its count is the most folds any net takes
+        raise NetsError(min(refusals)[1])
+    for recipe in recipes:
+        checked_folds(recipe.features, dataset, n_folds, seed)
 
 
 def contract_cv(scores: dict, n_folds: int) -> dict:

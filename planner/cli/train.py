@@ -40,7 +40,7 @@ def run(args):
     refuse_output_over_inputs(args.out, args.data, NetsError, folder=True)
     # torch loads only for the subcommands that train
     from nets.checkpoints import TrainingCheckpoints, staging_folder
-    from nets.training import BUNDLE_RECIPES, designer_recipe, format_scores, train_bundle
+    from nets.training import BUNDLE_RECIPES, check_training_data, designer_recipe, format_scores, train_bundle
 
     recipes = BUNDLE_RECIPES + ((designer_recipe(args.labels),) if args.labels else ())
     datasets = [load_dataset(path) for path in args.data]
@@ -49,6 +49,8 @@ def run(args):
             dataset.label(label)
     data = CutDataset.concat(datasets)
     check_folds(data, args.folds)
+    # Before the checkpoint folder is made: a refusal here is a refusal of every rerun, which nothing kept would help.
+    check_training_data(data, recipes, args.folds, args.seed)
     files = [(str(path), file_sha256(path)) for path in args.data]
     checkpoints = TrainingCheckpoints(staging_folder(args.out)).open()   # an unwritable place fails before training
     try:

@@ -1,0 +1,107 @@
+"""Probe 11's findings in training (issue 14): what ``carve train`` trained, scored or left behind without a word.
+
+Each training here is tiny (a few cuts, a few dozen iterations): what is tested is what is refused or said,
+not how well the nets learn.
+"""
+
+import warnings
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from nets.checkpoints import TrainingCheckpoints, staging_folder
+from nets.dataset import CutDataset, save_dataset
+from nets.errors import NetsError
+from nets.features import frame_mask
+from nets.training import BUNDLE_RECIPES, check_training_data, train_bundle
+from nets.workshop import Workshop, record_session
+from cli_refusal import refusal
+
+SMALL = dict(hidden=(6,), max_iter=25, members=2)
+SMALL_RECIPES = tuple(replace(recipe, **SMALL) for recipe in BUNDLE_RECIPES)
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return record_session("robot-only", Workshop(seed=3), n_cuts=30, frames_per_cut=5, seed=3)
+
+
+def cuts_of(dataset: CutDataset, kind: str) -> list:
+    """The cut_ids whose every frame is of ``kind`` (clean, completed), and the others."""
+    kept = set(np.unique(dataset.cut_index[frame_mask(dataset, kind)]))
+    ids = dataset.cut_ids
+    return [ids[k] for k in sorted(kept)], [ids[k] for k in range(dataset.n_cuts) if k not in kept]
+
+
+def only(dataset: CutDataset, cut_ids, source: str) -> CutDataset:
+    return CutDataset(dataset.select(np.isin(dataset["cut_id"], list(cut_ids))).to_columns(), source=source)
+
+
+# --- 4 and 5: folds against every selection, refused before any fit, and nothing left behind ---------------
+
+
+def test_too_many_folds_for_a_nets_own_cuts_is_refused_before_any_fit(robot, tmp_path):
+    clean, other = cuts_of(robot, "clean")
+    completed, stalled = cuts_of(robot, "completed")
+    data = only(robot, clean[:2] + stalled[:1], "rec.csv")   # 3 cuts, 2 of them completed (and clean)
+    kept = TrainingCheckpoints(tmp_path / ".b.training").open()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")   # numpy's "Mean of empty slice" leaked from a fold with no such cut
+        with pytest.raises(NetsError, match=(
+                rf"^n_folds is 3 but the forward net learns depth_mm, width_mm from the completed cuts \(no frame "
+                rf"damaging the tool\) of rec.csv, and only 2 of its 3 cuts are: {clean[0]}, {clean[1]}; every test "
+                rf"fold needs at least one whole cut: give at most 2 folds$")):
+            train_bundle(data, SMALL_RECIPES, n_folds=3, seed=1, progress=False, checkpoints=kept)
+    assert kept.saved == [] and not kept.folder.exists()
+
+
+def test_a_fold_without_an_outputs_cuts_is_refused_naming_the_fold(robot):
+    clean, other = cuts_of(robot, "clean")
+    data = only(robot, clean[:3] + other[:6], "runs.csv")
+    with pytest.raises(NetsError, match=(
+            rf"^fold 1 of the forward net's 3-fold cross-validation \(seed 1\) holds none of the 3 clean cuts "
+            rf"\(completed, removing material at every frame\) of runs.csv that it learns length_mm from "
+            rf"\({clean[0]}, {clean[1]}, {clean[2]}\), so it cannot score them there; give fewer folds or another "
+            rf"seed$")):
+        check_training_data(data, SMALL_RECIPES, n_folds=3, seed=1)
+    check_training_data(data, SMALL_RECIPES, n_folds=3, seed=0)   # those folds each hold one
+
+
+def test_carve_train_refuses_the_folds_in_one_line_and_leaves_no_checkpoints(robot, tmp_path, capsys):
+    clean, _ = cuts_of(robot, "clean")
+    _, stalled = cuts_of(robot, "completed")
+    path = save_dataset(only(robot, clean[:2] + stalled[:1], "rec.csv"), tmp_path / "rec.csv")
+    out = tmp_path / "b_rec"
+    line = refusal(["train", "--data", path, "--out", out, "--folds", 3], capsys)
+    assert line.startswith(f"carve train: n_folds is 3 but the forward net learns depth_mm, width_mm from the "
+                           f"completed cuts (no frame damaging the tool) of {path}, and only 2 of its 3 cuts are")
+    assert not out.exists() and not staging_folder(out).exists()
+
+
+def test_a_refusal_during_training_discards_its_checkpoints_and_keeps_other_runs(robot, tmp_path):
+    folder = tmp_path / ".b.training"
+    folder.mkdir()
+    (folder / "other-run-fold0.npz").write_bytes(b"kept by an interrupted run of other settings")
+    count = []
+
+    def refuse_after_two(name):
+        count.append(name)
+        if len(count) == 2:
+            raise NetsError("refused mid-training")
+
+    kept = TrainingCheckpoints(folder, after_save=refuse_after_two).open()
+    with pytest.raises(NetsError, match="refused mid-training"):
+        train_bundle(robot, SMALL_RECIPES, n_folds=2, seed=1, progress=False, checkpoints=kept)
+    assert len(kept.saved) == 2
+    assert sorted(p.name for p in folder.iterdir()) == ["other-run-fold0.npz"]
+
+
+def test_an_interrupt_keeps_its_checkpoints_to_resume(robot, tmp_path):
+    def interrupt(name):
+        raise KeyboardInterrupt
+
+    kept = TrainingCheckpoints(tmp_path / ".b.training", after_save=interrupt).open()
+    with pytest.raises(KeyboardInterrupt):
+        train_bundle(robot, SMALL_RECIPES, n_folds=2, seed=1, progress=False, checkpoints=kept)
+    assert kept.kept() == 1
