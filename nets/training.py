@@ -16,8 +16,9 @@ from importlib import metadata
 import numpy as np
 
 from nets.bundle import ModelBundle, TrainedNet
-from nets.crossval import checked_folds, cross_validate, too_few_cuts
+from nets.crossval import checked_folds, cross_validate, some, too_few_cuts
 from nets.dataset import CutDataset, check_folds
+from nets.dataset_rules import CONTRACT_COLUMNS
 from nets.domain import DomainOfValidity
 from nets.errors import NetsError
 from nets.estimators import EnsembleClassifier, EnsembleRegressor, SmoothMLPClassifier, SmoothMLPRegressor
@@ -150,16 +151,26 @@ def train_bundle(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: int = 5, 
 def check_training_data(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: int = 5, seed: int = 0) -> None:
     """Refuse, before anything is fitted, data that :func:`train_bundle` could not train or score.
 
-    Refused: a designer label that is not 0/1; and
+    Refused: cuts that repeat another cut frame for frame (:func:`repeated_cuts`); a designer label
+    that is not 0/1; and
     ``n_folds`` where some net's cross-validation would hold a test fold without one of the cuts an
     output learns from (checked against every selection of every net, and the folds it makes).
 
     Raises
     ------
     NetsError
-        Naming the label's row, or the net and the cuts it learns from, and the count.
+        Naming the cuts, the label or the net and the cuts it learns from, and the count.
     """
     check_folds(dataset, n_folds)
+    repeats = repeated_cuts(dataset)
+    if repeats:
+        first, copies = repeats[0]
+        more = sum(len(others) for _, others in repeats[1:])
+        raise NetsError(f"cut{'s' if len(copies) > 1 else ''} {some(copies)} of {dataset.source} "
+                        f"repeat{'' if len(copies) > 1 else 's'} cut {first} frame for frame (the same commands "
+                        "and outcomes)" + (f", and {more} more repeat other cuts" if more else "")
+                        + "; cross-validation would test the nets on copies of cuts they were trained on, and "
+                        "overstate them: keep one cut of each")
     for recipe in recipes:   # a label that is not 0/1 is refused by its row in the data given
         for label in recipe.features.designer_labels:
             dataset.label(label)
@@ -169,6 +180,25 @@ def check_training_data(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: in
         raise NetsError(min(refusals)[1])
     for recipe in recipes:
         checked_folds(recipe.features, dataset, n_folds, seed)
+
+
+def repeated_cuts(dataset: CutDataset) -> list:
+    """Cuts that repeat an earlier one frame for frame: ``[(first cut_id, (its repeats' cut_ids))]``.
+
+    Compared on every number column of contract 1 (commands, outcomes and labels; not the cut's id or
+    session, nor extra columns), bit for bit, frames in order. Two cuts recorded or simulated apart
+    never agree to the last bit; a copy does.
+    """
+    columns = [name for name in CONTRACT_COLUMNS if name not in ("cut_id", "session")]
+    order = np.lexsort((np.asarray(dataset["frame"]), dataset.cut_index))
+    values = np.column_stack([np.asarray(dataset[name], float) for name in columns])[order]
+    ends = np.cumsum(np.bincount(dataset.cut_index, minlength=dataset.n_cuts))
+    first_of, repeats = {}, {}
+    for k, (start, end) in enumerate(zip(np.concatenate(([0], ends[:-1])), ends)):
+        first = first_of.setdefault(values[start:end].tobytes(), k)
+        if first != k:
+            repeats.setdefault(first, []).append(dataset.cut_ids[k])
+    return [(dataset.cut_ids[first], tuple(copies)) for first, copies in repeats.items()]
 
 
 def contract_cv(scores: dict, n_folds: int) -> dict:

@@ -12,9 +12,10 @@ import pytest
 
 from nets.checkpoints import TrainingCheckpoints, staging_folder
 from nets.dataset import CutDataset, save_dataset
+from nets.default_bundle import default_training_data
 from nets.errors import NetsError
 from nets.features import frame_mask
-from nets.training import BUNDLE_RECIPES, check_training_data, train_bundle
+from nets.training import BUNDLE_RECIPES, check_training_data, repeated_cuts, train_bundle
 from nets.workshop import Workshop, record_session
 from cli_refusal import refusal
 
@@ -36,6 +37,55 @@ def cuts_of(dataset: CutDataset, kind: str) -> list:
 
 def only(dataset: CutDataset, cut_ids, source: str) -> CutDataset:
     return CutDataset(dataset.select(np.isin(dataset["cut_id"], list(cut_ids))).to_columns(), source=source)
+
+
+def copies(dataset: CutDataset, cut_id: str, n: int) -> CutDataset:
+    """``n`` copies of one cut, under new cut_ids."""
+    rows = dataset.select(dataset["cut_id"] == cut_id).to_columns()
+    parts = [CutDataset(rows | {"cut_id": np.array([f"copy-{k}"] * len(rows["cut_id"]), dtype=object)},
+                        source="copies.csv") for k in range(n)]
+    return CutDataset(CutDataset.concat(parts).to_columns(), source="copies.csv")
+
+
+# --- 1: cuts that repeat another ----------------------------------------------------------------------
+
+
+def test_cuts_that_repeat_another_are_refused_by_name(robot):
+    data = CutDataset(CutDataset.concat([robot, copies(robot, robot.cut_ids[3], 3)]).to_columns(), source="runs.csv")
+    original = robot.cut_ids[3]
+    assert repeated_cuts(data) == [(original, ("copy-0", "copy-1", "copy-2"))]
+    with pytest.raises(NetsError, match=rf"^cuts copy-0, copy-1, copy-2 of runs.csv repeat cut {original} frame for "
+                                        r"frame \(the same commands and outcomes\); cross-validation would test the "
+                                        r"nets on copies of cuts they were trained on, and overstate them: keep one cut "
+                                        r"of each$"):
+        train_bundle(data, SMALL_RECIPES, n_folds=2, progress=False)
+    # A repeat of a cut of the session itself, under another id and session, is a repeat all the same.
+    again = CutDataset(robot.select(robot["cut_id"] == robot.cut_ids[0]).to_columns()
+                       | {"cut_id": np.array(["again"] * 5, dtype=object),
+                          "session": np.array(["human"] * 5, dtype=object)})
+    assert repeated_cuts(CutDataset.concat([robot, again])) == [(robot.cut_ids[0], ("again",))]
+
+
+def test_one_changed_value_makes_a_cut_its_own(robot):
+    columns = copies(robot, robot.cut_ids[3], 2).to_columns()
+    columns["depth_mm"] = columns["depth_mm"].copy()
+    columns["depth_mm"][-1] = np.nextafter(columns["depth_mm"][-1], 10.0)
+    assert repeated_cuts(CutDataset(columns)) == []
+
+
+def test_the_shipped_bundles_sessions_hold_no_repeats_and_pass_every_check():
+    data = default_training_data()
+    assert repeated_cuts(data) == []
+    check_training_data(data, BUNDLE_RECIPES, n_folds=5, seed=0)   # the shipped bundle's folds and seed
+
+
+def test_carve_train_refuses_repeated_cuts_in_one_line_and_makes_no_folder(robot, tmp_path, capsys):
+    path = save_dataset(copies(robot, robot.cut_ids[3], 12), tmp_path / "ident.csv")
+    out = tmp_path / "b_ident"
+    line = refusal(["train", "--data", path, "--out", out, "--folds", 2, "--seed", 1], capsys)
+    assert line.startswith(f"carve train: cuts copy-1, copy-2, copy-3, copy-4, copy-5 and 6 more of {path} repeat "
+                           "cut copy-0 frame for frame")
+    assert not out.exists() and not staging_folder(out).exists()
 
 
 # --- 4 and 5: folds against every selection, refused before any fit, and nothing left behind ---------------
