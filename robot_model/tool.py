@@ -21,7 +21,7 @@ import pinocchio as pin
 
 from robot_model.errors import RobotModelError
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
-from robot_model.values import finite_number, number_vector, of_type
+from robot_model.values import finite_number, number_vector, of_type, shown
 
 MAX_MASS_KG = 10.0
 """Heaviest tool accepted (kg): the IRB 1600-10's rated payload, 10 kg, tool included (ABB's IRB 1600
@@ -39,7 +39,11 @@ class GougeTool:
         The blade's edge geometry.
     tcp_offset_mm : tuple of 3 floats
         The edge's lowest point in the flange frame ``tool0`` (mm). The default, 210 mm along
-        z, is a 60 mm holder plus 150 mm of blade standing out of it.
+        z, is a 60 mm holder plus 150 mm of blade standing out of it. Its length must be at least
+        the gouge's width: the edge is the tip of a blade standing out of a holder wider than it,
+        and with less blade out than the edge is wide the holder and flange would enter the groove
+        the edge cuts, whatever the tool angle (a sweep's wings reach at most half its width
+        deep). A shorter offset is a length in metres (0.21 for 210 mm), not a tool.
     roll_deg : float
         Rotation of the TCP frame about the flange's z axis (degrees): how far the holder turns
         the flute away from the flange's x axis.
@@ -67,6 +71,13 @@ class GougeTool:
         of_type(self.gouge, Gouge, "tool gouge", RobotModelError, "a robot_model.Gouge")
         for name in ("tcp_offset_mm", "cog_mm"):
             number_vector(getattr(self, name), f"tool {name}", RobotModelError, 3, "3 finite numbers (mm)")
+        reach_mm = float(np.linalg.norm(np.asarray(self.tcp_offset_mm, dtype=float)))
+        if reach_mm < self.gouge.width_mm:
+            shown_mm = tuple(float(v) for v in self.tcp_offset_mm)
+            raise RobotModelError(f"tool tcp_offset_mm is {shown_mm}, {reach_mm:g} mm from the flange; it must be at "
+                                  f"least {self.gouge.width_mm:g} mm from it, the width of its gouge "
+                                  f"{shown(self.gouge.name)}: with less blade out of the holder than the edge is "
+                                  "wide, the holder would enter the groove the edge cuts (an offset in metres?)")
         finite_number(self.roll_deg, "tool roll_deg", RobotModelError, "a finite number (degrees)")
         heaviest = f"<= {MAX_MASS_KG:g} kg, the IRB 1600-10's rated payload"
         if not 0 < finite_number(self.mass_kg, "tool mass_kg", RobotModelError, f"a finite number > 0 and {heaviest}") \
