@@ -23,11 +23,16 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from planner.errors import PlannerError
-from robot_model.gouge import Gouge
+from robot_model.gouge import MIN_WIDTH_MM, Gouge
 from targets.heightfield import Heightfield
 from targets.layout import LayoutSettings
 
 ROUGHING, FINISHING = "roughing", "finishing"
+MIN_CUT_FLOOR_MM = MIN_WIDTH_MM
+"""The least ``min_cut_mm`` accepted (mm): as long as the narrowest carving gouge is wide
+(``robot_model.gouge.MIN_WIDTH_MM``, 1 mm). A gouge's edge leaves the wood as it enters on a cut
+shorter than the edge is wide, which takes a nick, not a chip, whatever the gouge; so a shorter
+minimum is a length in metres (0.015 for 15 mm) or a slip, not a setting."""
 
 
 @dataclass(frozen=True)
@@ -48,7 +53,8 @@ class PassSettings:
         The shortest cut planned (mm). A gouge enters the wood over a few millimetres
         (``depth / tan(tool angle)``: 4 mm for 2 mm at 26 deg) and breaks the chip off as it
         leaves; a cut shorter than about three frames is a plunge at the cutting feed, not a
-        cut, and is left out (the plan's notes say so).
+        cut, and is left out (the plan's notes say so). At least ``MIN_CUT_FLOOR_MM`` (1 mm, the
+        narrowest gouge's width): no gouge takes a shorter chip.
     """
 
     finish_allowance_mm: float = 0.8
@@ -61,6 +67,10 @@ class PassSettings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise PlannerError(f"pass setting {name} is {value!r}; it must be a finite number > 0 mm")
+        if self.min_cut_mm < MIN_CUT_FLOOR_MM:
+            raise PlannerError(f"pass setting min_cut_mm is {self.min_cut_mm!r} mm; it must be >= "
+                               f"{MIN_CUT_FLOOR_MM:g} mm, as long as the narrowest carving gouge is wide: no gouge takes "
+                               "a shorter chip (a length in metres?)")
         if not (math.isfinite(self.trusted_margin_mm) and self.trusted_margin_mm >= 0):
             raise PlannerError(f"pass setting trusted_margin_mm is {self.trusted_margin_mm!r}; it must be >= 0 mm")
 

@@ -3,6 +3,9 @@ taken without a word. Each case is the probe's input; the shipped defaults still
 
 import pytest
 
+from planner.cli import ranges
+from planner.errors import PlannerError
+from planner.passes import MIN_CUT_FLOOR_MM, PassSettings
 from robot_model import GougeTool
 from robot_model.errors import RobotModelError
 from robot_model.gouge import Gouge
@@ -24,3 +27,17 @@ def test_the_tcp_floor_follows_the_gouge_and_passes_the_default_tool():
     assert GougeTool(gouge=narrow, tcp_offset_mm=(0.0, 0.0, 6.0)).gouge is narrow
     with pytest.raises(RobotModelError, match="at least 6 mm from it"):
         GougeTool(gouge=narrow, tcp_offset_mm=(3.0, 0.0, 5.0))
+
+
+def test_a_min_cut_in_metres_is_refused_by_its_floor():
+    """S3: PassSettings(min_cut_mm=0.015), 15 mm in metres, was a 15 um shortest cut."""
+    with pytest.raises(PlannerError) as error:
+        PassSettings(min_cut_mm=0.015)
+    assert str(error.value) == ("pass setting min_cut_mm is 0.015 mm; it must be >= 1 mm, as long as the narrowest "
+                                "carving gouge is wide: no gouge takes a shorter chip (a length in metres?)")
+    assert PassSettings().min_cut_mm == 15.0 and PassSettings(min_cut_mm=MIN_CUT_FLOOR_MM).min_cut_mm == 1.0
+
+
+def test_carve_plans_min_cut_range_is_the_settings_own():
+    assert ranges.MIN_CUT_MM.low == MIN_CUT_FLOOR_MM and not ranges.MIN_CUT_MM.above
+    assert ranges.MIN_CUT_MM("1") == 1.0

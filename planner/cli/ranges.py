@@ -14,6 +14,7 @@ import re
 import unicodedata
 
 from planner.plan_fields import UNSEEN_CATEGORIES
+from robot_model.gouge import MIN_WIDTH_MM
 from robot_model.values import a_type, shown
 
 _INTEGER = re.compile(r"[+-]?[0-9]+", re.ASCII)
@@ -107,8 +108,10 @@ the default nets' deepest trained cut 3.4 mm)."""
 FINISH_SCALLOP_MM = number(float, 0.0, 10.0, "mm", above=True)
 """The ridge between finishing strokes: at most the default gouge's 10 mm radius, where neighbouring
 strokes stand a whole gouge width apart and no higher ridge is possible."""
-MIN_CUT_MM = number(float, 0.0, 200.0, "mm", above=True)
-"""The shortest cut planned: at most the 200 mm the training sessions' longest cuts run (nets/workshop/
+MIN_CUT_MM = number(float, MIN_WIDTH_MM, 200.0, "mm")
+"""The shortest cut planned: at least the narrowest gouge's width (1 mm), ``planner.passes.MIN_CUT_FLOOR_MM``,
+which PassSettings holds it to (taken from robot_model here, which the parsers import anyway, not from the
+planner), at most the 200 mm the training sessions' longest cuts run (nets/workshop/
 sessions.py); a longer minimum leaves every stroke out."""
 LABEL_MARGIN = number(float, 0.0, 20.0)
 """A designer label's margin in logits: 20 is a probability of 2e-9, beyond anything a net resolves."""
