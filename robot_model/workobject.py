@@ -92,9 +92,11 @@ class WorkObject:
 
 @dataclass(frozen=True)
 class BoardFrames:
-    """Target frames of one cut in the board frame, each field an array of shape (N,).
+    """Target frames of one cut in the board frame, each field an array of shape (N,), N >= 1.
 
-    A field given as one number is repeated over the frames.
+    A field given as one number is repeated over the frames. One frame is a pose (an approach, a
+    retract, a via point); a cut in a plan has at least two (``planner.plan_checks.MIN_CUT_FRAMES``).
+    No frames at all would pass every check below and be solved as nothing, so they are refused.
 
     Parameters
     ----------
@@ -126,6 +128,9 @@ class BoardFrames:
         arrays = [np.atleast_1d(real_array(getattr(self, name), name, RobotModelError,
                                            "a number or an array of numbers (mm or degrees)")) for name in _FIELDS]
         n = max(len(array) for array in arrays)
+        if n == 0:
+            raise RobotModelError("BoardFrames has 0 frames (every field is empty); it needs at least 1 frame, a pose "
+                                  "of the edge on the board")
         for name, array in zip(_FIELDS, arrays):
             if array.ndim != 1 or len(array) not in (1, n):
                 raise RobotModelError(f"{name} has shape {array.shape}; "

@@ -6,7 +6,7 @@ import pytest
 from planner.cli import ranges
 from planner.errors import PlannerError
 from planner.passes import MIN_CUT_FLOOR_MM, PassSettings
-from robot_model import GougeTool
+from robot_model import BoardFrames, GougeTool
 from robot_model.errors import RobotModelError
 from robot_model.gouge import Gouge
 
@@ -41,3 +41,15 @@ def test_a_min_cut_in_metres_is_refused_by_its_floor():
 def test_carve_plans_min_cut_range_is_the_settings_own():
     assert ranges.MIN_CUT_MM.low == MIN_CUT_FLOOR_MM and not ranges.MIN_CUT_MM.above
     assert ranges.MIN_CUT_MM("1") == 1.0
+
+
+def test_board_frames_with_no_frames_are_refused():
+    """S6: BoardFrames([], [], [], [], []) was taken as a cut of 0 frames."""
+    message = ("BoardFrames has 0 frames (every field is empty); it needs at least 1 frame, a pose of the edge on "
+               "the board")
+    with pytest.raises(RobotModelError) as error:
+        BoardFrames([], [], [], [], [])
+    assert str(error.value) == message
+    with pytest.raises(RobotModelError, match="0 frames"):
+        BoardFrames.from_plan([])
+    assert len(BoardFrames(50.0, 40.0, 30.0, 25.0, 3.0)) == 1   # one pose: an approach, a retract
