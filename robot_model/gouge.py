@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robot_model.errors import RobotModelError
-from robot_model.values import finite_number, of_type, shown
+from robot_model.values import finite_number, of_type, real_array, shown
 
 MAX_WIDTH_MM = 100.0
 """Widest gouge accepted (mm): carving gouges are at most about 60 mm wide, so a plan's tool beyond
@@ -136,14 +136,15 @@ class Gouge:
 
     def width_at_depth(self, depth_mm):
         """Groove width at the surface for an edge at ``depth_mm`` (mm), same shape as the input."""
-        d = self._clipped(depth_mm)
+        depth = self._depths(depth_mm)
+        d = self._clipped(depth)
         r = self.radius_mm
         chord = 2.0 * np.sqrt(np.maximum(2.0 * r * d - d * d, 0.0))
-        return np.where(np.asarray(depth_mm) > self.wing_depth_mm, self.width_mm, chord)
+        return np.where(depth > self.wing_depth_mm, self.width_mm, chord)
 
     def section_area_mm2(self, depth_mm):
         """Chip cross-section area for an edge at ``depth_mm`` (mm^2), same shape as the input."""
-        depth = np.maximum(np.asarray(depth_mm, dtype=float), 0.0)
+        depth = np.maximum(self._depths(depth_mm), 0.0)
         d = self._clipped(depth)
         r = self.radius_mm
         segment = r * r * np.arccos((r - d) / r) - (r - d) * np.sqrt(np.maximum(2.0 * r * d - d * d, 0.0))
@@ -152,9 +153,20 @@ class Gouge:
 
     def engaged_edge_mm(self, depth_mm):
         """Arc length of the edge below the surface for an edge at ``depth_mm`` (mm)."""
-        d = self._clipped(depth_mm)
+        d = self._clipped(self._depths(depth_mm))
         r = self.radius_mm
         return 2.0 * r * np.arccos((r - d) / r)
+
+    @staticmethod
+    def _depths(depth_mm) -> np.ndarray:
+        """``depth_mm`` as a float array; RobotModelError for one that is not numbers, or not finite (a NaN
+        depth would come back as a NaN width, area or edge, and go on into a plan or a dataset unseen)."""
+        depth = real_array(depth_mm, "gouge depth_mm", RobotModelError, "a number or an array of numbers (mm)")
+        bad = np.flatnonzero(~np.isfinite(depth))
+        if bad.size:
+            where = "".join(f"[{int(k)}]" for k in np.unravel_index(bad[0], depth.shape))
+            raise RobotModelError(f"gouge depth_mm{where} is {depth.flat[bad[0]]}; it must be a finite number (mm)")
+        return depth
 
     def _clipped(self, depth_mm):
         """Depth limited to the arc (0 to the wing depth), where the segment formulas hold."""

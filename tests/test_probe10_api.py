@@ -1,6 +1,7 @@
 """The tenth probe's leftovers in the Python API (issue 14): values in the wrong unit, or no value at all,
 taken without a word. Each case is the probe's input; the shipped defaults still pass."""
 
+import numpy as np
 import pytest
 
 from planner.cli import ranges
@@ -8,7 +9,7 @@ from planner.errors import PlannerError
 from planner.passes import MIN_CUT_FLOOR_MM, PassSettings
 from robot_model import BoardFrames, GougeTool
 from robot_model.errors import RobotModelError
-from robot_model.gouge import Gouge
+from robot_model.gouge import DEFAULT_GOUGE, Gouge
 
 
 def test_a_tcp_offset_in_metres_is_refused_naming_the_gouges_width():
@@ -53,3 +54,20 @@ def test_board_frames_with_no_frames_are_refused():
     with pytest.raises(RobotModelError, match="0 frames"):
         BoardFrames.from_plan([])
     assert len(BoardFrames(50.0, 40.0, 30.0, 25.0, 3.0)) == 1   # one pose: an approach, a retract
+
+
+@pytest.mark.parametrize("method", ["width_at_depth", "section_area_mm2", "engaged_edge_mm"])
+@pytest.mark.parametrize("depth, shown", [(float("nan"), " is nan"), ([1.0, float("inf")], "[1] is inf"),
+                                          (np.array([[1.0, -np.inf]]), "[0][1] is -inf")])
+def test_a_depth_that_is_not_finite_is_refused_not_answered_nan(method, depth, shown):
+    """Probe 10's leftover: Gouge.width_at_depth(nan) returned nan."""
+    with pytest.raises(RobotModelError) as error:
+        getattr(DEFAULT_GOUGE, method)(depth)
+    assert str(error.value) == f"gouge depth_mm{shown}; it must be a finite number (mm)"
+
+
+def test_depths_that_are_not_numbers_are_refused_by_type():
+    with pytest.raises(RobotModelError, match="gouge depth_mm is 'a', a str"):
+        DEFAULT_GOUGE.width_at_depth("a")
+    assert float(DEFAULT_GOUGE.width_at_depth(10.0)) == 20.0
+    np.testing.assert_allclose(DEFAULT_GOUGE.width_at_depth([0.0, 10.0, 30.0]), [0.0, 20.0, 20.0])
