@@ -6,7 +6,7 @@ the standard deviation across folds, as the paper reports them. For the classifi
 normalised confusion matrix of ``success`` is pooled over the folds' test predictions.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from sklearn.base import clone
@@ -44,6 +44,9 @@ class FoldScores:
         Frames and cuts cross-validated.
     transfer_per_fold : ndarray, shape (n_folds, n_outputs) or None
         Each fold's model scored on a second dataset from another domain, when one was given.
+    constant : dict
+        For classifiers, ``{output: 0 or 1}`` for each label that takes one value on every frame the
+        net learns from: the net can only say that value, so its accuracy there tells nothing.
     """
 
     net: str
@@ -55,6 +58,7 @@ class FoldScores:
     n_rows: int
     n_cuts: int
     transfer_per_fold: np.ndarray | None = None
+    constant: dict = field(default_factory=dict)
 
     @property
     def mean(self) -> np.ndarray:
@@ -73,9 +77,13 @@ class FoldScores:
         return _sd(self.transfer_per_fold)
 
     def as_contract(self) -> dict:
-        """``{output: {"mae"|"accuracy": mean, "sd": sd}}``, as contract 4's ``"cv"`` holds it."""
+        """``{output: {"mae"|"accuracy": mean, "sd": sd}}``, as contract 4's ``"cv"`` holds it; a label that
+        never varies adds ``"constant"``, its one value, so that its accuracy is not read as a skill."""
         key = "mae" if self.kind == "regression" else "accuracy"
-        return {name: {key: float(m), "sd": float(s)} for name, m, s in zip(self.outputs, self.mean, self.sd)}
+        entries = {name: {key: float(m), "sd": float(s)} for name, m, s in zip(self.outputs, self.mean, self.sd)}
+        for name, value in self.constant.items():
+            entries[name]["constant"] = value
+        return entries
 
 
 def cross_validate(estimator, features: FeatureSet, dataset: CutDataset, n_folds: int = 5, seed: int = 0,
@@ -133,7 +141,19 @@ def cross_validate(estimator, features: FeatureSet, dataset: CutDataset, n_folds
             combined = _normalised_confusion(truth, (removes & ~damages).astype(float))
     return FoldScores(features.name, features.outputs, "classification" if classification else "regression",
                       np.array(per_fold), confusion, combined, len(rows), rows.n_cuts,
-                      np.array(transferred) if transferred else None)
+                      np.array(transferred) if transferred else None,
+                      constant_labels(features, Y) if classification else {})
+
+
+def constant_labels(features: FeatureSet, Y: np.ndarray) -> dict:
+    """``{output: value}`` for each output of ``Y`` (shape (n_rows, n_outputs)) that takes one value on
+    every row where it is known."""
+    constant = {}
+    for k, output in enumerate(features.outputs):
+        values = np.unique(Y[~np.isnan(Y[:, k]), k])
+        if len(values) == 1:
+            constant[output] = int(values[0])
+    return constant
 
 
 def selections(features: FeatureSet, dataset: CutDataset) -> list:

@@ -16,7 +16,7 @@ from importlib import metadata
 import numpy as np
 
 from nets.bundle import ModelBundle, TrainedNet
-from nets.crossval import checked_folds, cross_validate, some, too_few_cuts
+from nets.crossval import checked_folds, constant_labels, cross_validate, some, too_few_cuts
 from nets.dataset import CutDataset, check_folds
 from nets.dataset_rules import CONTRACT_COLUMNS
 from nets.domain import DomainOfValidity
@@ -152,9 +152,14 @@ def check_training_data(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: in
     """Refuse, before anything is fitted, data that :func:`train_bundle` could not train or score.
 
     Refused: cuts that repeat another cut frame for frame (:func:`repeated_cuts`); a designer label
-    that is not 0/1; and
+    that is not 0/1, or that takes one value on every frame the designer net learns from; and
     ``n_folds`` where some net's cross-validation would hold a test fold without one of the cuts an
     output learns from (checked against every selection of every net, and the folds it makes).
+
+    A designer label that never varies is refused where a built-in one is trained with a warning
+    (:func:`constant_label_warnings`): the designer net is trained for the labels it is asked for
+    alone, and one that is always 0 would let every plan's ``--avoid-label`` hold without steering
+    it, and no ``--want-label`` ever be met (always 1: the reverse).
 
     Raises
     ------
@@ -171,9 +176,19 @@ def check_training_data(dataset: CutDataset, recipes=BUNDLE_RECIPES, n_folds: in
                         "and outcomes)" + (f", and {more} more repeat other cuts" if more else "")
                         + "; cross-validation would test the nets on copies of cuts they were trained on, and "
                         "overstate them: keep one cut of each")
-    for recipe in recipes:   # a label that is not 0/1 is refused by its row in the data given
-        for label in recipe.features.designer_labels:
+    for recipe in recipes:
+        for label in recipe.features.designer_labels:   # not 0/1: refused by its row in the data given
             dataset.label(label)
+        if recipe.features.designer_labels:
+            rows = recipe.features.select(dataset)
+            constant = constant_labels(recipe.features, recipe.features.matrices(rows)[1])
+            if constant:
+                label, value = next(iter(constant.items()))
+                raise NetsError(f"designer label {label} is {value} on every frame the {recipe.name} net learns "
+                                f"from (the {len(rows)} frames of the {rows.n_cuts} completed cuts of "
+                                f"{dataset.source}): a net trained on it could only say {value}, which steers no "
+                                "plan; label the cuts that show it and those that do not, or leave it out of the "
+                                "labels")
     refusals = [refusal for recipe in recipes
                 if (refusal := too_few_cuts(recipe.features, dataset, n_folds)) is not None]
     if refusals:   # the selection with the fewest cuts: its count is the most folds any net takes
@@ -301,13 +316,16 @@ def library_versions() -> dict:
 
 
 def format_scores(scores: dict) -> str:
-    """The cross-validation table as ``carve train`` prints it."""
+    """The cross-validation table as ``carve train`` prints it, with a warning under it for each label
+    that never varies (:func:`constant_label_warnings`): its accuracy is not shown."""
     lines = [f"{'net':<11} {'output':<18} {'metric':<9} {'mean':>9} {'sd':>8}  {'rows':>6} {'cuts':>5}"]
     for name, s in scores.items():
         metric = "MAE" if s.kind == "regression" else "accuracy"
         for k, (output, mean, sd) in enumerate(zip(s.outputs, s.mean, s.sd)):
             if s.kind == "regression":
                 value = f"{mean:>9.3f} {sd:>8.3f}"
+            elif output in s.constant:
+                value = f"{f'n/a: always {s.constant[output]}':>18}"
             else:
                 value = f"{100 * mean:>8.1f}% {100 * sd:>7.1f}%"
             counts = f"{s.n_rows:>6} {s.n_cuts:>5}" if k == 0 else ""
@@ -316,4 +334,17 @@ def format_scores(scores: dict) -> str:
             c = s.success_confusion
             lines.append(f"{'':<11} success confusion (rows true, normalised): not successful "
                          f"[{c[0, 0]:.2f} {c[0, 1]:.2f}]  successful [{c[1, 0]:.2f} {c[1, 1]:.2f}]")
-    return "\n".join(lines)
+    return "\n".join(lines + [f"warning: {text}" for text in constant_label_warnings(scores)])
+
+
+def constant_label_warnings(scores: dict) -> list:
+    """One line for each label a classifier was cross-validated on that has one value on every frame it
+    learns from.
+
+    Such a label teaches nothing: the net can only say that value, and scores 100 % on folds that
+    hold nothing else. It is trained all the same, not refused: a session rarely shows every event
+    (a carver's 12 cuts that never stall the tool), and its other nets and labels are worth having.
+    """
+    return [f"{output} is {value} on every frame of the {s.n_cuts} cuts the {name} net learns from: it can "
+            f"only say {value}; its accuracy is not informative" for name, s in scores.items()
+            for output, value in s.constant.items()]

@@ -15,7 +15,8 @@ from nets.dataset import CutDataset, save_dataset
 from nets.default_bundle import default_training_data
 from nets.errors import NetsError
 from nets.features import frame_mask
-from nets.training import BUNDLE_RECIPES, check_training_data, repeated_cuts, train_bundle
+from nets.training import (BUNDLE_RECIPES, check_training_data, designer_recipe, format_scores, repeated_cuts,
+                           train_bundle)
 from nets.workshop import Workshop, record_session
 from cli_refusal import refusal
 
@@ -26,6 +27,12 @@ SMALL_RECIPES = tuple(replace(recipe, **SMALL) for recipe in BUNDLE_RECIPES)
 @pytest.fixture(scope="module")
 def robot():
     return record_session("robot-only", Workshop(seed=3), n_cuts=30, frames_per_cut=5, seed=3)
+
+
+@pytest.fixture(scope="module")
+def human():
+    # The carver never stalls the tool and always removes material in these 12 cuts, as in the probe's session.
+    return record_session("human", Workshop(seed=3), n_cuts=12, frames_per_cut=5, seed=3)
 
 
 def cuts_of(dataset: CutDataset, kind: str) -> list:
@@ -86,6 +93,52 @@ def test_carve_train_refuses_repeated_cuts_in_one_line_and_makes_no_folder(robot
     assert line.startswith(f"carve train: cuts copy-1, copy-2, copy-3, copy-4, copy-5 and 6 more of {path} repeat "
                            "cut copy-0 frame for frame")
     assert not out.exists() and not staging_folder(out).exists()
+
+
+# --- 2: a label that never varies ---------------------------------------------------------------------
+
+
+def test_a_constant_built_in_label_is_trained_but_not_reported_as_accurate(human, robot):
+    assert set(np.unique(human["tool_damaging"])) == {0} and set(np.unique(human["material_removal"])) == {1}
+    report = train_bundle(human, SMALL_RECIPES, n_folds=2, seed=1, progress=False)
+    scores = report.scores["classifier"]
+    assert scores.constant == {"tool_damaging": 0, "material_removal": 1, "success": 1}
+    table = format_scores(report.scores)
+    for label, value in scores.constant.items():
+        row = next(line for line in table.splitlines() if f" {label} " in line and " accuracy " in line)
+        assert "%" not in row and f"n/a: always {value}" in row
+        assert (f"warning: {label} is {value} on every frame of the 12 cuts the classifier net learns from: it can "
+                f"only say {value}; its accuracy is not informative") in table.splitlines()
+        assert report.bundle.cv["classification"][label]["constant"] == value
+    # A label that varies is scored as before, and carries no such mark.
+    varied = train_bundle(robot, SMALL_RECIPES, n_folds=2, seed=1, progress=False)
+    assert varied.scores["classifier"].constant == {}
+    assert "warning" not in format_scores(varied.scores)
+    assert "constant" not in varied.bundle.cv["classification"]["tool_damaging"]
+
+
+def test_carve_train_prints_the_warning_for_a_constant_label(human, tmp_path, capsys, monkeypatch):
+    import nets.training
+
+    monkeypatch.setattr(nets.training, "BUNDLE_RECIPES", SMALL_RECIPES)
+    path = save_dataset(human, tmp_path / "h12.csv")
+    from planner.cli import main
+
+    assert main(["train", "--data", str(path), "--out", str(tmp_path / "b"), "--folds", "2", "--seed", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "warning: tool_damaging is 0 on every frame of the 12 cuts the classifier net learns from" in out
+    assert "100.0%" not in out.split("inverse")[0].split("classifier")[1]
+
+
+def test_a_designer_label_that_never_varies_is_refused_before_any_fit(human, tmp_path):
+    data = CutDataset(human.to_columns() | {"rough_surface": np.zeros(len(human))}, source="lab0.csv")
+    kept = TrainingCheckpoints(tmp_path / ".b.training").open()
+    with pytest.raises(NetsError, match=r"^designer label rough_surface is 0 on every frame the designer net learns "
+                                        r"from \(the 60 frames of the 12 completed cuts of lab0.csv\): a net trained "
+                                        r"on it could only say 0, which steers no plan"):
+        train_bundle(data, SMALL_RECIPES + (designer_recipe(["rough_surface"], **SMALL),), n_folds=2,
+                     progress=False, checkpoints=kept)
+    assert kept.saved == [] and not kept.folder.exists()
 
 
 # --- 4 and 5: folds against every selection, refused before any fit, and nothing left behind ---------------
