@@ -12,13 +12,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from cli_refusal import refusal
 from nets.errors import RecordingError
 from nets.recordings.clock import ClockAlignment
 from nets.recordings.force_checks import check_tared
 from nets.recordings.force_log import ForceLog
+from nets.recordings.pivot import calibrate_pivot
 from nets.recordings.tip_track import TipTrack
+from nets.recordings.tracks import LengthUnits, PoseTrack
 from planner.cli import main
 from test_recordings_cli import SAMPLE, TRUTH, sample_arguments
 
@@ -160,3 +163,28 @@ def test_a_board_that_moved_beside_a_moving_tool_still_blames_the_clamp(tmp_path
     line = refused(tmp_path, capsys, replaced(sample_arguments(scan=False), None, take))
     assert line.startswith(f"carve import-recording: the board ({TRUTH['bodies']['board']!r}) moved by 2.")
     assert line.endswith("; it must stay within 2 mm: clamp the board while carving")
+
+
+def test_a_pivot_recording_of_millimetres_marked_centimeters_names_the_unit(tmp_path, capsys):
+    """It blamed the edge: 'RMS residual of 8.21 mm ... hold the edge still in its divot'."""
+    rows = rows_of(SAMPLE / "pivot.csv")
+    rows[0] = ["Centimeters" if cell == "Millimeters" else cell for cell in rows[0]]
+    pivot = write_rows(tmp_path / "pivot.csv", rows, "\r\n")
+    assert refused(tmp_path, capsys, replaced(sample_arguments(scan=False), "--pivot", pivot)) == (
+        f"carve import-recording: the pivot calibration from {pivot} puts the tip 1850 mm from the tool body's origin "
+        f"(RMS residual 8.21 mm); a carving tool's edge lies at most 600 mm from the markers on its handle: {pivot} "
+        "states Length Units Centimeters, and read as millimetres the tip is 185 mm away with a residual of 0.821 mm, "
+        "so its positions look like millimetres marked Centimeters: export it again with the Length Units it was "
+        "captured in (e.g. Millimeters)")
+
+
+def test_a_tip_too_far_for_any_carving_tool_is_refused_in_millimetres_too():
+    turns = Rotation.from_rotvec(np.deg2rad(30) * np.random.default_rng(0).uniform(-1, 1, (50, 3)))
+    tip, pivot = np.array([0.0, 0.0, -800.0]), np.array([500.0, 20.0, 100.0])
+    track = PoseTrack("Gouge", pivot - turns.apply(tip), turns.as_quat())
+    with pytest.raises(RecordingError) as caught:
+        calibrate_pivot(track, source="pivot.csv", length_units=LengthUnits("Millimeters", 1.0))
+    assert str(caught.value) == (
+        "the pivot calibration from pivot.csv puts the tip 800 mm from the tool body's origin (RMS residual 0.00 "
+        "mm); a carving tool's edge lies at most 600 mm from the markers on its handle: hold the edge still in its "
+        "divot while swinging the handle about it")

@@ -295,7 +295,8 @@ def _tip(pivot_path, tip_mm, tool_body) -> tuple[PivotCalibration | None, np.nda
     if tip_mm is not None:
         return None, np.asarray(tip_mm, dtype=float)
     pivot_recording = read_mocap(pivot_path)
-    calibration = calibrate_pivot(pivot_recording.body(tool_body), source=pivot_recording.source)
+    calibration = calibrate_pivot(pivot_recording.body(tool_body), source=pivot_recording.source,
+                                  length_units=pivot_recording.length_units)
     return calibration, calibration.tip_mm
 
 

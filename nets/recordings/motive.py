@@ -24,7 +24,7 @@ import numpy as np
 
 from nets.errors import RecordingError
 from nets.recordings.csv_cells import is_blank, numeric_cells, read_csv_rows, rows_fitted_to_header
-from nets.recordings.tracks import MocapRecording, PoseTrack, check_unit_quaternions, uniform_time_grid
+from nets.recordings.tracks import LengthUnits, MocapRecording, PoseTrack, check_unit_quaternions, uniform_time_grid
 from robot_model.files import atomic_output
 
 FORMAT_MARK = "Format Version"
@@ -110,7 +110,8 @@ def read_motive_csv(path) -> MocapRecording:
         _check_reach(position, name, layout, settings["Length Units"], scale_mm, data_lines, source)
         check_unit_quaternions(quaternion, name, data_lines, source)
         bodies[name] = PoseTrack(name, position, quaternion)
-    return MocapRecording(time_s, rate, bodies, source)
+    units = settings["Length Units"]
+    return MocapRecording(time_s, rate, bodies, source, LengthUnits(units, LENGTH_UNITS_MM[units]))
 
 
 def write_motive_csv(path, time_s: np.ndarray, frame_rate_hz: float, rigid_bodies: Mapping,

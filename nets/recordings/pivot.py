@@ -17,6 +17,11 @@ the mean equation leaves ``(R_i - R_mean) p_tip = -(t_i - t_mean)``; for small t
 singular value over the root of the sample count is the RMS rotation (rad) about the axes
 square to the direction ``v`` along which the tip is least fixed. A recording where that
 spread is under ``min_rotation_deg`` is refused.
+
+A tip more than ``MAX_TIP_MM`` (600 mm) from the body's origin is refused too: a long-handled
+carving gouge is under 600 mm overall, and its markers sit on the handle. A recording of
+millimetres whose header says centimetres puts the tip, and its residual, ten times too far,
+and that refusal names the stated unit rather than blame a slipping edge.
 """
 
 from dataclasses import dataclass
@@ -24,10 +29,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from nets.errors import RecordingError
-from nets.recordings.tracks import PoseTrack
+from nets.recordings.tracks import LengthUnits, PoseTrack
 
 DEFAULT_MIN_ROTATION_DEG = 10.0
 DEFAULT_MAX_RESIDUAL_MM = 1.5
+MAX_TIP_MM = 600.0
 MIN_SAMPLES = 10
 
 
@@ -60,7 +66,7 @@ class PivotCalibration:
 
 def calibrate_pivot(track: PoseTrack, min_rotation_deg: float = DEFAULT_MIN_ROTATION_DEG,
                     max_residual_mm: float = DEFAULT_MAX_RESIDUAL_MM,
-                    source: str = "the pivot recording") -> PivotCalibration:
+                    source: str = "the pivot recording", length_units: LengthUnits | None = None) -> PivotCalibration:
     """The tip of a tool from a recording of it pivoting about its tip.
 
     Parameters
@@ -74,11 +80,14 @@ def calibrate_pivot(track: PoseTrack, min_rotation_deg: float = DEFAULT_MIN_ROTA
         divot, or the body was tracked badly.
     source : str
         The recording, for refusals.
+    length_units : LengthUnits, optional
+        The unit the recording stated its positions in, for the refusal of a tip too far.
 
     Raises
     ------
     RecordingError
-        With fewer than ten tracked samples, too little rotation, or too large a residual.
+        With fewer than ten tracked samples, too little rotation, a tip more than
+        ``MAX_TIP_MM`` from the body's origin, or too large a residual.
 
     Examples
     --------
@@ -111,7 +120,22 @@ def calibrate_pivot(track: PoseTrack, min_rotation_deg: float = DEFAULT_MIN_ROTA
     tip, pivot = solution[:3], solution[3:]
     residual = np.linalg.norm(np.einsum("nij,j->ni", rotation, tip) + position - pivot, axis=1)
     rms = float(np.sqrt(np.mean(residual**2)))
+    _check_tip_distance(float(np.linalg.norm(tip)), rms, source, length_units)
     if rms > max_residual_mm:
         raise RecordingError(f"the pivot calibration from {source} leaves an RMS residual of {rms:.3g} mm; it must be "
                              f"<= {max_residual_mm:g} mm: hold the edge still in its divot while swinging the handle")
     return PivotCalibration(tip, pivot, rms, float(residual.max()), spread_deg, n)
+
+
+def _check_tip_distance(distance_mm: float, rms_mm: float, source: str, units: LengthUnits | None) -> None:
+    if distance_mm <= MAX_TIP_MM:
+        return
+    far = (f"the pivot calibration from {source} puts the tip {distance_mm:.4g} mm from the tool body's origin (RMS "
+           f"residual {rms_mm:.2f} mm); a carving tool's edge lies at most {MAX_TIP_MM:g} mm from the markers on "
+           "its handle")
+    if units is not None and units.mm > 1.0 and distance_mm / units.mm <= MAX_TIP_MM:
+        raise RecordingError(f"{far}: {source} states Length Units {units.name}, and read as millimetres the tip is "
+                             f"{distance_mm / units.mm:.4g} mm away with a residual of {rms_mm / units.mm:.3g} mm, so "
+                             f"its positions look like millimetres marked {units.name}: export it again with the "
+                             "Length Units it was captured in (e.g. Millimeters)")
+    raise RecordingError(f"{far}: hold the edge still in its divot while swinging the handle about it")

@@ -70,6 +70,22 @@ class PoseTrack:
         return Rotation.from_quat(self.quaternion_xyzw[rows])
 
 
+@dataclass(frozen=True)
+class LengthUnits:
+    """The length unit a recording's header states its positions in (Motive's ``Length Units``).
+
+    Parameters
+    ----------
+    name : str
+        As the file writes it: ``"Centimeters"``.
+    mm : float
+        Millimetres per unit.
+    """
+
+    name: str
+    mm: float
+
+
 @dataclass(frozen=True, eq=False)
 class MocapRecording:
     """A motion-capture recording: a uniform time grid and the rigid bodies tracked on it.
@@ -84,12 +100,17 @@ class MocapRecording:
         Every rigid body of the recording, each with n samples.
     source : str
         The file it was read from, for refusals.
+    length_units : LengthUnits, optional
+        The unit the file's header states its positions in, converted to mm on reading; None
+        where the layout fixes mm (the plain one). A unit stated wrongly scales every
+        distance, and the checks that see one too large say which unit would fit.
     """
 
     time_s: np.ndarray
     frame_rate_hz: float
     bodies: dict
     source: str = "<memory>"
+    length_units: LengthUnits | None = None
 
     def body(self, name: str) -> PoseTrack:
         """The rigid body called ``name``; refused with the names the recording has."""
