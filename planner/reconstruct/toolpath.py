@@ -107,9 +107,18 @@ def reconstruct(carved: Heightfield, bundle, settings: ReconstructionSettings = 
                            "needs one: train the bundle with carve train")
     detection = detect_grooves(carved, settings.grooves)
     if not detection.grooves:
+        valleys = settings.grooves.valleys
         reasons = "; ".join(detection.set_aside) or (
-            f"nothing on the board is deeper than {settings.grooves.valleys.removal_depth_mm:g} mm and shaped like a "
+            f"nothing on the board is deeper than {valleys.removal_depth_mm:g} mm and shaped like a "
             f"gouge groove (the deepest point is {carved.max_depth_mm:.2f} mm)")
+        if carved.pixel_mm > valleys.smoothing_mm and carved.max_depth_mm > valleys.removal_depth_mm:
+            # The groove test takes the depth's curvature across a groove from a Gaussian of smoothing_mm; on
+            # coarser pixels it is sampled under one pixel and no groove passes (every pattern but scallops
+            # finds none at 2 mm pixels, all of them theirs at 1.25 mm): the grid, not the carving, is the cause.
+            reasons = (f"the pixel size (--pixel-mm) is {carved.pixel_mm:g} mm, coarser than the "
+                       f"{valleys.smoothing_mm:g} mm the groove test smooths the depth by, so a groove's curvature "
+                       f"across it is not resolved ({reasons}): give a pixel size of {valleys.smoothing_mm:g} mm or "
+                       "less")
         raise PlannerError(f"no grooves found to reconstruct: {reasons}")
     sigma = settings.measurement_smoothing_mm / carved.pixel_mm
     measured = carved if sigma <= 0 else carved.with_depth(ndimage.gaussian_filter(carved.depth_mm, sigma,
