@@ -1,9 +1,12 @@
 """The tenth probe's remarks on carve reconstruct and carve batch (issue 14): a cause named as another,
 and an address that could never work waited on for 30 s."""
 
+import time
+
 import pytest
 
 from planner.api import load_bundle
+from planner.cli import main
 from planner.errors import PlannerError
 from planner.reconstruct import reconstruct
 from targets.io import load_target
@@ -26,3 +29,26 @@ def test_reconstruct_of_a_flat_board_at_a_coarse_pixel_does_not_blame_the_pixel(
     with pytest.raises(PlannerError) as error:
         reconstruct(flat, load_bundle())
     assert "pixel" not in str(error.value) and "the deepest point is 0.00 mm" in str(error.value)
+
+
+@pytest.mark.parametrize("address, port", [("tcp://127.0.0.1:99999", "99999"), ("127.0.0.1:0", "0"),
+                                           ("tcp://[::1]:70000", "70000"), ("tcp://host:8786x", "'8786x'"),
+                                           ("tcp://host:" + "9" * 5000, "99999999999999999999")])
+def test_a_scheduler_port_out_of_range_is_refused_by_the_parser_at_once(address, port, tmp_path, capsys):
+    """Minor remark: --scheduler tcp://127.0.0.1:99999 waited Dask's 30 s timeout, then said it timed out."""
+    start = time.monotonic()
+    with pytest.raises(SystemExit) as exit_:
+        main(["batch", str(tmp_path), "--out", str(tmp_path / "out"), "--scheduler", address])
+    assert exit_.value.code == 2 and time.monotonic() - start < 5.0
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    assert line.startswith("carve batch: error: argument --scheduler: ")
+    assert f"names port {port}; a port must be a whole number from 1 to 65535, e.g. tcp://10.0.0.5:8786" in line
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("address", ["tcp://10.0.0.5:8786", "10.0.0.5:8786", "localhost", "[::1]:8786", "::1",
+                                     "inproc://10.0.0.5/123/1", "tls://scheduler.example:65535"])
+def test_a_scheduler_address_with_a_port_in_range_or_none_reaches_dask(address):
+    from planner.cli.batch import scheduler_address
+
+    assert scheduler_address(address) == address

@@ -1,5 +1,6 @@
 """``carve batch``: plan every target of a folder, on local processes or a Dask cluster."""
 
+import argparse
 from pathlib import Path
 
 from planner.panel import PLANNERS
@@ -21,7 +22,7 @@ def add_parser(commands):
     parser.add_argument("folder", metavar="DIR", help="the folder of targets")
     parser.add_argument("--models", metavar="DIR", help="a model bundle (default: the one shipped with the package)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
-    parser.add_argument("--scheduler", metavar="ADDRESS",
+    parser.add_argument("--scheduler", metavar="ADDRESS", type=scheduler_address,
                         help="a Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: a local process pool)")
     parser.add_argument("--planner", choices=PLANNERS, default="learned",
                         help="learned (the NLP with the nets), boolean or constant (the baselines)")
@@ -33,6 +34,36 @@ def add_parser(commands):
     parser.add_argument("--workers", type=ranges.WORKERS, default=None,
                         help="processes of the local pool (default: all cores); not with --scheduler")
     parser.set_defaults(run=run)
+
+
+def scheduler_address(text: str) -> str:
+    """An argparse type: a Dask scheduler's address, its port, where it names one, from 1 to 65535.
+
+    Dask takes a port past 65535 and tries to connect for its whole timeout (30 s), then says only that it
+    timed out; an address without a port (Dask's default, 8786) or of another kind (``inproc://``) is left
+    to Dask.
+
+    Examples
+    --------
+    >>> scheduler_address("tcp://10.0.0.5:8786"), scheduler_address("[::1]:8786"), scheduler_address("localhost")
+    ('tcp://10.0.0.5:8786', '[::1]:8786', 'localhost')
+    >>> scheduler_address("tcp://127.0.0.1:99999")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: 'tcp://127.0.0.1:99999' names port 99999; a port must be a whole number from 1 to 65535, e.g. tcp://10.0.0.5:8786
+    """
+    rest = text.split("://", 1)[-1]
+    host, colon, port = rest.rpartition(":")
+    if not colon or rest.endswith("]") or (":" in host and not host.startswith("[")):
+        return text   # no port (or a bare IPv6 address, whose last group is no port)
+    example = "e.g. tcp://10.0.0.5:8786"
+    if not (port.isascii() and port.isdigit()):
+        raise argparse.ArgumentTypeError(f"{text[:80]!r} names port {port[:20]!r}; a port must be a whole number "
+                                         f"from 1 to 65535, {example}")
+    if len(port) > 5 or not 1 <= int(port) <= 65535:   # five digits at most: int() of thousands is refused
+        raise argparse.ArgumentTypeError(f"{text[:80]!r} names port {port[:20]}; a port must be a whole number from "
+                                         f"1 to 65535, {example}")
+    return text
 
 
 def run(args):
