@@ -61,3 +61,13 @@ def test_the_solver_is_named_or_refused(problems):
         StrokeProblem(problems[0].bundle, N, solver="osqp")
     planner = LearnedPlanner(problems[0].bundle, solver="sqp")
     assert planner.problem(N).solver == "sqp"
+
+
+def test_sqp_solves_print_nothing(problems, capfd):
+    """OSQP 1.1 prints "Polishing not needed" on a polished solve with no active constraint, whatever
+    ``verbose`` says (osqp/osqp #785); the SQP's anchor row keeps every active set non-empty."""
+    _, sqp = problems
+    for request_ in STROKES:
+        sqp.solve(request_)
+    out, _ = capfd.readouterr()
+    assert out == ""

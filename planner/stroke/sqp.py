@@ -34,7 +34,7 @@ import osqp
 import scipy.sparse
 
 _OSQP_INFINITY = 1e20
-_OSQP = {"verbose": False, "eps_abs": 1e-8, "eps_rel": 1e-8, "max_iter": 10000, "polishing": False,
+_OSQP = {"verbose": False, "eps_abs": 1e-4, "eps_rel": 1e-4, "max_iter": 4000, "polishing": True,
          "warm_starting": True, "check_termination": 10}
 
 
@@ -137,7 +137,11 @@ class SqpSolver:
         upper = np.asarray(ca.DM(self._curvature(x, p, multipliers)).full())
         full = upper + np.triu(upper, 1).T
         blocks = full[self._frames[:, :, None], self._frames[:, None, :]]
-        values, vectors = np.linalg.eigh(blocks)
+        return self._convex(blocks)
+
+    def _convex(self, blocks) -> np.ndarray:
+        """The blocks with their eigenvalues raised to the damping floor."""
+        values, vectors = np.linalg.eigh(0.5 * (blocks + blocks.transpose(0, 2, 1)))
         floor = self.settings.damping / self.scales[self._frames] ** 2
         return np.einsum("fij,fj,fkj->fik", vectors, np.maximum(values, floor), vectors)
 
@@ -166,7 +170,9 @@ class SqpSolver:
             else:   # the frames' curvature learned from how the Lagrangian's gradient changed over the step
                 lagrangian = lambda gradient, rows: gradient + rows.T @ y[:self._ng]
                 change = lagrangian(grad, a_rows) - lagrangian(*before[1:]) - coupling @ before[0]
-                blocks = _damped_bfgs(blocks, before[0][self._frames], change[self._frames])
+                # Damped BFGS keeps each block positive definite in exact arithmetic; rounding did not, where a
+                # block's eigenvalues came to span many orders (OSQP refused the KKT matrix: not quasidefinite).
+                blocks = self._convex(_damped_bfgs(blocks, before[0][self._frames], change[self._frames]))
             h_data = self.assemble(blocks, coupling)[self._p_index]
             low = np.r_[self.lbg - g, lbx - x].clip(-_OSQP_INFINITY, _OSQP_INFINITY)
             high = np.r_[self.ubg - g, ubx - x].clip(-_OSQP_INFINITY, _OSQP_INFINITY)
@@ -215,9 +221,7 @@ class SqpSolver:
         """The last QP again, its constraint rows shifted to ``g_shifted``; its step, or None."""
         low = np.r_[self.lbg - g_shifted, low_x].clip(-_OSQP_INFINITY, _OSQP_INFINITY)
         high = np.r_[self.ubg - g_shifted, high_x].clip(-_OSQP_INFINITY, _OSQP_INFINITY)
-        self._qp.update(l=low, u=high)
-        result = self._qp.solve(raise_error=False)
-        return np.asarray(result.x) if _solved(result) else None
+        return self._qp.resolve(low, high)
 
     def _merit(self, x, p):
         f, g = self._merit_parts(x, p)
@@ -233,15 +237,58 @@ class SqpSolver:
     def _qp_solve(self, p_data, q, a_data, low, high, y):
         """The QP's step and multipliers, or None when OSQP does not solve it."""
         if self._qp is None:
-            self._qp = osqp.OSQP()
-            hessian = scipy.sparse.csc_matrix((p_data, self._p_pattern.indices, self._p_pattern.indptr),
-                                              shape=self._p_pattern.shape)
-            self._qp.setup(hessian, q, _csc(self._a_pattern, a_data), low, high, **_OSQP)
+            a_matrix = _csc(self._a_pattern, a_data)
+            self._qp = _AnchoredQp(self._p_pattern, a_matrix.indices, a_matrix.indptr, a_matrix.shape[0])
+        return self._qp.solve(p_data, q, a_data, low, high, y)
+
+
+class _AnchoredQp:
+    """OSQP on the step's QP, set up once per sparsity and updated in place, with one anchor row.
+
+    OSQP's solution polishing (the active set's KKT system solved exactly after a coarse ADMM
+    solve) is what makes a 1e-4 ADMM accuracy as good as 1e-8 here at a fifth of the iterations,
+    but OSQP 1.1 prints "Polishing not needed" to stdout on every solve whose active set is empty,
+    ignoring ``verbose`` (osqp/osqp issue #785). The anchor, a variable of its own with cost
+    ``w a + h a^2 / 2`` held to ``a >= 0`` (``w`` the gradient's largest entry, ``h`` the Hessian's
+    mean one, so that OSQP's cost scaling is unchanged: a unit anchor took four times the ADMM
+    iterations), is always active at ``a = 0`` and couples to nothing, so that no solve has an
+    empty active set; it is stripped from the step and multipliers.
+    """
+
+    def __init__(self, p_pattern, a_indices, a_indptr, n_rows):
+        self.nx, self.n_rows = p_pattern.shape[0], n_rows
+        self._p_shape = (self.nx + 1, self.nx + 1)
+        self._p_indices = np.r_[p_pattern.indices, self.nx]
+        self._p_indptr = np.r_[p_pattern.indptr, p_pattern.indptr[-1] + 1]
+        self._a_indices = np.r_[a_indices, n_rows]
+        self._a_indptr = np.r_[a_indptr, a_indptr[-1] + 1]
+        self._osqp = None
+
+    def solve(self, p_data, q, a_data, low, high, y):
+        weight = max(float(np.max(np.abs(q), initial=0.0)), 1e-12)
+        p_data, a_data = np.r_[p_data, float(np.mean(np.abs(p_data)))], np.r_[np.asarray(a_data, float).ravel(), 1.0]
+        q, low, high = np.r_[q, weight], np.r_[low, 0.0], np.r_[high, _OSQP_INFINITY]
+        if self._osqp is None:
+            self._osqp = osqp.OSQP()
+            self._osqp.setup(scipy.sparse.csc_matrix((p_data, self._p_indices, self._p_indptr), shape=self._p_shape), q,
+                             scipy.sparse.csc_matrix((a_data, self._a_indices, self._a_indptr),
+                                                     shape=(self.n_rows + 1, self.nx + 1)), low, high, **_OSQP)
         else:
-            self._qp.update(q=q, l=low, u=high, Px=p_data, Ax=a_data)
-        self._qp.warm_start(x=np.zeros(self._nx), y=y)
-        result = self._qp.solve(raise_error=False)
-        return (np.asarray(result.x), np.asarray(result.y)) if _solved(result) else None
+            self._osqp.update(q=q, l=low, u=high, Px=p_data, Ax=a_data)
+        self._osqp.warm_start(x=np.zeros(self.nx + 1), y=np.r_[y, -weight])
+        return self._result()
+
+    def resolve(self, low, high):
+        """The last QP again with other row bounds; its step, or None."""
+        self._osqp.update(l=np.r_[low, 0.0], u=np.r_[high, _OSQP_INFINITY])
+        result = self._result()
+        return None if result is None else result[0]
+
+    def _result(self):
+        result = self._osqp.solve(raise_error=False)
+        if not _solved(result):
+            return None
+        return np.asarray(result.x)[:self.nx], np.asarray(result.y)[:self.n_rows]
 
 
 def _solved(result) -> bool:
@@ -254,7 +301,8 @@ def _damped_bfgs(blocks, steps, changes):
     bs = np.einsum("fij,fj->fi", blocks, steps)
     sbs = np.einsum("fi,fi->f", steps, bs)
     sy = np.einsum("fi,fi->f", steps, changes)
-    theta = np.where(sy >= 0.2 * sbs, 1.0, 0.8 * sbs / np.maximum(sbs - sy, 1e-300))
+    damped = sy < 0.2 * sbs   # there sbs - sy > 0.8 sbs >= 0
+    theta = np.divide(0.8 * sbs, sbs - sy, out=np.ones_like(sbs), where=damped & (sbs > 0.0))
     r = theta[:, None] * changes + (1.0 - theta[:, None]) * bs
     sr = np.einsum("fi,fi->f", steps, r)
     moved = sbs > 1e-14
