@@ -188,3 +188,30 @@ def test_a_tip_too_far_for_any_carving_tool_is_refused_in_millimetres_too():
         "the pivot calibration from pivot.csv puts the tip 800 mm from the tool body's origin (RMS residual 0.00 "
         "mm); a carving tool's edge lies at most 600 mm from the markers on its handle: hold the edge still in its "
         "divot while swinging the handle about it")
+
+
+def test_a_take_of_millimetres_marked_centimeters_names_the_unit(tmp_path, capsys):
+    """It blamed the board: 'the board moved by 3.58 mm ... clamp the board while carving' (its noise, ten times)."""
+    rows = rows_of(SAMPLE / "take.csv")
+    rows[0] = ["Centimeters" if cell == "Millimeters" else cell for cell in rows[0]]
+    take = write_rows(tmp_path / "take.csv", rows, "\r\n")
+    line = refused(tmp_path, capsys, replaced(sample_arguments(scan=False), None, take))
+    assert line.startswith(f"carve import-recording: the tool's rigid body ('Gouge') comes no nearer than 1721 mm to "
+                           f"the board's ('Board') in {take}, but a tip 185 mm from it cuts the 140 x 90 mm board only "
+                           "within ")
+    assert line.endswith(f" mm: {take} states Length Units Centimeters, and read as millimetres the nearest is 172.1 mm, "
+                         "so its positions look like millimetres marked Centimeters: export it again with the Length "
+                         "Units it was captured in (e.g. Millimeters)")
+
+
+def test_a_take_in_metres_marked_meters_still_imports(tmp_path, capsys):
+    """The check reads the take as stated: every position in metres, marked so, is the sample again."""
+    rows = rows_of(SAMPLE / "take.csv")
+    rows[0] = ["Meters" if cell == "Millimeters" else cell for cell in rows[0]]
+    for row in rows[7:]:
+        for j in (6, 7, 8, 13, 14, 15):   # Position X, Y, Z of the tool and the board
+            row[j] = f"{float(row[j]) / 1000:.7f}" if row[j] else ""
+    take = write_rows(tmp_path / "take.csv", rows, "\r\n")
+    arguments = replaced(sample_arguments(scan=False), None, take)
+    assert main(["import-recording", *map(str, arguments), "--out", str(tmp_path / "rows.csv")]) == 0
+    assert "wrote 3 recorded cuts" in capsys.readouterr().out

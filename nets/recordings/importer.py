@@ -40,6 +40,7 @@ from nets.recordings.force_log import ForceLog, read_force_log
 from nets.recordings.mocap import read_mocap
 from nets.recordings.pivot import PivotCalibration, calibrate_pivot
 from nets.recordings.stall import StallRule
+from nets.recordings.take_units import check_take_units
 from nets.recordings.tip_track import Smoothing, TipTrack, track_tip
 from nets.recordings.tool_geometry import ToolGeometry
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
@@ -232,6 +233,8 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
     recording = read_mocap(mocap_path)
     pivot, tip = _tip(pivot_path, tip_mm, setup.tool_body)
     tool = ToolGeometry(tuple(tip), setup.shaft_axis)
+    check_take_units(recording, setup.tool_body, setup.board_body, tip, setup.board_frame, setup.board_length_mm,
+                     setup.board_width_mm)
     board = ClampedBoard.from_track(recording.body(setup.board_body), setup.board_frame, source=recording.source,
                                     tool=recording.body(setup.tool_body))
     track = track_tip(recording.time_s, recording.frame_rate_hz, recording.body(setup.tool_body), tool, board,
