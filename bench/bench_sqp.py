@@ -8,11 +8,18 @@ after a small change (targets 5 % deeper) from the first answer, as a designer's
 neighbouring stroke of a pass would be. Per solver: median and p95 time, median iterations,
 strokes solved, SQP's objective within 1 % of IPOPT's, the worst constraint row, and how often
 SQP handed over to IPOPT.
+
+With ``--demo-strokes``: the strokes the learned planner asks for on the demo (captured as
+``bench_stroke_starts`` does), each planned whole by ``LearnedPlanner.plan`` (its starts, relaxations
+and splits) with either solver, one after the other; the time summed by the strokes' sizes and how
+SQP's solves ended. Nets and plans are on the virtual workshop's data (simulated).
 """
 
 import argparse
+import collections
 import dataclasses
 import statistics
+import time
 
 import numpy as np
 
@@ -65,11 +72,40 @@ def report(n, rows):
                   f"{handed if name == 'sqp' else '-'} |")
 
 
+def demo_strokes(bundle):
+    from bench_stroke_starts import captured_requests
+    from planner.strategies import LearnedPlanner
+
+    requests = captured_requests()
+    planners = {name: LearnedPlanner(bundle, solver=name) for name in ("ipopt", "sqp")}
+    sizes = np.array([r.n_frames for r in requests])
+    spent = {name: np.zeros(len(requests)) for name in planners}
+    endings = collections.Counter()
+    for k, request in enumerate(requests):
+        for name, planner in planners.items():
+            start = time.perf_counter()
+            pieces = planner.plan(request)
+            spent[name][k] = time.perf_counter() - start
+            if name == "sqp":
+                endings.update(p.planned.status.split(" (", 1)[-1].rstrip(")") for p in pieces if p.planned)
+    groups = ((1, 4), (5, 12), (13, 24), (25, 64))
+    print("| solver | strokes | " + " | ".join(f"{lo}-{hi} frames (s)" for lo, hi in groups) + " | all (s) |")
+    print("|---|---|" + "---|" * (len(groups) + 1))
+    for name, seconds in spent.items():
+        cells = " | ".join(f"{seconds[(sizes >= lo) & (sizes <= hi)].sum():.2f}" for lo, hi in groups)
+        print(f"| {name} | {len(requests)} | {cells} | {seconds.sum():.2f} |")
+    print("SQP's solves ended:", ", ".join(f"{k} {v}" for k, v in endings.most_common()))
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="4 strokes (and 4 roughing) per size")
+    parser.add_argument("--demo-strokes", action="store_true", help="the demo's strokes, planned with each solver")
     args = parser.parse_args()
     bundle = load_default_bundle()
+    if args.demo_strokes:
+        demo_strokes(bundle)
+        return
     print("| frames | start | solver | strokes | median (ms) | p95 (ms) | median iterations | solved | "
           "objective within 1 % of IPOPT | worst row violation | handed to IPOPT |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
