@@ -6,7 +6,9 @@ IRB 1600, written as RAPID and re-checked, and summed up in an HTML report.
 """
 
 import json
+import os
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from planner.errors import PlannerError
@@ -33,8 +35,6 @@ def add_parser(commands):
 def run(args):
     from planner.api import load_bundle, plan_target
     from planner.motion import time_plan
-    from planner.rapid.checker import check_rapid
-    from planner.rapid.writer import write_rapid
     from planner.report import write_report
 
     refuse_unprintable_name(args.out, PlannerError)
@@ -49,19 +49,28 @@ def run(args):
     step(f"planning {DEMO_TARGET} with the shipped bundle (learned NLP)")
     carving = plan_target(DEMO_TARGET, workers=args.workers, progress=True)
     outputs = {"plan": carving.save(out / "plan.json")}
+    # The RAPID module is written from the plan alone and re-checked from the file, so it goes to a
+    # process of its own while this one carves, times and reports (2.3 of the demo's 5 s after planning).
+    beside = ProcessPoolExecutor(1) if (args.workers or os.cpu_count() or 1) > 1 else None
+    rapid = beside.submit(_write_and_check_rapid, carving.plan, out / "carving.mod") if beside else None
+    if beside:
+        step("writing RAPID and checking it, beside the rest")
     step("carving the plan on the virtual workshop (simulated)")
     evaluation, carved = carving.carve_on_workshop()
     outputs["evaluation"] = _write_json(out / "evaluation.json", evaluation.to_dict())
     step("timing the plan on the IRB 1600")
     timing = time_plan(carving.plan)
     outputs["timing"] = _write_json(out / "timing.json", timing.to_dict())
-    step("writing RAPID and checking it")
-    program = write_rapid(carving.plan, out / "carving.mod")
-    report = check_rapid(out / "carving.mod")
-    outputs["rapid"] = out / "carving.mod"
+    if not beside:
+        step("writing RAPID and checking it")
+        rapid_cuts, rapid_passed = _write_and_check_rapid(carving.plan, out / "carving.mod")
     step("writing the report")
     times = {"cutting": timing.cutting_s, "air_moves": timing.air_s, "total": timing.total_s}
     paths = write_report(carving, evaluation, carved, bundle, out, timing=times)
+    if beside:
+        with beside:
+            rapid_cuts, rapid_passed = rapid.result()
+    outputs["rapid"] = out / "carving.mod"
     outputs |= {"report": paths["html"], "carved mesh": paths["glb"]}
     s = evaluation.surface
     print()
@@ -77,11 +86,20 @@ def run(args):
         print(f"the plan's own prediction: region RMSE {belief['region_rmse_mm']:.3f} mm against the target (planning "
               f"error), {belief['belief_vs_carved_region_rmse_mm']:.3f} mm against the workshop's carving (model error)")
     print(f"on the IRB 1600: cycle time {timing.total_s:.1f} s (cutting {timing.cutting_s:.1f} s, air "
-          f"{timing.air_s:.1f} s), {len(timing.problems)} timing notes; RAPID: {len(program.cuts)} cuts, "
-          f"check-rapid {'passed' if report.is_success() else 'FAILED'}")
+          f"{timing.air_s:.1f} s), {len(timing.problems)} timing notes; RAPID: {rapid_cuts} cuts, "
+          f"check-rapid {'passed' if rapid_passed else 'FAILED'}")
     for name, path in outputs.items():
         print(f"  {name:<12} {path}")
     step("done")
+
+
+def _write_and_check_rapid(plan, path) -> tuple:
+    """Write the plan's RAPID module to ``path`` and re-check it: (its number of cuts, whether the check passed)."""
+    from planner.rapid.checker import check_rapid
+    from planner.rapid.writer import write_rapid
+
+    program = write_rapid(plan, path)
+    return len(program.cuts), check_rapid(path).is_success()
 
 
 def _write_json(path, data) -> Path:
