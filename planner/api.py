@@ -18,6 +18,8 @@ True
 """
 
 import os
+import re
+from collections import Counter
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -39,6 +41,7 @@ from targets.board import Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
 from targets.io import PATTERN_PREFIX, load_target, shown_value
+from targets.metrics import REGION_TOLERANCE_MM, target_region
 
 
 def load_bundle(models=None) -> ModelBundle:
@@ -169,4 +172,53 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
                              stroke_constraints=DEFAULT_CONSTRAINTS + designer_constraints, passes=passes, guard=guard,
                              stroke_solver=solver)
     result = plan_panel(heightfield, planner, bundle, settings)
+    check_carves(result.plan, heightfield, target if isinstance(target, (str, os.PathLike)) else "the target")
     return PlannedCarving(result.plan, heightfield, result.predicted)
+
+
+def check_carves(plan: Plan, target: Heightfield, name="the target") -> None:
+    """Refuse a plan of no cuts for a target with material to remove: it carves nothing, and
+    written out it would read as a plan that did its job.
+
+    Parameters
+    ----------
+    plan : Plan
+    target : Heightfield
+        What it was planned for; a target no deeper than ``REGION_TOLERANCE_MM`` anywhere has
+        nothing to remove, and no cuts is its plan.
+    name : str or Path
+        The target as the caller gave it, for the refusal.
+
+    Raises
+    ------
+    PlannerError
+        Naming the target, how much of it is to be carved, what became of the strokes laid out,
+        and the reason the plan's notes give most often.
+
+    Examples
+    --------
+    >>> from targets.io import load_target
+    >>> target = load_target("pattern:flutes", pixel_mm=4.0)
+    >>> check_carves(Plan(board=target.board.to_dict(), tool={}, cuts=(), notes=(
+    ...     {"stroke": "p0-c0001", "action": "dropped", "reason": "dropped: 5 mm is shorter than 15 mm"},)),
+    ...     target, "pattern:flutes")
+    Traceback (most recent call last):
+    ...
+    planner.errors.PlannerError: the learned plan of pattern:flutes carves nothing: it has no cuts, where the target is deeper than 0.1 mm over 21,936 mm² (up to 3.00 mm); of the strokes laid out 1 dropped; the reason given most often (1 time): 'dropped: 5 mm is shorter than 15 mm' (p0-c0001)
+    """
+    region = target_region(target)
+    if plan.cuts or not region.any():
+        return
+    strokes = [note for note in plan.notes if note.get("stroke") is not None]
+    actions = Counter(note["action"] for note in strokes)
+    fate = ", ".join(f"{n} {action}" for action, n in actions.most_common()) or "none planned"
+    why = ""
+    if strokes:   # reasons alike but for their numbers count as one
+        kinds = Counter(re.sub(r"\d+(\.\d+)?", "#", note["reason"]) for note in strokes)
+        kind, times = kinds.most_common(1)[0]
+        example = next(note for note in strokes if re.sub(r"\d+(\.\d+)?", "#", note["reason"]) == kind)
+        why = f"; the reason given most often ({times} time{'s' if times > 1 else ''}): {example['reason']!r} " \
+              f"({example['stroke']})"
+    raise PlannerError(f"the {plan.planner} plan of {name} carves nothing: it has no cuts, where the target is "
+                       f"deeper than {REGION_TOLERANCE_MM:g} mm over {region.sum() * target.pixel_mm ** 2:,.0f} mm² "
+                       f"(up to {target.max_depth_mm:.2f} mm); of the strokes laid out {fate}{why}")

@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from planner.api import with_wood_seed
+from planner.api import check_carves, with_wood_seed
 from planner.cli.robot_options import add_robot_options, robot_cell
 from planner.cli.wood_options import add_wood_seed_option
 from planner.panel import PLANNERS, PanelSettings, plan_panel
@@ -94,6 +94,7 @@ def run(args):
                              passes=PassSettings(finish_allowance_mm=args.finish_allowance_mm,
                                                  finish_scallop_mm=args.finish_scallop_mm, min_cut_mm=args.min_cut_mm))
     result = plan_panel(target, args.planner, bundle, settings)
+    check_carves(result.plan, target, args.target)   # before the plan is written: no cuts is no plan
     path = result.plan.save(args.out)
     plan = result.plan
     actions = {}
