@@ -12,14 +12,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import trimesh
 from scipy.spatial.transform import Rotation
 
 from cli_refusal import refusal
-from nets.errors import RecordingError
+from nets.errors import RecordingError, ScanError
 from nets.recordings.clock import ClockAlignment
 from nets.recordings.force_checks import check_tared
 from nets.recordings.force_log import ForceLog
 from nets.recordings.pivot import calibrate_pivot
+from nets.recordings.scan_register import fit_fiducials
 from nets.recordings.tip_track import TipTrack
 from nets.recordings.tracks import LengthUnits, PoseTrack
 from planner.cli import main
@@ -215,3 +217,58 @@ def test_a_take_in_metres_marked_meters_still_imports(tmp_path, capsys):
     arguments = replaced(sample_arguments(scan=False), None, take)
     assert main(["import-recording", *map(str, arguments), "--out", str(tmp_path / "rows.csv")]) == 0
     assert "wrote 3 recorded cuts" in capsys.readouterr().out
+
+
+# ---- the scan --------------------------------------------------------------------------------------
+
+def scaled_scan(tmp_path, factor: float) -> Path:
+    """The sample's scan with every vertex times ``factor`` (0.001: metres written where mm are read)."""
+    mesh = trimesh.load(SAMPLE / "scan.ply", process=False)
+    mesh.vertices = np.asarray(mesh.vertices) * factor
+    path = tmp_path / "scan.ply"
+    mesh.export(path)
+    return path
+
+
+def test_a_scan_and_fiducials_in_metres_read_as_mm_name_the_unit(tmp_path, capsys):
+    """It said 'the 8 fiducials_scan_mm lie 0.0347 mm (RMS) from one line': a field's name, and the wrong cause."""
+    rows = rows_of(SAMPLE / "fiducials.csv")
+    for row in rows[1:]:
+        row[4:7] = [f"{float(cell) / 1000:.7f}" for cell in row[4:7]]
+    fiducials = write_rows(tmp_path / "fiducials.csv", rows)
+    scan = scaled_scan(tmp_path, 0.001)
+    arguments = replaced(replaced(sample_arguments(), "--scan", scan), "--fiducials", fiducials)
+    line = refused(tmp_path, capsys, arguments)
+    assert line.startswith(f"carve import-recording: scan {scan}: its 8 fiducials spread 0.066")
+    assert " mm (RMS about their centre) in the scan read in mm, but 66.1 mm on the board, so the scan reads 0.001 " \
+           "times the board's size: its unit looks like m, not mm (in m it reads 1 times); give it (--scan-units m)" in line
+    assert "fiducials_scan_mm" not in line
+
+
+def test_a_scan_in_metres_without_fiducials_names_the_unit(tmp_path, capsys):
+    scan = scaled_scan(tmp_path, 0.001)
+    arguments = replaced(sample_arguments(), "--scan", scan)
+    del arguments[arguments.index("--fiducials"):arguments.index("--fiducials") + 2]
+    line = refused(tmp_path, capsys, arguments)
+    assert line.startswith(f"carve import-recording: scan {scan}: it is 0.1")
+    assert line.endswith(" mm across (its bounding box's diagonal) read in mm, but the 140 x 90 mm board is 166.4 mm "
+                         "across, so the scan reads 0.00117 times the board's size: its unit looks like m, not mm (in m "
+                         "it reads 1.17 times); give it (--scan-units m)")
+
+
+def test_a_scan_in_metres_given_as_metres_still_imports(tmp_path, capsys):
+    rows = rows_of(SAMPLE / "fiducials.csv")
+    for row in rows[1:]:
+        row[4:7] = [f"{float(cell) / 1000:.7f}" for cell in row[4:7]]
+    fiducials = write_rows(tmp_path / "fiducials.csv", rows)
+    arguments = replaced(replaced(sample_arguments(), "--scan", scaled_scan(tmp_path, 0.001)), "--fiducials", fiducials)
+    assert main(["import-recording", *map(str, arguments), "--scan-units", "m", "--out", str(tmp_path / "rows.csv")]) == 0
+    assert "wrote 3 recorded cuts" in capsys.readouterr().out
+
+
+def test_fiducials_on_a_line_are_named_without_a_field_name():
+    board = [[0, 0, 0], [50, 0, 0], [0, 40, 0]]
+    with pytest.raises(ScanError) as caught:
+        fit_fiducials(board, [[0, 0, 0], [25, 0, 0], [50, 0.001, 0]], source="scan s.ply")
+    assert str(caught.value) == ("scan s.ply: the 3 fiducials' places in the scan lie 0.000236 mm (RMS) from one line; "
+                                 "they must spread >= 5 mm off it, or the rotation about the line is undetermined")

@@ -23,6 +23,8 @@ __all__ = ["CutMeasurement", "RemovalField", "ScanLimits", "ScanRegistration", "
 
 #: Relative slack within which a board's size counts as a whole number of pixels.
 _WHOLE_PIXELS = 1e-6
+#: The most a scan without fiducials may measure across, in board diagonals, before its unit is suspected.
+_MAX_SCAN_OVER_BOARD = 20.0
 
 
 def load_scan(path, *, board_length_mm: float, board_width_mm: float, pixel_mm: float = 0.5,
@@ -81,9 +83,19 @@ def load_scan(path, *, board_length_mm: float, board_width_mm: float, pixel_mm: 
         raise ScanError(f"{source}: {given} was given without its partner; fiducials need their places on the "
                         "board and in the scan")
     if fiducials_board_mm is not None:
+        board_points = checked_points(fiducials_board_mm, "fiducials_board_mm", source)
         scan_points = checked_points(fiducials_scan_mm, "fiducials_scan_mm", source) * MM_PER_UNIT[units]
-        registration = fit_fiducials(fiducials_board_mm, scan_points, limits, source)
+        if len(board_points) == len(scan_points):
+            scan_mm, board_mm = _spread_mm(scan_points), _spread_mm(board_points)
+            _refuse_unit(source, units, scan_mm, board_mm, 2.0, f"its {len(scan_points)} fiducials spread {scan_mm:.3g} "
+                         f"mm (RMS about their centre) in the scan read in {units}, but {board_mm:.3g} mm on the board")
+        registration = fit_fiducials(board_points, scan_points, limits, source)
     else:
+        scan_mm, board_mm = float(np.linalg.norm(np.ptp(vertices, axis=0))), float(np.hypot(board_length_mm,
+                                                                                             board_width_mm))
+        _refuse_unit(source, units, scan_mm, board_mm, _MAX_SCAN_OVER_BOARD,
+                     f"it is {scan_mm:.4g} mm across (its bounding box's diagonal) read in {units}, but the "
+                     f"{board_length_mm:g} x {board_width_mm:g} mm board is {board_mm:.4g} mm across")
         registration = fit_board_icp(vertices, board_length_mm, board_width_mm,
                                      initial_scan_to_board=initial_scan_to_board, limits=limits, source=source)
     transform = registration.scan_to_board
@@ -117,6 +129,33 @@ def sample_removal(vertices_mm: np.ndarray, faces: np.ndarray, shape: tuple, pix
     z = np.full(x.size, np.nan)
     z[rays] = hits[:, 2]
     return RemovalField(-z.reshape(shape), pixel_mm, registration)
+
+
+def _spread_mm(points: np.ndarray) -> float:
+    """RMS distance of points from their centre (mm)."""
+    return float(np.sqrt(np.mean(np.sum((points - points.mean(axis=0)) ** 2, axis=1))))
+
+
+def _refuse_unit(source: str, units: str, scan_mm: float, board_mm: float, most: float, sizes: str) -> None:
+    """Refuse a scan whose size against the board's is a length unit off, naming the unit that fits.
+
+    A rigid registration keeps sizes, so the scan's fiducials spread as far as the board's
+    (``most`` 2): a ratio outside [1/2, 2] is no noise or misplaced fiducial but a unit. Without
+    fiducials the whole mesh is compared: it must cover the board, and may show its
+    surroundings, but a photogrammetric scan of a board is not ``most`` (20) times its size.
+    A ratio outside [1/2, ``most``] is refused where another unit brings it inside, naming that
+    unit; otherwise the registration's own checks say what is wrong. ``sizes`` says what was
+    compared.
+    """
+    ratio = scan_mm / board_mm if board_mm > 0 else np.nan
+    if not ratio > 0 or 0.5 <= ratio <= most:
+        return
+    fits = {unit: ratio * per_unit / MM_PER_UNIT[units] for unit, per_unit in MM_PER_UNIT.items() if unit != units}
+    unit, fitted = min(fits.items(), key=lambda item: abs(np.log(item[1])))
+    if 0.5 <= fitted <= most:
+        times = f"{ratio:.3g}" if ratio < 100 else f"{ratio:.0f}"
+        raise ScanError(f"{source}: {sizes}, so the scan reads {times} times the board's size: its unit looks like "
+                        f"{unit}, not {units} (in {unit} it reads {fitted:.3g} times); give it (--scan-units {unit})")
 
 
 def _grid_shape(length_mm, width_mm, pixel_mm, source) -> tuple:

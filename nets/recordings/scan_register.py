@@ -114,12 +114,12 @@ def fit_fiducials(board_mm, scan_mm, limits: ScanLimits = ScanLimits(), source: 
     if len(board) < 3:
         raise ScanError(f"{source}: {len(board)} fiducials given; registration needs at least 3 that do not lie "
                         "on a line")
-    for name, points in (("fiducials_board_mm", board), ("fiducials_scan_mm", scan)):
+    for where, points in (("on the board", board), ("in the scan", scan)):
         spread = _line_spread_mm(points)
         if spread < limits.min_fiducial_spread_mm:
-            raise ScanError(f"{source}: the {len(points)} {name} lie {spread:.3g} mm (RMS) from one line; they must "
-                            f"spread >= {limits.min_fiducial_spread_mm:g} mm off it, or the rotation about the line "
-                            "is undetermined")
+            raise ScanError(f"{source}: the {len(points)} fiducials' places {where} lie {spread:.3g} mm (RMS) from one "
+                            f"line; they must spread >= {limits.min_fiducial_spread_mm:g} mm off it, or the rotation "
+                            "about the line is undetermined")
     transform = _kabsch(scan, board)
     residual = np.linalg.norm(apply_transform(transform, scan) - board, axis=1)
     rms = float(np.sqrt(np.mean(residual**2)))
