@@ -272,3 +272,29 @@ def test_fiducials_on_a_line_are_named_without_a_field_name():
         fit_fiducials(board, [[0, 0, 0], [25, 0, 0], [50, 0.001, 0]], source="scan s.ply")
     assert str(caught.value) == ("scan s.ply: the 3 fiducials' places in the scan lie 0.000236 mm (RMS) from one line; "
                                  "they must spread >= 5 mm off it, or the rotation about the line is undetermined")
+
+
+def test_a_scan_full_of_holes_is_refused_naming_them(tmp_path, capsys):
+    """30 % of the sample scan's faces dropped at random: it blamed the registration, which is fine."""
+    mesh = trimesh.load(SAMPLE / "scan.ply", process=False)
+    kept = np.random.default_rng(1).uniform(size=len(mesh.faces)) > 0.3
+    scan = tmp_path / "scan.ply"
+    trimesh.Trimesh(mesh.vertices, mesh.faces[kept], process=False).export(scan)
+    line = refused(tmp_path, capsys, replaced(sample_arguments(), "--scan", scan))
+    start, rest = line.split(" % of the ground within 3 mm of their paths and missing ")
+    assert start.startswith(f"carve import-recording: the scan {scan} shows none of the 3 recorded cuts: it has holes "
+                            "there, seeing only ")
+    assert 60 < float(start.rsplit(" ", 1)[1]) < 80
+    assert rest.endswith("% in holes); it must see at least 99 %: fill its holes, or scan the board again")
+
+
+def test_a_scan_registered_off_the_board_still_names_the_registration(tmp_path, capsys):
+    """The fiducials' board places 500 mm out in x: the scan lands beside the board, with no hole in it."""
+    rows = rows_of(SAMPLE / "fiducials.csv")
+    for row in rows[1:]:
+        row[1] = f"{float(row[1]) + 500:.4f}"
+    fiducials = write_rows(tmp_path / "fiducials.csv", rows)
+    assert refused(tmp_path, capsys, replaced(sample_arguments(), "--fiducials", fiducials)) == (
+        f"carve import-recording: the scan {SAMPLE / 'scan.ply'} shows none of the 3 recorded cuts: it sees only 0 % of "
+        "the ground within 3 mm of their paths, most of the rest outside its outline on the board (of the board's top "
+        "it sees 0 %); check its registration (fiducials) and the board's size")

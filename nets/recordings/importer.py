@@ -39,12 +39,17 @@ from nets.recordings.fiducials import read_fiducials
 from nets.recordings.force_log import ForceLog, read_force_log
 from nets.recordings.mocap import read_mocap
 from nets.recordings.pivot import PivotCalibration, calibrate_pivot
+from nets.recordings.scan_measure import GrooveGauge
 from nets.recordings.stall import StallRule
 from nets.recordings.take_units import check_take_units
 from nets.recordings.tip_track import Smoothing, TipTrack, track_tip
 from nets.recordings.tool_geometry import ToolGeometry
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
 from robot_model.tolerances import TOLERANCES
+
+MIN_SEEN_ABOUT_CUTS = 0.99
+"""The least share of the ground within the groove search of the cuts' paths that a scan showing none of
+them must see for its registration to be blamed rather than its holes."""
 
 
 def _check_positive(name: str, value, unit: str):
@@ -357,13 +362,43 @@ def _scan_outcomes(cuts: list[dict], scan_path, fiducials_path, setup, settings,
                            "the scan did not see")
             frames = {name: values[~unseen] for name, values in frames.items()}
         if not np.isfinite(measured.length_mm):
-            skipped.append(f"cut {cut_id}, whose carved length the scan does not show")
+            seen, in_holes = removal.coverage(frames["x_mm"], frames["y_mm"], GrooveGauge().search_mm)
+            skipped.append(f"cut {cut_id}, whose carved length the scan does not show (it sees {100 * seen:.3g} % of "
+                           f"the ground within {GrooveGauge().search_mm:g} mm of the cut's path, and misses "
+                           f"{100 * in_holes:.3g} % in holes)")
         elif frames["s_mm"].size:
             measured_cuts.append(frames)
     if not measured_cuts:
-        raise RecordingError(f"the scan {scan_path} shows none of the {len(cuts)} recorded cuts; check its "
-                             "registration (fiducials) and the board's size")
+        _refuse_unseen_cuts(cuts, removal, scan_path)
     return measured_cuts, removal.registration
+
+
+def _refuse_unseen_cuts(cuts: list[dict], removal, scan_path) -> None:
+    """Refuse a scan that shows none of the cuts, naming what hides them: its holes, or where it lies.
+
+    A scan of a board's top sees every pixel of it (the sample's sees 99.996 %). Where it sees
+    under ``MIN_SEEN_ABOUT_CUTS`` (99 %) of the ground within the groove search of the cuts'
+    paths, what it misses there is either holes in it (unseen pixels its surface surrounds) or
+    ground outside its outline, where a misplaced registration or a wrong board size leaves it;
+    the larger of the two is named.
+    """
+    search_mm = GrooveGauge().search_mm
+    seen, in_holes = removal.coverage(np.concatenate([frames["x_mm"] for frames in cuts]),
+                                      np.concatenate([frames["y_mm"] for frames in cuts]), search_mm)
+    about = f"{100 * seen:.3g} % of the ground within {search_mm:g} mm of their paths"
+    shows_none = f"the scan {scan_path} shows none of the {len(cuts)} recorded cuts"
+    if seen >= MIN_SEEN_ABOUT_CUTS:
+        raise RecordingError(f"{shows_none}, though it sees {about}; check its registration (fiducials) and the "
+                             "board's size")
+    board_seen, board_holes = removal.coverage()
+    if in_holes >= 1.0 - seen - in_holes:
+        raise RecordingError(f"{shows_none}: it has holes there, seeing only {about} and missing {100 * in_holes:.3g} % "
+                             f"in holes (of the board's top it sees {100 * board_seen:.3g} %, and misses "
+                             f"{100 * board_holes:.3g} % in holes); it must see at least {100 * MIN_SEEN_ABOUT_CUTS:g} "
+                             "%: fill its holes, or scan the board again")
+    raise RecordingError(f"{shows_none}: it sees only {about}, most of the rest outside its outline on the board "
+                         f"(of the board's top it sees {100 * board_seen:.3g} %); check its registration (fiducials) "
+                         "and the board's size")
 
 
 def _dataset(cuts: list[dict], session: str, gouge: Gouge, source: str) -> CutDataset:

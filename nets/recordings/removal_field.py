@@ -8,6 +8,9 @@ pixel's centre. Depth is positive into the wood; NaN marks a pixel the scan did 
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
+from scipy.spatial import cKDTree
+
 from nets.errors import ScanError
 
 
@@ -96,3 +99,44 @@ class RemovalField:
             total += np.where(weight > 0, self.depth_mm[i, j] * weight, 0.0)
         inside = (x >= 0) & (x <= self.length_mm) & (y >= 0) & (y <= self.width_mm)
         return np.where(inside, total, np.nan)
+
+    def coverage(self, x_mm=None, y_mm=None, radius_mm: float = 0.0) -> tuple[float, float]:
+        """How much of the board the scan saw, and how much it missed in holes.
+
+        A hole is an unseen region enclosed by seen pixels (it touches no edge of the board):
+        the scan reached there but has no surface. Unseen pixels joined to an edge lie outside
+        the scan's outline, where a scan that misses the board, or is misplaced on it, leaves
+        them.
+
+        Parameters
+        ----------
+        x_mm, y_mm : array_like, shape (n,), optional
+            Board points (mm), e.g. a cut's frames: only pixels with their centre within
+            ``radius_mm`` of one count. None: the whole board.
+        radius_mm : float
+
+        Returns
+        -------
+        seen, in_holes : float
+            Shares (0 to 1) of the pixels counted; NaN where no pixel centre is near a point.
+
+        Examples
+        --------
+        >>> depth = np.zeros((5, 8)); depth[2, 2] = np.nan; depth[:, 6:] = np.nan
+        >>> field = RemovalField(depth, 1.0)
+        >>> field.coverage()
+        (0.725, 0.025)
+        >>> field.coverage([2.5], [2.5], radius_mm=0.1)
+        (0.0, 1.0)
+        """
+        seen = np.isfinite(self.depth_mm)
+        holes = ndimage.binary_fill_holes(seen) & ~seen
+        if x_mm is None:
+            return float(seen.mean()), float(holes.mean())
+        points = np.column_stack([np.ravel(x_mm), np.ravel(y_mm)])
+        x, y = np.meshgrid(self.x_mm, self.y_mm)
+        distance, _ = cKDTree(points).query(np.column_stack([x.ravel(), y.ravel()]), distance_upper_bound=radius_mm)
+        near = np.isfinite(distance)
+        if not near.any():
+            return float("nan"), float("nan")
+        return float(seen.ravel()[near].mean()), float(holes.ravel()[near].mean())
