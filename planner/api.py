@@ -192,8 +192,8 @@ def check_carves(plan: Plan, target: Heightfield, name="the target") -> None:
     Raises
     ------
     PlannerError
-        Naming the target, how much of it is to be carved, what became of the strokes laid out,
-        and the reason the plan's notes give most often.
+        Naming the target, how much of it is to be carved, how many strokes (or pieces of them)
+        were dropped, and the reason the plan's notes give most often for a drop (else what they say).
 
     Examples
     --------
@@ -204,21 +204,26 @@ def check_carves(plan: Plan, target: Heightfield, name="the target") -> None:
     ...     target, "pattern:flutes")
     Traceback (most recent call last):
     ...
-    planner.errors.PlannerError: the learned plan of pattern:flutes carves nothing: it has no cuts, where the target is deeper than 0.1 mm over 21,936 mm² (up to 3.00 mm); of the strokes laid out 1 dropped; the reason given most often (1 time): 'dropped: 5 mm is shorter than 15 mm' (p0-c0001)
+    planner.errors.PlannerError: the learned plan of pattern:flutes carves nothing: it has no cuts, where the target is deeper than 0.1 mm over 21,936 mm² (up to 3.00 mm); 1 stroke(s) or piece(s) dropped, 1 with 'dropped: 5 mm is shorter than 15 mm' (p0-c0001)
     """
     region = target_region(target)
     if plan.cuts or not region.any():
         return
     strokes = [note for note in plan.notes if note.get("stroke") is not None]
-    actions = Counter(note["action"] for note in strokes)
-    fate = ", ".join(f"{n} {action}" for action, n in actions.most_common()) or "none planned"
-    why = ""
-    if strokes:   # reasons alike but for their numbers count as one
-        kinds = Counter(re.sub(r"\d+(\.\d+)?", "#", note["reason"]) for note in strokes)
-        kind, times = kinds.most_common(1)[0]
-        example = next(note for note in strokes if re.sub(r"\d+(\.\d+)?", "#", note["reason"]) == kind)
-        why = f"; the reason given most often ({times} time{'s' if times > 1 else ''}): {example['reason']!r} " \
-              f"({example['stroke']})"
+    # A note tells what was done to a stroke in turn ("trimmed: ...; split: ...; dropped: ..."): its last
+    # drop is why that stroke, or piece of it, carves nothing. Reasons alike but for their numbers count as one.
+    fate = lambda note: note["reason"][note["reason"].rindex("dropped: "):]
+    alike = lambda text: re.sub(r"\d+(\.\d+)?(e-?\d+)?", "#", text)
+    drops = [note for note in strokes if "dropped: " in note["reason"]]
+    if drops:
+        kind, times = Counter(alike(fate(note)) for note in drops).most_common(1)[0]
+        example = next(note for note in drops if alike(fate(note)) == kind)
+        why = f"{len(drops)} stroke(s) or piece(s) dropped, {times} with {fate(example)!r} ({example['stroke']})"
+    elif strokes:
+        actions = Counter(note["action"] for note in strokes)
+        why = "no stroke was dropped, but its notes say: " + ", ".join(f"{n} {a}" for a, n in actions.most_common())
+    else:
+        why = "no strokes were laid out on it"
     raise PlannerError(f"the {plan.planner} plan of {name} carves nothing: it has no cuts, where the target is "
                        f"deeper than {REGION_TOLERANCE_MM:g} mm over {region.sum() * target.pixel_mm ** 2:,.0f} mm² "
-                       f"(up to {target.max_depth_mm:.2f} mm); of the strokes laid out {fate}{why}")
+                       f"(up to {target.max_depth_mm:.2f} mm); {why}")

@@ -183,14 +183,16 @@ def test_a_stroke_time_limit_must_be_a_positive_number_of_seconds(bundle, limit)
 
 @pytest.mark.slow
 def test_carve_plan_with_a_stroke_time_limit_reports_the_dropped_strokes(tmp_path):
+    # A limit no solve meets drops every stroke: the plan carves nothing, so it is refused with the time limit as
+    # the reason, not written as a plan (probe 11); that the other strokes of a plan survive a drop is tested above.
     out = tmp_path / "plan.json"
     done = subprocess.run([*CARVE, "plan", "--target", "pattern:rosette", "--pixel-mm", "2", "--workers", "1",
                            "--stroke-time-limit-s", str(IMPOSSIBLE_S), "--out", str(out)],
                           capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr
-    notes = json.loads(out.read_text())["notes"]
-    dropped = sum("time limit" in note["reason"] for note in notes)
-    assert dropped > 0 and "dropped" in done.stdout.splitlines()[-1]
+    assert done.returncode == 1 and not out.exists()
+    line = done.stderr.strip().splitlines()[-1]
+    assert line.startswith("carve plan: the learned plan of pattern:rosette carves nothing: it has no cuts")
+    assert f"with \"dropped: the stroke's solver time limit of {IMPOSSIBLE_S:g} s ran out" in line
 
 
 # --- an output that cannot be written: a full disk, a read-only folder, a device ---------------

@@ -6,6 +6,7 @@ plan is stood in for here by a panel result with no cuts and its notes.
 """
 
 import multiprocessing
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -21,12 +22,20 @@ from planner.service import isolation
 from planner.service.jobs import plan_in_process
 from targets.io import load_target
 
+# As the probe's plan noted its strokes: a stroke is trimmed around frames it cannot cut, then dropped when
+# its solver fails, and the drop is why it carves nothing, not the trim noted before it.
 NOTES = ({"stroke": "p0-c0001-1", "action": "trimmed",
           "reason": "trimmed: 2 frame(s) would need cuts shallower than the 1.20 mm the nets were trained on, so "
                     "they are left uncut"},
-         {"stroke": "p0-c0002-1", "action": "trimmed",
+         {"stroke": "p0-c0001-2", "action": "trimmed",
           "reason": "trimmed: 3 frame(s) would need cuts shallower than the 1.20 mm the nets were trained on, so "
                     "they are left uncut"},
+         {"stroke": "p0-c0001-3", "action": "trimmed",
+          "reason": "trimmed: the stroke is cut around frames it cannot cut; dropped: Invalid_Number_Detected; "
+                    "violated: domain"},
+         {"stroke": "p0-c0002-2", "action": "trimmed",
+          "reason": "trimmed: the stroke is cut around frames it cannot cut; split: the whole stroke failed "
+                    "(Invalid_Number_Detected; violated: domain); dropped: Invalid_Number_Detected; violated: domain"},
          {"stroke": "p1-c0033", "action": "dropped",
           "reason": "dropped: 5 mm is shorter than the 15 mm shortest cut a gouge takes (entry, body and exit)"},
          {"stroke": None, "action": "checked", "reason": "checked: believed region RMSE learned 1.871 mm; kept"})
@@ -51,15 +60,22 @@ def carves_nothing(monkeypatch, module):
 def expected(target_name: str, target) -> str:
     area = (target.depth_mm > 0.1).sum() * target.pixel_mm ** 2
     return (f"the learned plan of {target_name} carves nothing: it has no cuts, where the target is deeper than "
-            f"0.1 mm over {area:,.0f} mm² (up to {target.max_depth_mm:.2f} mm); of the strokes laid out 2 trimmed, "
-            "1 dropped; the reason given most often (2 times): 'trimmed: 2 frame(s) would need cuts shallower than "
-            "the 1.20 mm the nets were trained on, so they are left uncut' (p0-c0001-1)")
+            f"0.1 mm over {area:,.0f} mm² (up to {target.max_depth_mm:.2f} mm); 3 stroke(s) or piece(s) dropped, 2 "
+            "with 'dropped: Invalid_Number_Detected; violated: domain' (p0-c0001-3)")
 
 
 def test_a_plan_of_no_cuts_is_refused_with_what_became_of_its_strokes(rosette):
     with pytest.raises(PlannerError) as refused:
         check_carves(empty_plan(rosette), rosette, "pattern:rosette")
     assert str(refused.value) == expected("pattern:rosette", rosette)
+
+
+def test_without_a_drop_the_notes_are_summed_up(rosette):
+    plan = empty_plan(rosette)
+    with pytest.raises(PlannerError, match=r"; no stroke was dropped, but its notes say: 2 trimmed$"):
+        check_carves(replace(plan, notes=plan.notes[:2]), rosette)
+    with pytest.raises(PlannerError, match=r"\(up to 3.99 mm\); no strokes were laid out on it$"):
+        check_carves(replace(plan, notes=()), rosette)
 
 
 def test_no_cuts_for_a_target_with_nothing_to_remove_is_its_plan(rosette):
