@@ -144,9 +144,21 @@ def choose(candidates: dict, target: Heightfield) -> tuple:
     better = min(safe, key=errors.get, default=None)
     shown = ", ".join(f"{name} {error:.3f} mm" for name, error in errors.items())
     if better is None or errors[better] >= errors[learned]:
+        # A candidate believed better but not taken is named with the frames that kept it out, so that
+        # the note does not read as the guard preferring a worse plan.
+        passed_over = [f"the {name} plan is believed better but has {_untrusted(candidates[name])}"
+                       for name in candidates if name != learned and name not in safe and errors[name] < errors[learned]]
+        why = "".join(f"; {text}" for text in passed_over)
         return learned, {"stroke": None, "action": "checked",
-                         "reason": f"checked: believed region RMSE {shown}; the learned plan is kept"}
+                         "reason": f"checked: believed region RMSE {shown}{why}; the learned plan is kept"}
     return better, {"stroke": None, "action": "fallback",
                     "reason": f"fallback: believed region RMSE {shown}; the {better} plan of the same layout is "
                               f"believed better, and every frame of it safe and inside the nets' domain, so its "
                               f"commands are returned"}
+
+
+def _untrusted(carving: NetsCarving) -> str:
+    parts = [f"{carving.unsafe_frames} frame(s) the nets do not believe safe"] if carving.unsafe_frames else []
+    if carving.outside_domain_frames:
+        parts.append(f"{carving.outside_domain_frames} frame(s) outside the nets' domain")
+    return " and ".join(parts)

@@ -164,3 +164,18 @@ def test_carve_plan_refuses_bad_pass_options_by_name(option, value, tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert done.returncode != 0 and option in done.stderr.strip().splitlines()[-1]
     assert not (tmp_path / "plan.json").exists()
+
+
+def test_the_guard_says_why_a_geometric_plan_believed_better_is_not_taken():
+    """Planted: the Boolean plan is believed more accurate but has frames the nets call unsafe; the learned plan
+    is kept, and the note says which frames kept the other out (it read as preferring a worse plan)."""
+    from planner.guard import NetsCarving, choose
+
+    target = pocket(2.0)
+    learned = NetsCarving(target.with_depth(0.5 * target.depth_mm), {}, 0, 0)
+    boolean = NetsCarving(target, {}, 3, 2)
+    name, note = choose({"learned": learned, "boolean": boolean}, target)
+    assert name == "learned" and note["action"] == "checked"
+    assert ("the boolean plan is believed better but has 3 frame(s) the nets do not believe safe and 2 frame(s) "
+            "outside the nets' domain; the learned plan is kept") in note["reason"]
+    assert "believed better" not in choose({"learned": boolean, "boolean": learned}, target)[1]["reason"]
