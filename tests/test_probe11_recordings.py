@@ -93,6 +93,17 @@ def test_a_log_too_sparse_for_the_force_window_is_refused_naming_both_rates(tmp_
         "frame's force is the mean over 25 ms, which must hold 2 samples or more: log at least 80 Hz")
 
 
+def test_a_log_timed_in_milliseconds_is_told_so(tmp_path, capsys):
+    """time_s in ms: 400 Hz read as 0.4 Hz, spanning a thousand times the take."""
+    arguments = with_force(tmp_path, lambda rows: [[f"{float(row[0]) * 1000:.1f}"] + row[1:] for row in rows])
+    line = refused(tmp_path, capsys, arguments)
+    assert line.startswith(f"carve import-recording: force log {tmp_path / 'force.csv'} is sampled at 0.4 Hz (2.5 s "
+                           "apart, median); each frame's force is the mean over 25 ms, which must hold 2 samples or "
+                           "more: log at least 80 Hz; but it spans 15532 s, 1069")
+    assert line.endswith(" times the take's 14.53 s, so its time_s looks like milliseconds (400 Hz): write its time in "
+                         "seconds")
+
+
 def test_a_log_at_the_least_rate_still_imports(tmp_path, capsys):
     """Every 5th sample of 400 Hz is 80 Hz: two samples in every 25 ms window."""
     arguments = with_force(tmp_path, lambda rows: rows[::5])

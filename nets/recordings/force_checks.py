@@ -60,8 +60,11 @@ def check_live(log: ForceLog) -> None:
                              "of the wood: check that the sensor is plugged in and logging")
 
 
-def check_sample_rate(log: ForceLog, window_s: float) -> None:
+def check_sample_rate(log: ForceLog, window_s: float, take_span_s: float | None = None) -> None:
     """Refuse a log too sparse for ``window_s``, the window each frame's force is averaged over (s).
+
+    Where the log spans about a thousand times the take (``take_span_s``, s), its ``time_s``
+    holds milliseconds, and the refusal says so.
 
     Examples
     --------
@@ -72,10 +75,17 @@ def check_sample_rate(log: ForceLog, window_s: float) -> None:
     """
     least_hz = MIN_WINDOW_SAMPLES / window_s
     rate_hz = log.sample_rate_hz
-    if rate_hz < least_hz * (1.0 - 1e-9):
-        raise RecordingError(f"force log {log.source} is sampled at {rate_hz:.4g} Hz ({1.0 / rate_hz:.4g} s apart, "
-                             f"median); each frame's force is the mean over {window_s * 1000:g} ms, which must hold "
-                             f"{MIN_WINDOW_SAMPLES} samples or more: log at least {least_hz:g} Hz")
+    if rate_hz >= least_hz * (1.0 - 1e-9):
+        return
+    sparse = (f"force log {log.source} is sampled at {rate_hz:.4g} Hz ({1.0 / rate_hz:.4g} s apart, median); each "
+              f"frame's force is the mean over {window_s * 1000:g} ms, which must hold {MIN_WINDOW_SAMPLES} samples "
+              f"or more: log at least {least_hz:g} Hz")
+    span_s = float(log.time_s[-1] - log.time_s[0])
+    if take_span_s and 0.5 <= span_s / 1000.0 / take_span_s <= 2.0:
+        raise RecordingError(f"{sparse}; but it spans {span_s:.0f} s, {span_s / take_span_s:.0f} times the take's "
+                             f"{take_span_s:.4g} s, so its time_s looks like milliseconds ({1000 * rate_hz:.4g} Hz): "
+                             "write its time in seconds")
+    raise RecordingError(sparse)
 
 
 def check_tared(log: ForceLog, tip: TipTrack, clock: ClockAlignment) -> None:

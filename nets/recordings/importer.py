@@ -254,7 +254,7 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
                              "the tip and the body names" + (f" ({'; '.join(skipped)})" if skipped else ""))
     force_log = read_force_log(force_path)
     force_checks.check_live(force_log)
-    force_checks.check_sample_rate(force_log, settings.force_window_s)
+    force_checks.check_sample_rate(force_log, settings.force_window_s, float(track.time_s[-1] - track.time_s[0]))
     clock = (ClockAlignment(float(settings.clock_offset_s)) if settings.clock_offset_s is not None
              else estimate_clock_offset(force_log, track, settings.max_clock_offset_s))
     force = force_log.shifted(clock.offset_s)
