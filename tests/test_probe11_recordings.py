@@ -251,8 +251,9 @@ def test_a_scan_and_fiducials_in_metres_read_as_mm_name_the_unit(tmp_path, capsy
     arguments = replaced(replaced(sample_arguments(), "--scan", scan), "--fiducials", fiducials)
     line = refused(tmp_path, capsys, arguments)
     assert line.startswith(f"carve import-recording: scan {scan}: its 8 fiducials spread 0.066")
-    assert " mm (RMS about their centre) in the scan read in mm, but 66.1 mm on the board, so the scan reads 0.001 " \
-           "times the board's size: its unit looks like m, not mm (in m it reads 1 times); give it (--scan-units m)" in line
+    assert line.endswith(" mm (RMS about their centre) in the scan read in mm, but 66.1 mm on the board, so the scan "
+                         "reads 0.001 times the board's size: its unit looks like m, not mm (in m it reads 1 times); "
+                         "give it (--scan-units m)")
     assert "fiducials_scan_mm" not in line
 
 
