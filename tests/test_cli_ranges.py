@@ -37,7 +37,9 @@ def other_typed_options():
         sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[name]
         found += [(name, action.option_strings[0]) for action in sub._actions
                   if action.type not in (None, str) and not isinstance(action.type, number)
-                  and getattr(action.type, "__name__", "") not in ("Path", "label")]   # label: a name (tests/test_probe6_plans.py)
+                  and getattr(action.type, "__name__", "") not in ("Path", "label", "scheduler_address")]
+    # label: a name (tests/test_probe6_plans.py); scheduler_address: a host name may be any word, 'inf' or '0x10'
+    # (tests/test_probe10_api_cli.py)
     return found
 
 

@@ -52,3 +52,12 @@ def test_a_scheduler_address_with_a_port_in_range_or_none_reaches_dask(address):
     from planner.cli.batch import scheduler_address
 
     assert scheduler_address(address) == address
+
+
+@pytest.mark.parametrize("address", ["tcp://\uff11\uff12:8786", "tcp://host name:8786", "tcp://host\x1b[2J:8786", ""])
+def test_a_scheduler_address_that_is_not_printable_ascii_is_refused(address, tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        main(["batch", str(tmp_path), "--out", str(tmp_path / "out"), "--scheduler", address])
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    assert line.startswith("carve batch: error: argument --scheduler: ") and "is no scheduler address" in line
+    assert "\x1b" not in line

@@ -52,6 +52,10 @@ def scheduler_address(text: str) -> str:
     ...
     argparse.ArgumentTypeError: 'tcp://127.0.0.1:99999' names port 99999; a port must be a whole number from 1 to 65535, e.g. tcp://10.0.0.5:8786
     """
+    if not (text.isascii() and text.isprintable()) or any(c.isspace() for c in text) or not text:
+        raise argparse.ArgumentTypeError(f"{ascii(text[:80])} is no scheduler address: an address is printable ASCII "
+                                         f"without spaces (a host name in another script goes as its punycode), "
+                                         f"e.g. tcp://10.0.0.5:8786")
     rest = text.split("://", 1)[-1]
     host, colon, port = rest.rpartition(":")
     if not colon or rest.endswith("]") or (":" in host and not host.startswith("[")):
