@@ -163,6 +163,7 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
                           f"'{PATTERN_PREFIX}NAME' or a Heightfield")
     heightfield = target if isinstance(target, Heightfield) else load_target(target, pixel_mm, depth_mm, board)
     heightfield = with_wood_seed(heightfield, wood_seed)
+    check_has_region(heightfield, target if isinstance(target, (str, os.PathLike)) else "the target")
     bundle = None if planner == "boolean" else load_bundle(models)
     if isinstance(robot, str):
         from robot_model import Robot
@@ -174,6 +175,41 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
     result = plan_panel(heightfield, planner, bundle, settings)
     check_carves(result.plan, heightfield, target if isinstance(target, (str, os.PathLike)) else "the target")
     return PlannedCarving(result.plan, heightfield, result.predicted)
+
+
+def check_has_region(target: Heightfield, name="the target") -> None:
+    """Refuse a target nowhere deeper than ``REGION_TOLERANCE_MM``: no pixel of it is to be carved, so
+    planned it would be a plan of no cuts that reads as a plan that did its job. ``carve plan``,
+    :func:`plan_target` and the HTTP service refuse it in these words, before planning.
+
+    Parameters
+    ----------
+    target : Heightfield
+    name : str or Path
+        The target as the caller gave it, for the refusal.
+
+    Raises
+    ------
+    PlannerError
+        Naming the target, its deepest point and the tolerance; where that point is above 0 but under
+        the tolerance, what it would be were the depths metres (a ``.npy`` of depths in metres is the
+        likely slip: its deepest point a thousandth of the millimetres meant).
+
+    Examples
+    --------
+    >>> check_has_region(Heightfield.flat(Board(60.0, 40.0, 40.0), 2.0), "a flat board")
+    Traceback (most recent call last):
+    ...
+    planner.errors.PlannerError: a flat board is nowhere deeper than 0.1 mm (its deepest point is 0 mm): no pixel is deep enough to carve, by the region tolerance (targets/metrics.py)
+    """
+    deepest = float(target.depth_mm.max())
+    if deepest > REGION_TOLERANCE_MM:
+        return
+    metres = (f"; if its depths are in metres, give them in mm: its deepest point would be {deepest * 1000:.3g} mm"
+              if deepest > 0 else "")
+    raise PlannerError(f"{name} is nowhere deeper than {REGION_TOLERANCE_MM:g} mm (its deepest point is "
+                       f"{deepest:.3g} mm): no pixel is deep enough to carve, by the region tolerance "
+                       f"(targets/metrics.py){metres}")
 
 
 def check_carves(plan: Plan, target: Heightfield, name="the target") -> None:
