@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from robot_model.errors import RobotModelError
-from robot_model.values import of_type
+from robot_model.values import of_type, real_array
 
 JOINT_NAMES = ("joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6")
 _AXES = ("0 0 1", "0 1 0", "0 1 0", "1 0 0", "0 1 0", "1 0 0")
@@ -29,6 +29,11 @@ FOREARM_M = 0.600
 WRIST_TO_FLANGE_M = 0.065
 """Wrist centre to the flange, along the flange's z axis (m)."""
 _LIMIT_FIELDS = ("lower_deg", "upper_deg", "velocity_deg_s", "acceleration_deg_s2")
+TURN_RAD = 2.0 * np.pi
+"""How far past its range a joint angle given to the kinematics may lie (rad): one turn. The checks of a
+joint path (``check_joint_path``) evaluate angles outside the ranges to report them, so the range itself
+cannot be the bound; but no wrap-around brings an angle more than a turn past it back into the range, and
+such an angle is a unit mix-up (degrees given for radians: 90 for 90 deg)."""
 
 
 @dataclass(frozen=True)
@@ -189,6 +194,8 @@ class Robot:
         self.model = pin.buildModelFromXML(variant.urdf())
         self.data = self.model.createData()
         self.flange_frame_id = self.model.getFrameId("tool0")
+        self._accepted_rad = tuple((float(np.radians(lower)) - TURN_RAD, float(np.radians(upper)) + TURN_RAD)
+                                   for lower, upper in variant.position_limits_deg)
 
     @classmethod
     def load(cls, name: str, limits: Mapping | None = None) -> "Robot":
@@ -223,9 +230,38 @@ class Robot:
         """Largest distance from joint 2's axis to the wrist centre, the arm stretched (m)."""
         return self.variant.upper_arm_m + FOREARM_M
 
+    def checked_q_rad(self, q_rad, what: str = "q_rad") -> np.ndarray:
+        """``q_rad`` as a float array of shape (6,); RobotModelError naming ``what`` for another shape, a value
+        that is not a number (a str, a bool array), and naming the joint for an angle that is not finite or
+        lies more than a turn (:data:`TURN_RAD`) past the joint's range.
+
+        Examples
+        --------
+        >>> Robot.load("irb1600-10-1.45").checked_q_rad([0, 90, 0, 0, 0, 0])
+        Traceback (most recent call last):
+        ...
+        robot_model.errors.RobotModelError: q_rad joint_2 is 90 rad (5157 deg); it must be within one turn of its range, -90 to 120 deg, in radians ([-7.854, 8.378] rad; degrees given for radians?)
+        """
+        if type(q_rad) is np.ndarray and q_rad.dtype == np.float64:   # the kinematics' own calls: kept fast
+            q = q_rad
+        else:
+            q = real_array(q_rad, what, RobotModelError, "an array of shape (6,), one angle per joint (rad)")
+        if q.shape != (len(JOINT_NAMES),):
+            raise RobotModelError(f"{what} has shape {q.shape}; it must have shape (6,), one angle per joint (rad)")
+        for name, value, (lowest, highest), limits in zip(JOINT_NAMES, q.tolist(), self._accepted_rad,
+                                                          self.variant.position_limits_deg):
+            if not np.isfinite(value):
+                raise RobotModelError(f"{what} {name} is {value}; it must be a finite angle (rad)")
+            if not lowest <= value <= highest:
+                raise RobotModelError(f"{what} {name} is {value:g} rad ({np.degrees(value):.0f} deg); it must be within one turn of its "
+                                      f"range, {limits[0]:g} to {limits[1]:g} deg, in radians ([{lowest:.3f}, "
+                                      f"{highest:.3f}] rad; degrees given for radians?)")
+        return q
+
     def flange_pose(self, q_rad) -> pin.SE3:
-        """Pose of the flange frame ``tool0`` in the base frame for joint angles ``q_rad``, shape (6,)."""
-        pin.forwardKinematics(self.model, self.data, np.asarray(q_rad, dtype=float))
+        """Pose of the flange frame ``tool0`` in the base frame for joint angles ``q_rad``, shape (6,) (rad,
+        each within a turn of its joint's range: ``checked_q_rad``)."""
+        pin.forwardKinematics(self.model, self.data, self.checked_q_rad(q_rad))
         return pin.updateFramePlacement(self.model, self.data, self.flange_frame_id).copy()
 
     def flange_poses(self, q_rad) -> tuple:
@@ -241,7 +277,7 @@ class Robot:
         The Jacobian maps joint rates (rad/s) to the flange's twist in its own frame (``LOCAL``):
         linear velocity (m/s) in rows 0-2, angular velocity (rad/s) in rows 3-5.
         """
-        pin.computeJointJacobians(self.model, self.data, np.asarray(q_rad, dtype=float))
+        pin.computeJointJacobians(self.model, self.data, self.checked_q_rad(q_rad))
         pose = pin.updateFramePlacement(self.model, self.data, self.flange_frame_id).copy()
         return pose, pin.getFrameJacobian(self.model, self.data, self.flange_frame_id, pin.LOCAL)
 
