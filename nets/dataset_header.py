@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
-from nets.dataset_rules import CONTRACT_COLUMNS
+from collections import Counter
+
+from nets.dataset_rules import CONTRACT_COLUMNS, MAX_COLUMNS
 from nets.errors import DatasetError
 
 
 def check_header(header: list[str], source: str) -> None:
-    """Refuse the header row ``header`` of the file ``source`` in one line when it breaks a rule: its
-    columns separated by another character than the comma, a name with space around it, a column
-    without a name, or a name given twice.
+    """Refuse the header row ``header`` of the file ``source`` in one line when it breaks a rule: more
+    columns than `MAX_COLUMNS`, its columns separated by another character than the comma, a name with
+    space around it, a column without a name, or a name given twice. Each rule takes time linear in the
+    number of columns, and the bound is checked before any row is read.
 
     Examples
     --------
@@ -19,6 +22,10 @@ def check_header(header: list[str], source: str) -> None:
     nets.errors.DatasetError: the header of runs.csv names column 2 ' frame', with space around the name; a \
 column's name is written without it: 'frame'
     """
+    if len(header) > MAX_COLUMNS:
+        raise DatasetError(f"the header of {source} names {len(header)} columns; a cut dataset may have at most "
+                           f"{MAX_COLUMNS} (contract 1's {len(CONTRACT_COLUMNS)} and the extras a frame is described "
+                           "by); is it a table of another kind, or one saved transposed?")
     _check_delimiter(header, source)
     _check_unpadded(header, source)
     unnamed = [k for k, name in enumerate(header, start=1) if not name.strip()]
@@ -26,7 +33,7 @@ column's name is written without it: 'frame'
         raise DatasetError(f"the header of {source} has no name for column {unnamed[0]} of {len(header)}"
                            f"{' (its last)' if unnamed[0] == len(header) else ''}; every column needs a name "
                            "(a comma at the end of each line makes an unnamed column)")
-    repeated = sorted({name for name in header if header.count(name) > 1})
+    repeated = sorted(name for name, count in Counter(header).items() if count > 1)
     if repeated:
         raise DatasetError(f"the header of {source} names column {repeated[0]!r} more "
                            "than once; every column needs a name of its own")

@@ -120,6 +120,13 @@ INPUT_COLUMNS = ("tool_angle_deg", "grain_angle_deg", "force_n", "feed_mm_s", "t
 OUTCOME_COLUMNS = ("depth_mm", "width_mm", "length_mm")
 LABEL_COLUMNS = ("tool_damaging", "material_removal")
 PER_CUT_COLUMNS = ("target_length_mm", "length_mm")
+MAX_COLUMNS = 1000
+"""The most columns a cut dataset may have: contract 1's and the extras that describe a frame (species, tool,
+board, position, heading, time, designer labels). The widest file this project writes, a workshop session with
+every option, has 23; a thousand leaves room for any designer's labels and measurements, and still refuses a
+file of another kind (a scan's grid, a sensor's raw trace laid out across a row) before its rows are read.
+Reading is linear in the columns, but a file of 2 GiB (``MAX_DATASET_BYTES``) may hold a million of them."""
+
 UNREMOVED_SCAN_ERROR_MM = 1.0
 """How much deeper than ``TOLERANCES.removal_depth_mm`` a frame labelled ``material_removal`` 0 may be
 measured. The label says the groove there is at most 0.2 mm deep (docs/workshop.md, section 5; the
@@ -155,6 +162,9 @@ def validate_columns(columns: Mapping[str, object], source: str,
         At the first broken rule.
     """
     where = Where(source, lines)
+    if len(columns) > MAX_COLUMNS:
+        raise DatasetError(f"{where.source} has {len(columns)} columns; a cut dataset may have at most {MAX_COLUMNS} "
+                           f"(contract 1's {len(CONTRACT_COLUMNS)} and the extras a frame is described by)")
     missing = [name for name in CONTRACT_COLUMNS if name not in columns]
     if missing:
         raise DatasetError(f"{where.source} is missing column{'s' if len(missing) > 1 else ''} "
