@@ -79,7 +79,9 @@ def check_extras(columns: dict[str, np.ndarray], first: np.ndarray, where: Where
     _check_per_cut(columns, first, where, ("session",) + PER_CUT_EXTRAS)
     _check_numbers(columns, first, where)
     _check_board_sizes(columns, first, where)
+    _check_carved_length(columns, where)
     _check_positions(columns, where)
+    _check_time(columns, first, where)
     _check_travel(columns, first, where)
     _check_grain(columns, first, where)
     _check_outcomes_against_tool(columns, where)
@@ -145,6 +147,49 @@ def _check_board_sizes(columns: dict[str, np.ndarray], first: np.ndarray, where:
             f"{name} in row {row + 1}{where.of(row)} is {float(size[row])!r}; it must be <= {MAX_BOARD_MM:g} mm, "
             "the longest board a target or a plan may hold"))
     _check_per_cut({"cut_id": columns["cut_id"], **sizes}, first, where, tuple(sizes))
+
+
+def _check_carved_length(columns: dict[str, np.ndarray], where: Where) -> None:
+    """``length_mm``, the carved length of a cut, at most its ``target_length_mm`` plus the diagonal of its board, the
+    rule a plan's predicted length keeps (``planner.plan_checks``). The edge carves along its path; past the path's end
+    the chip breaks off and tear-out may split the wood ahead of it (the workshop's longest run-out, over 900 robot-only
+    cuts in every species, is 13 mm), and a split cannot run beyond the board. The board is ``board_length_mm`` by
+    ``board_width_mm`` where the data give them, else the longest board's `MAX_BOARD_MM` square."""
+    size = [np.asarray(columns.get(name, np.full(len(columns["cut_id"]), np.nan)), np.float64) for name in BOARD_SIZES]
+    known = ~np.isnan(size[0]) & ~np.isnan(size[1])
+    diagonal = np.hypot(*(np.where(np.isnan(side), MAX_BOARD_MM, side) for side in size))
+    length, target = columns["length_mm"], columns["target_length_mm"]
+    high = target + diagonal
+    refuse_first(length <= high, lambda row: (
+        f"length_mm of cut {columns['cut_id'][row]!r} in row {row + 1}{where.of(row)} is {float(length[row])!r}, longer "
+        f"than a cut commanded {float(target[row])!r} mm long can carve: it must be <= {high[row]:.6g} mm, the "
+        "target_length_mm plus the diagonal of "
+        + (f"its board ({float(size[0][row]):g} x {float(size[1][row]):g} mm)" if known[row] else
+           f"the longest board ({MAX_BOARD_MM:g} x {MAX_BOARD_MM:g} mm)")
+        + ", as far as a split ahead of the edge can run (a length in metres or another unit?)"))
+
+
+def _check_time(columns: dict[str, np.ndarray], first: np.ndarray, where: Where) -> None:
+    """``time_s``, where given, never back along a cut: its frames are carved one after another, in the order of
+    ``frame`` (the importer's are the tip's times on the motion-capture clock). Equal times are let be, for a
+    writer that prints fewer digits; nan, a cut whose times are not known, is held to nothing."""
+    if "time_s" not in columns:
+        return
+    time_s = np.asarray(columns["time_s"], np.float64)
+    order = np.lexsort((columns["frame"], first))
+    before, after = order[:-1], order[1:]
+    same = first[before] == first[after]
+    before, after = before[same], after[same]
+    previous = np.full(len(time_s), -1)
+    previous[after] = before
+    back = np.zeros(len(time_s), bool)
+    back[after] = time_s[after] < time_s[before]
+    frame = columns["frame"]
+    refuse_first(~back, lambda row: (
+        f"time_s of cut {columns['cut_id'][row]!r} runs backwards: frame {frame[row]} (row {row + 1}) is at "
+        f"{float(time_s[row])!r} s, before frame {frame[previous[row]]} (row {previous[row] + 1}) at "
+        f"{float(time_s[previous[row]])!r} s{where.of(previous[row], row)}; a cut's frames are carved in the order "
+        "of frame, so time_s must not decrease along a cut"))
 
 
 def _check_positions(columns: dict[str, np.ndarray], where: Where) -> None:
