@@ -22,12 +22,15 @@ import numpy as np
 import pinocchio as pin
 
 from robot_model.errors import RobotModelError
-from robot_model.values import finite_number, number_vector, real_array
+from robot_model.values import finite_number, name_sequence, number_vector, real_array
 
 MAX_ORIGIN_MM = 10000.0
 """|origin_mm| of a work object, each axis (mm): 10 m from the robot's base is past any cell it stands in
 (the IRB 1600 reaches 1.45 m), so a farther one is a unit mix-up. A plan's work object and the CLI's
 ``--board-origin-mm`` are held to it too."""
+MAX_YAW_DEG = 360.0
+"""|yaw_deg| of a work object (degrees): one turn either way, as a plan's work object and the CLI's
+``--board-yaw-deg`` are held; more is a unit mix-up or a typing error, not a turn of the board."""
 _FIELDS = ("x_mm", "y_mm", "heading_deg", "tool_angle_deg", "depth_mm")
 
 
@@ -66,7 +69,10 @@ class WorkObject:
             if abs(value) > MAX_ORIGIN_MM:
                 raise RobotModelError(f"work object origin_mm[{k}] is {value!r}; it must be a number in "
                                       f"[{-MAX_ORIGIN_MM:g}, {MAX_ORIGIN_MM:g}] mm (as a plan's and --board-origin-mm)")
-        finite_number(self.yaw_deg, "work object yaw_deg", RobotModelError, "a finite number (degrees)")
+        if abs(finite_number(self.yaw_deg, "work object yaw_deg", RobotModelError, "a finite number (degrees)")) \
+                > MAX_YAW_DEG:
+            raise RobotModelError(f"work object yaw_deg is {self.yaw_deg!r}; it must be in [{-MAX_YAW_DEG:g}, "
+                                  f"{MAX_YAW_DEG:g}] degrees, one turn either way (as a plan's work object)")
 
     def pose(self) -> pin.SE3:
         """The board frame in the base frame (metres): maps board points to base points."""
@@ -80,14 +86,35 @@ class WorkObject:
         return (float(np.cos(half)), 0.0, 0.0, float(np.sin(half)))
 
     def to_base_m(self, points_mm) -> np.ndarray:
-        """Board-frame points, shape (N, 3) in mm, as base-frame points, shape (N, 3) in m."""
+        """Board-frame points, shape (N, 3) (or one point, (3,)) in mm, as base-frame points of that shape in m."""
         pose = self.pose()
-        return np.asarray(points_mm, dtype=float) / 1000.0 @ pose.rotation.T + pose.translation
+        return _points(points_mm, "points_mm", "mm") / 1000.0 @ pose.rotation.T + pose.translation
 
     def to_board_mm(self, points_m) -> np.ndarray:
-        """Base-frame points, shape (N, 3) in m, as board-frame points, shape (N, 3) in mm."""
+        """Base-frame points, shape (N, 3) (or one point, (3,)) in m, as board-frame points of that shape in mm."""
         pose = self.pose()
-        return (np.asarray(points_m, dtype=float) - pose.translation) @ pose.rotation * 1000.0
+        return (_points(points_m, "points_m", "m") - pose.translation) @ pose.rotation * 1000.0
+
+
+def _points(value, what: str, unit: str) -> np.ndarray:
+    """``value`` as a float array of shape (N, 3) or (3,); RobotModelError naming ``what`` for another shape and
+    the point and axis of a value that is not finite.
+
+    >>> _points([1.0, 2.0], "points_mm", "mm")
+    Traceback (most recent call last):
+    ...
+    robot_model.errors.RobotModelError: points_mm has shape (2,); it must have shape (N, 3), one x, y, z per point (mm), or (3,) for one point
+    """
+    must = f"shape (N, 3), one x, y, z per point ({unit}), or (3,) for one point"
+    points = real_array(value, what, RobotModelError, f"an array of {must}")
+    if points.shape[-1:] != (3,) or points.ndim > 2:
+        raise RobotModelError(f"{what} has shape {points.shape}; it must have {must}")
+    bad = np.argwhere(~np.isfinite(np.atleast_2d(points)))
+    if bad.size:
+        row, axis = map(int, bad[0])
+        raise RobotModelError(f"{what} point {row} {'xyz'[axis]} is {np.atleast_2d(points)[row, axis]}; it must be a "
+                              f"finite number ({unit})")
+    return points
 
 
 @dataclass(frozen=True)
@@ -146,12 +173,17 @@ class BoardFrames:
 
     @classmethod
     def from_plan(cls, frames: Sequence[Mapping]) -> "BoardFrames":
-        """The frames of a plan's cut: contract 2's list of dicts, each with the five fields."""
+        """The frames of a plan's cut: contract 2's list of dicts, each with the five fields, each a number (a
+        str such as ``'1'``, which a plan file may not hold either, is refused naming the frame and field)."""
+        frames = name_sequence(frames, "frames", RobotModelError, "frame dicts",
+                               ({"x_mm": 0.0, "y_mm": 0.0, "heading_deg": 0.0, "tool_angle_deg": 30.0, "depth_mm": 1.0},))
         for k, frame in enumerate(frames):
             missing = [name for name in _FIELDS if not isinstance(frame, Mapping) or name not in frame]
             if missing:
                 raise RobotModelError(f"frame {k} of the plan has no {missing[0]}; every frame needs {', '.join(_FIELDS)}")
-        return cls(*(np.array([frame[name] for frame in frames], dtype=float) for name in _FIELDS))
+        return cls(*(np.array([finite_number(frame[name], f"{name} of frame {k} of the plan", RobotModelError,
+                                             "a finite number (mm or degrees)") for k, frame in enumerate(frames)])
+                     for name in _FIELDS))
 
     def __len__(self) -> int:
         return len(self.x_mm)
