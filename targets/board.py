@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot_model.values import finite_number
+from robot_model.values import finite_number, real_array
 from targets.errors import TargetError
 
 WOOD_SEED_MAX = 2**31 - 1
@@ -77,8 +77,15 @@ class Board:
             object.__setattr__(self, "wood_seed", int(seed))
 
     def grain_angle_deg(self, heading_deg):
-        """Unsigned angle, 0 to 180, between a heading and the with-the-grain heading."""
-        difference = np.mod(np.asarray(heading_deg, float) - self.grain_direction_deg, 360.0)
+        """Unsigned angle, 0 to 180, between a heading (degrees, a number or an array) and the with-the-grain
+        heading; TargetError for a heading that is not a finite number (a str, NaN), which would give NaN or a
+        parsed number."""
+        heading = real_array(heading_deg, "heading_deg", TargetError, "a finite number or array of numbers (degrees)")
+        bad = np.flatnonzero(~np.isfinite(heading.ravel()))
+        if bad.size:
+            where = f"[{bad[0]}] " if heading.ndim else " "
+            raise TargetError(f"heading_deg{where}is {heading.ravel()[bad[0]]}; it must be a finite number (degrees)")
+        difference = np.mod(heading - self.grain_direction_deg, 360.0)
         return np.where(difference > 180.0, 360.0 - difference, difference)[()]
 
     def to_dict(self) -> dict:
