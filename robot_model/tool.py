@@ -27,6 +27,13 @@ MAX_MASS_KG = 10.0
 """Heaviest tool accepted (kg): the IRB 1600-10's rated payload, 10 kg, tool included (ABB's IRB 1600
 data sheet, docs/robot.md [DS]; the 6 kg variant's own limit is checked where RAPID is written,
 ``planner.rapid.payload``). A heavier tool is a mass in grams (1200 for 1.2 kg)."""
+MAX_COG_MM = 1000.0
+"""Farthest a tool's centre of gravity may lie from the flange (mm): the bound ``carve check-rapid`` holds a
+tooldata's load to (``planner.rapid.payload.MAX_TOOL_COG_MM``; a test holds the two equal, as this package
+does not import the planner). A plausibility bound, not ABB's load diagram, which allows less payload the
+farther out the centre of gravity lies: a metre out is over two thirds of the longer arm's 1.45 m reach, far
+beyond any tool the arm carries, so a centre of gravity there is a length in another unit (50 m: metres read
+as mm) or mistyped."""
 
 
 @dataclass(frozen=True)
@@ -71,6 +78,12 @@ class GougeTool:
         of_type(self.gouge, Gouge, "tool gouge", RobotModelError, "a robot_model.Gouge")
         for name in ("tcp_offset_mm", "cog_mm"):
             number_vector(getattr(self, name), f"tool {name}", RobotModelError, 3, "3 finite numbers (mm)")
+        cog_mm = float(np.linalg.norm(np.asarray(self.cog_mm, dtype=float)))
+        if cog_mm > MAX_COG_MM:
+            raise RobotModelError(f"tool cog_mm is {tuple(float(v) for v in self.cog_mm)}, {cog_mm:g} mm from the "
+                                  f"flange; it must be within {MAX_COG_MM:g} mm of it (a plausibility bound: ABB's load "
+                                  "diagram allows less payload the farther out it lies, and the 1.45 m arm carries no "
+                                  "tool a metre long)")
         reach_mm = float(np.linalg.norm(np.asarray(self.tcp_offset_mm, dtype=float)))
         if reach_mm < self.gouge.width_mm:
             shown_mm = tuple(float(v) for v in self.tcp_offset_mm)
