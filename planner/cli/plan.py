@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from planner.api import check_carves, with_wood_seed
+from planner.api import check_carves, check_has_region, with_wood_seed
 from planner.cli.robot_options import add_robot_options, robot_cell
 from planner.cli.wood_options import add_wood_seed_option
 from planner.panel import PLANNERS, PanelSettings, plan_panel
@@ -78,6 +78,7 @@ def run(args):
         raise PlannerError(f"cannot write plan {args.out}: {missing_folder(args.out)}")
     refuse_output_over_inputs(args.out, [args.target], PlannerError)
     target = with_wood_seed(load_target(args.target, pixel_mm=args.pixel_mm, depth_mm=args.depth_mm), args.wood_seed)
+    check_has_region(target, args.target)   # before the bundle is loaded: nothing to carve is no job
     from planner.stroke.constraints import DEFAULT_CONSTRAINTS
     from planner.stroke.costs import DEFAULT_COSTS
     from planner.stroke.designer import designer_label_terms

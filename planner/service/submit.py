@@ -16,6 +16,7 @@ from starlette.datastructures import UploadFile
 from starlette.formparsers import MultiPartException, MultiPartParser
 from starlette.requests import ClientDisconnect
 
+from planner.api import check_has_region
 from planner.service.isolation import one_line
 from planner.service.jobs import QueueFull
 from planner.service.schemas import JobAccepted, PatternRequest, UploadOptions, error_responses, validation_message
@@ -24,7 +25,6 @@ from robot_model.errors import CarvingError
 from robot_model.json_input import load_json
 from targets.board import Board
 from targets.io import load_target
-from targets.metrics import REGION_TOLERANCE_MM
 from targets.patterns import DEFAULT_PIXEL_MM
 
 LOG = logging.getLogger("planner.service")
@@ -174,11 +174,10 @@ def _load(source, options, max_cells: int):
         LOG.exception("reading %s failed", shown)
         raise HTTPException(422, _scrubbed(f"cannot read {shown}: {one_line(error)}", source, shown)) from None
     _check_cells(heightfield.depth_mm.size, max_cells, shown)
-    deepest = float(heightfield.depth_mm.max())
-    if not deepest > REGION_TOLERANCE_MM:   # as a pattern's depth_mm is held: a job for nothing
-        raise HTTPException(422, f"{shown} is nowhere deeper than {REGION_TOLERANCE_MM:g} mm (its deepest point is "
-                                 f"{deepest:.3g} mm): no pixel is deep enough to carve, by the region tolerance "
-                                 "(targets/metrics.py)")
+    try:   # as a pattern's depth_mm is held, and in the words carve plan and plan_target use: a job for nothing
+        check_has_region(heightfield, shown)
+    except CarvingError as error:
+        raise HTTPException(422, str(error)) from None
     return heightfield
 
 
