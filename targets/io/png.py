@@ -23,6 +23,7 @@ from targets.board import SPECIES_NAMES, Board
 from targets.errors import TargetError
 from targets.heightfield import MAX_CELLS, MAX_PIXEL_MM, MIN_PIXEL_MM, Heightfield
 from targets.io.png_chunks import PngChunks, read_chunks
+from targets.metrics import REGION_TOLERANCE_MM
 
 KEY = "adaptive-carving:"
 #: The text fields under ``KEY``, as `write` puts them: a field outside this list would be ignored and
@@ -96,6 +97,11 @@ def read(path, pixel_mm: float | None = None, depth_mm: float | None = None, boa
         raise TargetError(f"a .png target needs --depth-mm (the depth of black, in mm): {path} does not carry one")
     if not (isinstance(depth_mm, numbers.Real) and math.isfinite(depth_mm) and depth_mm > 0):
         raise TargetError(f"full-scale depth (--depth-mm) is {depth_mm!r} mm; it must be a finite number > 0 mm")
+    if not depth_mm > REGION_TOLERANCE_MM:   # as a pattern's depth is held (targets.patterns)
+        given = "--depth-mm" if stored_depth_mm is None else f"text field {KEY}full_scale_depth_mm of {path}"
+        raise TargetError(f"full-scale depth ({given}) is {depth_mm!r} mm; it must be more than "
+                          f"{REGION_TOLERANCE_MM:g} mm, the depth below which a pixel is not part of the target "
+                          "(targets.metrics.REGION_TOLERANCE_MM): a shallower PNG carves nothing")
     level = _grey_levels(image, chunks, path) / FULL_SCALE[image.mode]
     depth = (level if invert else 1.0 - level) * depth_mm
     if board is None:
