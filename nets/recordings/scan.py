@@ -86,13 +86,10 @@ def load_scan(path, *, board_length_mm: float, board_width_mm: float, pixel_mm: 
         board_points = checked_points(fiducials_board_mm, "fiducials_board_mm", source)
         scan_points = checked_points(fiducials_scan_mm, "fiducials_scan_mm", source) * MM_PER_UNIT[units]
         if len(board_points) == len(scan_points):
-            scan_mm, board_mm = _spread_mm(scan_points), _spread_mm(board_points)
-            _refuse_unit(source, units, scan_mm, board_mm, 2.0, f"its {len(scan_points)} fiducials spread {scan_mm:.3g} "
-                         f"mm (RMS about their centre) in the scan read in {units}, but {board_mm:.3g} mm on the board")
+            _refuse_fiducial_unit(source, units, scan_points, board_points, vertices, board_length_mm, board_width_mm)
         registration = fit_fiducials(board_points, scan_points, limits, source)
     else:
-        scan_mm, board_mm = float(np.linalg.norm(np.ptp(vertices, axis=0))), float(np.hypot(board_length_mm,
-                                                                                             board_width_mm))
+        scan_mm, board_mm = _across_mm(vertices), float(np.hypot(board_length_mm, board_width_mm))
         _refuse_unit(source, units, scan_mm, board_mm, _MAX_SCAN_OVER_BOARD,
                      f"it is {scan_mm:.4g} mm across (its bounding box's diagonal) read in {units}, but the "
                      f"{board_length_mm:g} x {board_width_mm:g} mm board is {board_mm:.4g} mm across")
@@ -136,6 +133,45 @@ def _spread_mm(points: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum((points - points.mean(axis=0)) ** 2, axis=1))))
 
 
+def _across_mm(vertices: np.ndarray) -> float:
+    """The diagonal of a mesh's bounding box (mm)."""
+    return float(np.linalg.norm(np.ptp(vertices, axis=0)))
+
+
+def _refuse_fiducial_unit(source: str, units: str, scan_points: np.ndarray, board_points: np.ndarray,
+                          vertices: np.ndarray, board_length_mm: float, board_width_mm: float) -> None:
+    """Refuse fiducials whose spread in the scan against the board's is a length unit off (`_refuse_unit`), and
+    where the mesh itself, read in ``units``, is as large as the board, blame the fiducials' scan places alone: a
+    fiducials file written in metres beside a scan in mm is no --scan-units slip, which would rescale the mesh too."""
+    scan_mm, board_mm = _spread_mm(scan_points), _spread_mm(board_points)
+    sizes = (f"its {len(scan_points)} fiducials spread {scan_mm:.3g} mm (RMS about their centre) in the scan read in "
+             f"{units}, but {board_mm:.3g} mm on the board")
+    fit = _unit_that_fits(units, scan_mm, board_mm, 2.0)
+    mesh_mm, diagonal_mm = _across_mm(vertices), float(np.hypot(board_length_mm, board_width_mm))
+    if fit is not None and 0.5 <= mesh_mm / diagonal_mm <= _MAX_SCAN_OVER_BOARD:
+        unit, _ = fit
+        raise ScanError(f"{source}: {sizes} ({_times(scan_mm / board_mm)} times), yet the mesh read in {units} is "
+                        f"{mesh_mm:.4g} mm across, as the {board_length_mm:g} x {board_width_mm:g} mm board is "
+                        f"({diagonal_mm:.4g} mm): the fiducials' scan places (x_scan, y_scan, z_scan) look like {unit}, "
+                        f"not the scan's {units}; write them in the scan's unit")
+    _refuse_unit(source, units, scan_mm, board_mm, 2.0, sizes)
+
+
+def _unit_that_fits(units: str, scan_mm: float, board_mm: float, most: float) -> tuple[str, float] | None:
+    """The unit (and the ratio it gives) that brings a scan's size against the board's into [1/2, ``most``] where
+    ``units`` leaves it outside (`_refuse_unit`); None where ``units`` fits, or no unit does."""
+    ratio = scan_mm / board_mm if board_mm > 0 else np.nan
+    if not ratio > 0 or 0.5 <= ratio <= most:
+        return None
+    fits = {unit: ratio * per_unit / MM_PER_UNIT[units] for unit, per_unit in MM_PER_UNIT.items() if unit != units}
+    unit, fitted = min(fits.items(), key=lambda item: abs(np.log(item[1])))
+    return (unit, fitted) if 0.5 <= fitted <= most else None
+
+
+def _times(ratio: float) -> str:
+    return f"{ratio:.3g}" if ratio < 100 else f"{ratio:.0f}"
+
+
 def _refuse_unit(source: str, units: str, scan_mm: float, board_mm: float, most: float, sizes: str) -> None:
     """Refuse a scan whose size against the board's is a length unit off, naming the unit that fits.
 
@@ -147,15 +183,12 @@ def _refuse_unit(source: str, units: str, scan_mm: float, board_mm: float, most:
     unit; otherwise the registration's own checks say what is wrong. ``sizes`` says what was
     compared.
     """
-    ratio = scan_mm / board_mm if board_mm > 0 else np.nan
-    if not ratio > 0 or 0.5 <= ratio <= most:
-        return
-    fits = {unit: ratio * per_unit / MM_PER_UNIT[units] for unit, per_unit in MM_PER_UNIT.items() if unit != units}
-    unit, fitted = min(fits.items(), key=lambda item: abs(np.log(item[1])))
-    if 0.5 <= fitted <= most:
-        times = f"{ratio:.3g}" if ratio < 100 else f"{ratio:.0f}"
-        raise ScanError(f"{source}: {sizes}, so the scan reads {times} times the board's size: its unit looks like "
-                        f"{unit}, not {units} (in {unit} it reads {fitted:.3g} times); give it (--scan-units {unit})")
+    fit = _unit_that_fits(units, scan_mm, board_mm, most)
+    if fit is not None:
+        unit, fitted = fit
+        raise ScanError(f"{source}: {sizes}, so the scan reads {_times(scan_mm / board_mm)} times the board's size: its "
+                        f"unit looks like {unit}, not {units} (in {unit} it reads {fitted:.3g} times); give it "
+                        f"(--scan-units {unit})")
 
 
 def _grid_shape(length_mm, width_mm, pixel_mm, source) -> tuple:
