@@ -4,16 +4,38 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from nets.errors import NetsError
 from nets.workshop.board import WoodBoard, WoodState
 from nets.workshop.commands import FrameCommands
 from nets.workshop.physics import CuttingModel, FrameOutcomes, simulate_cuts
 from nets.workshop.species import Species, species_by_name
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
+from robot_model.values import finite_number, of_type, whole_number
 
 if TYPE_CHECKING:
     from nets.workshop.woods import Wood
 
 _CARVE_STREAM = 0xCA2FE
+MAX_SEED = 2**32 - 1
+"""Largest workshop seed, as ``carve workshop --seed`` takes (numpy's seeds are 32-bit)."""
+MAX_GRAIN_DEG = 360.0
+"""|grain_direction_deg| of a board carved: one turn either way, as a ``targets.board.Board`` holds its grain."""
+
+
+def check_seed(value, what: str) -> int:
+    """``value`` as a seed, a whole number in [0, :data:`MAX_SEED`]; NetsError naming ``what`` otherwise (a
+    float, which ``int`` would truncate, a str, NaN).
+
+    >>> check_seed(1.7, "workshop seed")
+    Traceback (most recent call last):
+    ...
+    nets.errors.NetsError: workshop seed is 1.7, a float; it must be a whole number in [0, 4294967295]
+    """
+    must = f"a whole number in [0, {MAX_SEED}]"
+    seed = whole_number(value, what, NetsError, must)
+    if not 0 <= seed <= MAX_SEED:
+        raise NetsError(f"{what} is {seed}; it must be {must}")
+    return seed
 
 
 class Workshop:
@@ -45,10 +67,12 @@ class Workshop:
 
     def __init__(self, species="lime", gouge: Gouge = DEFAULT_GOUGE,
                  model: CuttingModel = CuttingModel(), seed: int = 0):
+        of_type(species, (str, Species), "workshop species", NetsError, "a species name (str) or a Species")
         self.species = species if isinstance(species, Species) else species_by_name(species)
-        self.gouge = gouge
-        self.model = model
-        self.seed = int(seed)
+        self.gouge = of_type(gouge, Gouge, "workshop gouge", NetsError,
+                             "a robot_model.Gouge (Gouge.of_size(width_mm, radius_mm) makes one)")
+        self.model = of_type(model, CuttingModel, "workshop model", NetsError, "a nets.workshop.CuttingModel")
+        self.seed = check_seed(seed, "workshop seed")
 
     @classmethod
     def of_wood(cls, wood: "Wood", gouge: Gouge = DEFAULT_GOUGE, seed: int = 0) -> "Workshop":
@@ -65,11 +89,19 @@ class Workshop:
         return cls(species=wood.species, gouge=gouge, model=wood.model, seed=seed)
 
     def board(self, index: int = 0, grain_direction_deg: float = 0.0) -> WoodBoard:
-        """Board number ``index`` of this workshop."""
-        return WoodBoard(self.species, self.seed, index, grain_direction_deg)
+        """Board number ``index`` (a whole number >= 0) of this workshop, its grain along ``grain_direction_deg``
+        (degrees, within one turn either way)."""
+        if whole_number(index, "board index", NetsError, "a whole number >= 0") < 0:
+            raise NetsError(f"board index is {index}; it must be a whole number >= 0")
+        within = f"a finite angle in [{-MAX_GRAIN_DEG:g}, {MAX_GRAIN_DEG:g}] deg (as a board's)"
+        if abs(finite_number(grain_direction_deg, "grain_direction_deg", NetsError, within)) > MAX_GRAIN_DEG:
+            raise NetsError(f"grain_direction_deg is {grain_direction_deg!r}; it must be {within}")
+        return WoodBoard(self.species, self.seed, int(index), float(grain_direction_deg))
 
     def wood_at(self, commands: FrameCommands, grain_direction_deg: float = 0.0) -> WoodState:
         """The wood under every frame, from each frame's board and position."""
+        of_type(commands, FrameCommands, "commands", NetsError,
+                "a nets.workshop.FrameCommands (FrameCommands.constant_cuts makes one)")
         n = len(commands)
         density, deviation, ring = np.empty(n), np.empty(n), np.empty(n)
         for index in np.unique(commands.board):
@@ -82,7 +114,8 @@ class Workshop:
         return WoodState(density, deviation, ring)
 
     def carve(self, commands: FrameCommands, grain_direction_deg: float = 0.0) -> FrameOutcomes:
-        """The true outcome of every frame of ``commands`` (simulated, no measurement noise)."""
+        """The true outcome of every frame of ``commands`` (simulated, no measurement noise), on boards whose grain
+        runs along ``grain_direction_deg`` (degrees, within one turn either way)."""
         wood = self.wood_at(commands, grain_direction_deg)
         rng = np.random.default_rng([self.seed, _CARVE_STREAM])
         return simulate_cuts(commands, wood, self.species, self.gouge, self.model, rng)
