@@ -5,6 +5,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nets.errors import NetsError
+from robot_model.values import real_array, whole_number
+
+MAX_FRAMES = 5_000_000
+"""Most frames one set of commands may hold (cuts x frames per cut): the rows a ``carve workshop`` session may
+write (``planner.cli.workshop.MAX_SESSION_FRAMES``; a test holds the two equal), some 1.4 GB of CSV. Every
+frame takes a row of each array, so 10**12 would ask numpy for terabytes before any check could run."""
 
 _RANGES = {
     # name: (low, high, low_inclusive, unit)
@@ -15,6 +21,8 @@ _RANGES = {
     "target_length_mm": (0.0, np.inf, False, "mm"),
     "s_mm": (0.0, np.inf, True, "mm"),
 }
+_PER_CUT = ("tool_angle_deg", "grain_angle_deg", "feed_mm_s", "target_depth_mm", "target_length_mm")
+_PLACE = ("x_mm", "y_mm", "board")
 
 
 @dataclass(frozen=True)
@@ -72,11 +80,29 @@ class FrameCommands:
         """Straight cuts with the same command at every frame.
 
         Each keyword is a scalar or an array of shape (n_cuts,). Frames sit at the middle of
-        ``frames_per_cut`` equal segments of ``target_length_mm``.
+        ``frames_per_cut`` equal segments of ``target_length_mm``. ``n_cuts`` and ``frames_per_cut`` are
+        whole numbers >= 1, their product at most :data:`MAX_FRAMES`.
         """
+        for name, value in (("n_cuts", n_cuts), ("frames_per_cut", frames_per_cut)):
+            if whole_number(value, name, NetsError, "a whole number >= 1") < 1:
+                raise NetsError(f"{name} is {value}; it must be a whole number >= 1")
+        if n_cuts * frames_per_cut > MAX_FRAMES:
+            raise NetsError(f"n_cuts {n_cuts} x frames_per_cut {frames_per_cut} is {n_cuts * frames_per_cut} frames; "
+                            f"commands may hold at most {MAX_FRAMES} frames")
+        missing = [name for name in _PER_CUT if name not in per_cut]
+        unknown = [name for name in per_cut if name not in _PER_CUT + _PLACE]
+        if missing or unknown:
+            wrong = f"lack {missing[0]}" if missing else f"have no command {unknown[0]!r}"
+            raise NetsError(f"constant cuts {wrong}; they take {', '.join(_PER_CUT)} and optionally "
+                            f"{', '.join(_PLACE)}, each a number or one per cut")
+        values = {}
+        for name, value in per_cut.items():
+            per = real_array(value, name, NetsError, f"a number or an array of shape ({n_cuts},), one per cut")
+            if per.shape not in ((), (n_cuts,)):
+                raise NetsError(f"{name} has shape {per.shape}; it must be a number or have shape ({n_cuts},), one "
+                                "per cut")
+            values[name] = np.repeat(np.broadcast_to(per, (n_cuts,)), frames_per_cut)
         cut = np.repeat(np.arange(n_cuts), frames_per_cut)
-        values = {k: np.repeat(np.broadcast_to(np.asarray(v, float), (n_cuts,)), frames_per_cut)
-                  for k, v in per_cut.items()}
         fraction = np.tile((np.arange(frames_per_cut) + 0.5) / frames_per_cut, n_cuts)
         return cls(cut=cut, s_mm=fraction * values["target_length_mm"], **values)
 
