@@ -21,11 +21,12 @@ import numpy as np
 from nets.dataset import CutDataset
 from nets.domain import ExplorationDomain, latin_hypercube_cuts
 from nets.errors import NetsError
-from nets.workshop.commands import CutLayout, FrameCommands
+from nets.workshop.commands import MAX_FRAMES, CutLayout, FrameCommands
 from nets.workshop.designer_labels import simulated_designer_label
 from nets.workshop.physics import CuttingModel
 from nets.workshop.measurement import ForceSensor, MotionCapture, Photogrammetry
-from nets.workshop.workshop import Workshop
+from nets.workshop.workshop import Workshop, check_seed
+from robot_model.values import name_sequence, of_type, shown, whole_number
 
 SESSIONS = ("human", "robot", "robot-only")
 DEFAULT_CUTS = {"human": 50, "robot": 215, "robot-only": 215}
@@ -107,9 +108,10 @@ def record_session(session: str, workshop: Workshop, n_cuts: int | None = None,
     n_cuts : int, optional
         Defaults to the paper's counts (50, 215, 215).
     frames_per_cut : int
-        Target frames recorded along each cut.
+        Target frames recorded along each cut, at least 2; ``n_cuts`` times this is at most
+        :data:`~nets.workshop.commands.MAX_FRAMES`.
     seed : int
-        Fixes the session's choices and the instruments' noise.
+        Fixes the session's choices and the instruments' noise (0 to 2**32 - 1).
     human : CutDataset, optional
         For ``robot`` only: the human dataset whose domain the robot explores. Without it a
         default human session (same workshop, same seed) is simulated first.
@@ -126,14 +128,20 @@ def record_session(session: str, workshop: Workshop, n_cuts: int | None = None,
     ...                designer_labels=("rough_surface",)).extra_columns[-1]
     'rough_surface'
     """
-    if session not in SESSIONS:
-        raise NetsError(f"session {session!r} is unknown; choose one of {', '.join(SESSIONS)}")
+    if not isinstance(session, str) or session not in SESSIONS:
+        raise NetsError(f"session {shown(session)} is unknown; choose one of {', '.join(SESSIONS)}")
+    of_type(workshop, Workshop, "workshop", NetsError, "a nets.workshop.Workshop (Workshop(seed=0) makes one)")
     n_cuts = DEFAULT_CUTS[session] if n_cuts is None else n_cuts
-    if n_cuts < 1:
+    if whole_number(n_cuts, "cuts", NetsError, "a whole number >= 1") < 1:
         raise NetsError(f"cuts is {n_cuts}; a session needs at least 1 cut")
-    if frames_per_cut < 2:
+    if whole_number(frames_per_cut, "frames per cut", NetsError, "a whole number >= 2") < 2:
         raise NetsError(f"frames per cut is {frames_per_cut}; a cut needs at least 2 frames")
-    labels = tuple(designer_labels)
+    if n_cuts * frames_per_cut > MAX_FRAMES:   # before any array is allocated for them
+        raise NetsError(f"cuts {n_cuts} x frames per cut {frames_per_cut} is {n_cuts * frames_per_cut} frames; a "
+                        f"session may record at most {MAX_FRAMES} frames (rows): give fewer cuts or frames")
+    seed = check_seed(seed, "session seed")
+    of_type(human, (CutDataset, type(None)), "human", NetsError, "a CutDataset (a human session's) or None")
+    labels = name_sequence(designer_labels, "designer_labels", NetsError, "designer label names", ("rough_surface",))
     for name in labels:
         simulated_designer_label(name)
     if session == "human":
