@@ -20,6 +20,8 @@ from robot_model.irb1600 import VARIANTS
 from robot_model.workobject import MAX_ORIGIN_MM
 
 UNITS = {"length": "mm", "angle": "deg", "time": "s", "force": "N"}
+WORKOBJECT_KEYS = ("origin_mm", "yaw_deg")
+"""What a plan's ``robot.workobject`` holds, all that ``robot_model.workobject.WorkObject`` takes."""
 """Contract 2's units, the only ones a plan is read in."""
 FRAME_FIELDS = ("x_mm", "y_mm", "heading_deg", "s_mm", "grain_angle_deg", "tool_angle_deg", "depth_mm",
                 "feed_mm_s", "target_length_mm")
@@ -118,6 +120,14 @@ def check_robot(robot):
         raise PlannerError(f"workobject in plan robot is {shown(workobject)}; it must be an object with "
                            "origin_mm and yaw_deg")
     where = "plan robot workobject"
+    # A work object here is the board level, turned about the vertical (robot_model.workobject): a key
+    # beyond these, a tilt or a roll, kept unread would have RAPID written for a board lying otherwise.
+    unread = [key for key in workobject if key not in WORKOBJECT_KEYS]
+    if unread:
+        raise PlannerError(f"{where} has the key(s) {', '.join(shown(key) for key in unread)}, which a work object "
+                           f"does not hold: it is {' and '.join(WORKOBJECT_KEYS)} alone, the board level and turned "
+                           "about the vertical only, so a program written with them unread would carve a level "
+                           "board, not the one placed as they say")
     if "origin_mm" in workobject:
         origin = workobject["origin_mm"]
         if not isinstance(origin, list) or len(origin) != 3:

@@ -15,7 +15,7 @@ import unicodedata
 
 from nets.dataset_cells import HIDDEN_CATEGORIES
 from planner.errors import PlannerError
-from planner.plan_checks import FRAME_FIELDS, shown
+from planner.plan_checks import FRAME_FIELDS, WORKOBJECT_KEYS, shown
 
 TOP_KEYS = ("version", "units", "simulated_predictions", "planner", "board", "tool", "cuts", "notes", "robot")
 BOARD_KEYS = ("length_mm", "width_mm", "thickness_mm", "grain_direction_deg", "species", "wood_seed")
@@ -24,7 +24,6 @@ CUT_KEYS = ("id", "pass", "frames")
 FRAME_KEYS = FRAME_FIELDS + ("surface_mm", "predicted", "measured")
 NOTE_KEYS = ("stroke", "action", "reason")
 ROBOT_KEYS = ("variant", "workobject")
-WORKOBJECT_KEYS = ("origin_mm", "yaw_deg")
 MAX_CUT_ID_CHARACTERS = 100
 """The longest cut id read: a name (``p0-c0001-2``; the planner's are 12 characters), written into the
 comment line of its RAPID routine and into every refusal that names the cut, not a text."""
