@@ -99,8 +99,15 @@ def _check_unit_of(key, known, where):
 
 
 def check_text(value, what, where):
-    """Refuse text holding a character of `UNSEEN_CATEGORIES`, naming it and its position."""
+    """Refuse text holding a character of `UNSEEN_CATEGORIES`, or half of one (a lone UTF-16 surrogate), naming
+    it and its position.
+    """
     for k, character in enumerate(value):
+        if unicodedata.category(character) == "Cs":   # JSON's "\ud800" escape alone: decoded, but no character
+            raise PlannerError(f"{what} in {where} holds a lone UTF-16 surrogate (U+{ord(character):04X}) at "
+                               f"character {k}: {shown(value)}; plan text must be valid Unicode, and a surrogate is half a "
+                               "character (JSON writes one past U+FFFF as two \\u escapes), which no UTF-8 text holds "
+                               "alone: a program would show another character in its place")
         if unicodedata.category(character) in UNSEEN_CATEGORIES:
             raise PlannerError(f"{what} in {where} holds {unicodedata.name(character, 'the control character')} "
                                f"(U+{ord(character):04X}) at character {k}: {shown(value)}; plan text must be "
