@@ -12,6 +12,11 @@ one after the other in the same process:
 
 Times are sums over the strokes and their ratio (same run, same strokes). Plans and nets are on
 the virtual workshop's data (simulated).
+
+With ``--neighbour CHAIN``: each stroke planned whole (``LearnedPlanner.plan``) from the inverse net's
+proposal, and again from its neighbour's solution (the stroke before it in the order the panel lays
+them out, its commands taken at the same share of the stroke's length), chains of CHAIN strokes
+starting afresh, as a worker would plan a chain; interleaved stroke by stroke.
 """
 
 import argparse
@@ -54,11 +59,56 @@ def solved(planner, request, schedule) -> tuple:
     return False, time.perf_counter() - start, np.nan
 
 
+class _FromNeighbour(LearnedPlanner):
+    """The learned planner, proposing the neighbour's commands where it has one."""
+
+    neighbour = None
+
+    def warm_start(self, request):
+        if self.neighbour is None:
+            return super().warm_start(request)
+        shares, commands = self.neighbour
+        return tuple(np.interp(_shares(request), shares, values) for values in commands)
+
+
+def _shares(request):
+    s = np.asarray(request.s_mm)
+    return (s - s[0]) / max(s[-1] - s[0], 1e-9)
+
+
+def neighbour_starts(requests, bundle, chain: int):
+    own, from_neighbour = LearnedPlanner(bundle), _FromNeighbour(bundle)
+    for planner in (own, from_neighbour):   # the problems built before the clock runs
+        planner.plan(requests[0])
+    seconds, frames, iterations = np.zeros(2), np.zeros(2, int), np.zeros(2, int)
+    for k, request in enumerate(requests):
+        if k % chain == 0:
+            from_neighbour.neighbour = None
+        for column, planner in enumerate((own, from_neighbour)):
+            start = time.perf_counter()
+            pieces = planner.plan(request)
+            seconds[column] += time.perf_counter() - start
+            frames[column] += sum(p.frames.size for p in pieces if p.planned)
+            iterations[column] += sum(p.planned.iterations for p in pieces if p.planned)
+        whole = [p.planned for p in pieces if p.planned is not None and p.frames.size == request.n_frames]
+        from_neighbour.neighbour = ((_shares(request), (whole[0].tool_angle_deg, whole[0].depth_mm, whole[0].feed_mm_s))
+                                    if whole else None)
+    print("| start | strokes | s | frames planned | iterations |")
+    print("|---|---|---|---|---|")
+    for column, name in enumerate(("inverse net", f"neighbour (chains of {chain})")):
+        print(f"| {name} | {len(requests)} | {seconds[column]:.2f} | {frames[column]} | {iterations[column]} |")
+    print(f"neighbour / inverse net: {seconds[1] / seconds[0]:.2f}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--models", nargs="*", default=[None], help="bundle folders (default: the shipped one)")
+    parser.add_argument("--neighbour", type=int, metavar="CHAIN", help="compare starts from the neighbour's solution")
     args = parser.parse_args()
     requests = captured_requests()
+    if args.neighbour:
+        neighbour_starts(requests, load_bundle(args.models[0]), args.neighbour)
+        return
     before = ((True, None), (False, None))
     now = None
     print(f"{len(requests)} strokes of the demo; first look {FIRST_LOOK_ITERATIONS} iterations")
