@@ -7,6 +7,8 @@ one line naming the file, the value and the rule. The sample itself still import
 (tests/test_recordings_cli.py).
 """
 
+import pytest
+
 from test_probe11_recordings import refused, replaced, rows_of, write_rows
 from test_recordings_cli import SAMPLE, sample_arguments
 
@@ -32,3 +34,31 @@ def test_a_scan_in_mm_given_as_metres_names_mm(tmp_path, capsys):
     line = refused(tmp_path, capsys, [*sample_arguments(), "--scan-units", "m"])
     assert line.endswith("so the scan reads 1001 times the board's size: its unit looks like mm, not m (in mm it reads "
                          "1 times); give it (--scan-units mm)")
+
+
+def with_board(arguments: list, length, width) -> list:
+    arguments = list(arguments)
+    arguments[arguments.index("--board-length-mm") + 1] = length
+    arguments[arguments.index("--board-width-mm") + 1] = width
+    return arguments
+
+
+@pytest.mark.parametrize("scan", [False, True])
+def test_a_board_size_in_metres_is_named_so(tmp_path, capsys, scan):
+    """0.14 x 0.09 (metres) without --scan imported cuts at x = 112 mm; with it, was blamed on the scan's pixels."""
+    line = refused(tmp_path, capsys, with_board(sample_arguments(scan=scan), 0.14, 0.09))
+    assert line == ("carve import-recording: board_length_mm (--board-length-mm) is 0.14 mm; a board must be >= 1 mm "
+                    "along each side, the narrowest gouge's width: is it in metres (0.14 m is 140 mm)?")
+
+
+def test_cuts_off_the_board_are_refused_naming_the_cut_and_frame(tmp_path, capsys):
+    line = refused(tmp_path, capsys, with_board(sample_arguments(scan=False), 2, 90))
+    assert line == (f"carve import-recording: cut take-001 of {SAMPLE / 'take.csv'} has frame 0 at x_mm 112.7 (time_s "
+                    "1.182 s) (and 19 more of its frames), off the 2 x 90 mm board: a cut's frames lie in [-50, 52] mm "
+                    "(board_length_mm 2 + 50, half the widest gouge, beyond the edge); check --board-length-mm (is it "
+                    "in metres? 2 m is 2000 mm, which holds the cut) and the board frame (--board-axes, "
+                    "--board-origin-mm)")
+    line = refused(tmp_path, capsys, with_board(sample_arguments(scan=False), 140, 2))
+    assert "off the 140 x 2 mm board: a cut's frames lie in [-50, 52] mm (board_width_mm 2 + 50" in line
+    line = refused(tmp_path, capsys, with_board(sample_arguments(scan=False), 40, 90))
+    assert "off the 40 x 90 mm board" in line and "is it in metres" not in line   # 40 m is past any board

@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from nets.dataset import CutDataset
+from nets.dataset_extras import MAX_BOARD_MM, OFF_BOARD_MM
 from nets.errors import RecordingError
 from nets.recordings import force_checks
 from nets.recordings.board_frame import BoardFrame, ClampedBoard
@@ -44,7 +45,7 @@ from nets.recordings.stall import StallRule
 from nets.recordings.take_units import check_take_units
 from nets.recordings.tip_track import Smoothing, TipTrack, track_tip
 from nets.recordings.tool_geometry import ToolGeometry
-from robot_model.gouge import DEFAULT_GOUGE, Gouge
+from robot_model.gouge import DEFAULT_GOUGE, MIN_WIDTH_MM, Gouge
 from robot_model.tolerances import TOLERANCES
 
 MIN_SEEN_ABOUT_CUTS = 0.99
@@ -55,6 +56,41 @@ them must see for its registration to be blamed rather than its holes."""
 def _check_positive(name: str, value, unit: str):
     if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
         raise RecordingError(f"{name} is {value!r}; it must be a number > 0 {unit}")
+
+
+def _check_board_side(name: str, value) -> None:
+    """A side of the board no shorter than the narrowest gouge's groove (`MIN_WIDTH_MM`): a board a gouge carves
+    holds at least the groove's width, and a smaller side is a size in metres (0.09 for a 90 mm board)."""
+    _check_positive(name, value, "mm")
+    if value < MIN_WIDTH_MM:
+        raise RecordingError(f"{name} (--{name.replace('_', '-')}) is {value!r} mm; a board must be >= {MIN_WIDTH_MM:g} "
+                             f"mm along each side, the narrowest gouge's width: is it in metres ({value:g} m is "
+                             f"{value * 1000:g} mm)?")
+
+
+def _check_cuts_on_board(cuts: list[dict], setup: "RecordingSetup", source: str) -> None:
+    """Every frame of every cut on the board: from its corner at 0 to its length and width, give or take
+    ``OFF_BOARD_MM`` (half the widest gouge: a cut along an edge holds the edge's middle beyond it), the rule a
+    dataset's ``x_mm`` and ``y_mm`` keep. The cuts are found where the tip dips below the board's top, a plane
+    that runs on past the board; a frame beyond it is no cut in the board, but a board size or frame gone wrong."""
+    for frames in cuts:
+        for name, size_name, size in (("x_mm", "board_length_mm", setup.board_length_mm),
+                                      ("y_mm", "board_width_mm", setup.board_width_mm)):
+            values = frames[name]
+            off = np.flatnonzero((values < -OFF_BOARD_MM) | (values > size + OFF_BOARD_MM))
+            if off.size:
+                k = int(off[0])
+                in_metres = 1000.0 * size <= MAX_BOARD_MM and bool(
+                    np.all((values >= -OFF_BOARD_MM) & (values <= 1000.0 * size + OFF_BOARD_MM)))
+                more = f" (and {off.size - 1} more of its frames)" if off.size > 1 else ""
+                raise RecordingError(
+                    f"cut {frames['cut_id'][k]} of {source} has frame {k} at {name} {float(values[k]):.4g} "
+                    f"(time_s {float(frames['time_s'][k]):.3f} s){more}, off the {setup.board_length_mm:g} x "
+                    f"{setup.board_width_mm:g} mm board: a cut's frames lie in [{-OFF_BOARD_MM:g}, "
+                    f"{size + OFF_BOARD_MM:g}] mm ({size_name} {size:g} + {OFF_BOARD_MM:g}, half the widest gouge, "
+                    f"beyond the edge); check --{size_name.replace('_', '-')}"
+                    + (f" (is it in metres? {size:g} m is {1000 * size:g} mm, which holds the cut)" if in_metres else "")
+                    + " and the board frame (--board-axes, --board-origin-mm)")
 
 
 @dataclass(frozen=True)
@@ -89,7 +125,7 @@ class RecordingSetup:
 
     def __post_init__(self):
         for name in ("board_length_mm", "board_width_mm"):
-            _check_positive(name, getattr(self, name), "mm")
+            _check_board_side(name, getattr(self, name))
         if self.tool_body == self.board_body:   # the tip would be tracked in its own body's frame: no cut, ever
             raise RecordingError(f"tool_body (--tool-body) and board_body (--board-body) are both "
                                  f"{self.tool_body!r}; the tool and the board are two rigid bodies of the "
@@ -262,6 +298,7 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
         spans, skipped = find_cuts(track, settings.detection, force.mean_around(track.time_s, settings.force_window_s))
     cuts = _recorded_cuts(track, spans, force, settings, setup, settings.cut_id_prefix or Path(mocap_path).stem,
                           skipped)
+    _check_cuts_on_board(cuts, setup, recording.source)
     if not cuts:
         raise RecordingError(f"no cut of {recording.source} is as long as one frame spacing "
                              f"({settings.frame_spacing_mm:g} mm): {'; '.join(skipped)}")
