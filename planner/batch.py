@@ -2,8 +2,8 @@
 
 A batch plans the target files of a folder (the suffixes of :data:`targets.io.READERS`; hidden
 files ignored) and the lines of its ``patterns.txt``, if present: one ``pattern:NAME`` a line,
-blank lines and ``#`` comments ignored. Each target is planned by one process (pools do not
-nest) and carved on the virtual workshop (simulated, seed 0) into ``OUT/<name>/``, ``<name>``
+blank lines and ``#`` comments ignored, a pattern listed twice refused. Each target is planned by
+one process (pools do not nest) and carved on the virtual workshop (simulated, seed 0) into ``OUT/<name>/``, ``<name>``
 being the input's name in letters, digits and ``-_.``: ``plan.json``, ``evaluation.json`` and,
 last, ``done.json`` with the input's SHA-256 (of the file's bytes, or of the pattern's spec)
 and the settings. A rerun skips the targets whose ``done.json`` matches both. A target that
@@ -122,14 +122,17 @@ def find_targets(folder) -> list:
         raise PlannerError(f"pattern list {patterns} is a folder, not a file")
     if patterns.exists():
         bounded_input(patterns, MAX_PATTERN_LIST_BYTES, "pattern list", PlannerError)
-        specs = []
+        specs = {}   # spec: its line
         for number, line in enumerate(patterns.read_text(encoding="utf-8", errors="replace").splitlines(), start=1):
             spec = line.strip()
-            if spec and not spec.startswith("#") and spec not in specs:
+            if spec and not spec.startswith("#"):
                 if not spec.startswith(PATTERN_PREFIX):
                     raise PlannerError(f"line {number} of {patterns} is {spec!r}; each line must be "
                                        f"{PATTERN_PREFIX}NAME, blank, or a # comment")
-                specs.append(spec)
+                if spec in specs:   # planned once, it would read as the list's lines all done
+                    raise PlannerError(f"line {number} of {patterns} is {spec!r}, as line {specs[spec]} is; list "
+                                       "each pattern once")
+                specs[spec] = number
         sources += [(spec, spec, hashlib.sha256(spec.encode("utf-8")).hexdigest()) for spec in specs]
     if not sources:
         raise PlannerError(f"target folder {folder} holds no targets ({', '.join(READERS)} files, or {PATTERN_LIST})")

@@ -73,3 +73,16 @@ def test_a_png_whose_text_field_is_shallower_than_the_region_tolerance_is_refuse
     with pytest.raises(TargetError, match=r"^full-scale depth \(text field adaptive-carving:full_scale_depth_mm of "
                                           r".*shallow.png\) is 0.05 mm; it must be more than 0.1 mm"):
         load_target(path, pixel_mm=2.0)
+
+
+def test_a_pattern_listed_twice_in_patterns_txt_is_refused_naming_both_lines(tmp_path):
+    # probe 12 batch_patterns_dup: planned once, without a word about the second line
+    from planner.batch import find_targets
+
+    (tmp_path / "patterns.txt").write_text("pattern:waves\n# a comment\npattern:flutes\n  pattern:waves \n")
+    with pytest.raises(PlannerError) as refused:
+        find_targets(tmp_path)
+    assert str(refused.value) == (f"line 4 of {tmp_path / 'patterns.txt'} is 'pattern:waves', as line 1 is; list each "
+                                  "pattern once")
+    (tmp_path / "patterns.txt").write_text("pattern:waves\n\npattern:flutes\n")
+    assert [target.name for target in find_targets(tmp_path)] == ["pattern_waves", "pattern_flutes"]
