@@ -86,3 +86,10 @@ def test_a_pattern_listed_twice_in_patterns_txt_is_refused_naming_both_lines(tmp
                                   "pattern once")
     (tmp_path / "patterns.txt").write_text("pattern:waves\n\npattern:flutes\n")
     assert [target.name for target in find_targets(tmp_path)] == ["pattern_waves", "pattern_flutes"]
+
+
+@pytest.mark.parametrize("host, port", [("127.0.0.1:8000", "8000"), ("0.0.0.0:80", "80"), ("[::1]:8080", "8080")])
+def test_carve_serve_names_a_port_glued_to_the_host(capsys, host, port):
+    # probe 12 serve_host_with_port: said to serve beyond this machine, and sent to make a key
+    line = refusal(["serve", "--host", host], capsys)
+    assert line == f"carve serve: --host {host} holds a port ({port}); give the address alone and the port as --port {port}"

@@ -117,6 +117,26 @@ def is_loopback(host: str) -> bool:
     return (mapped or address).is_loopback
 
 
+def port_in_host(host: str) -> str | None:
+    """The port written after ``--host``'s address, as in a URL (``127.0.0.1:8000``, ``[::1]:8000``), else None;
+    an IPv6 address, whose colons are its own, holds none.
+
+    Examples
+    --------
+    >>> [port_in_host(host) for host in ("127.0.0.1:8000", "localhost:80", "[::1]:8000", "::1", "0.0.0.0", "::")]
+    ['8000', '80', '8000', None, None, None]
+    """
+    import ipaddress
+
+    try:
+        ipaddress.ip_address(host)
+        return None
+    except ValueError:
+        pass
+    address, colon, port = host.rpartition(":")
+    return port if colon and address and port.isascii() and port.isdigit() else None
+
+
 def read_api_key(path) -> str:
     """The key in ``path``: its one line, stripped (PlannerError for a missing, empty or oversized file)."""
     from pathlib import Path
@@ -145,6 +165,11 @@ def run(args):
     if missing:
         raise PlannerError(f"the HTTP service needs {', '.join(missing)}, not installed; install the serve extra "
                            "with pip install 'adaptive-carving[serve]'")
+    port = port_in_host(args.host)
+    if port is not None:   # before the key: 127.0.0.1:8000 is no address, loopback or beyond
+        shown = args.host if args.host.isprintable() else repr(args.host[:60])
+        raise PlannerError(f"--host {shown} holds a port ({port}); give the address alone and the port as --port "
+                           f"{port}")
     key = read_api_key(args.api_key_file) if args.api_key_file else None
     if key is None and not is_loopback(args.host):
         shown = args.host if args.host.isprintable() else repr(args.host[:60])
