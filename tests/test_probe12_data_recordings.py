@@ -10,6 +10,7 @@ one line naming the file, the value and the rule. The sample itself still import
 import pytest
 
 from test_probe11_recordings import refused, replaced, rows_of, write_rows
+from planner.cli import main
 from test_recordings_cli import SAMPLE, sample_arguments
 
 
@@ -62,3 +63,24 @@ def test_cuts_off_the_board_are_refused_naming_the_cut_and_frame(tmp_path, capsy
     assert "off the 140 x 2 mm board: a cut's frames lie in [-50, 52] mm (board_width_mm 2 + 50" in line
     line = refused(tmp_path, capsys, with_board(sample_arguments(scan=False), 40, 90))
     assert "off the 40 x 90 mm board" in line and "is it in metres" not in line   # 40 m is past any board
+
+
+def test_a_gap_in_the_force_log_under_a_cut_is_refused_naming_it(tmp_path, capsys):
+    """2 s of the log cut out under take-001: its frames read a smooth ramp interpolated across the hole."""
+    rows = rows_of(SAMPLE / "force.csv")
+    force = write_rows(tmp_path / "force.csv", rows[:800] + rows[1600:])
+    line = refused(tmp_path, capsys, replaced(sample_arguments(), "--force", force))
+    assert line == (f"carve import-recording: force log {force} has no sample from 1.488 s to 3.491 s on the "
+                    "motion-capture clock, a gap of 2 s under frame 3 of cut take-001 at 1.566 s (and 16 more of its "
+                    "frames); a frame's force is the mean over 25 ms about it, so a gap longer than that under a cut "
+                    "would be interpolated across: the log must record every cut without a break")
+
+
+def test_a_gap_in_the_force_log_between_cuts_is_let_be(tmp_path, capsys):
+    """A 2.2 s hole where the tool is in the air (between take-001, ending at 3.4 s, and take-002 at 7.2 s on the
+    motion-capture clock) holds no frame's force."""
+    rows = rows_of(SAMPLE / "force.csv")
+    force = write_rows(tmp_path / "force.csv", rows[:1820] + rows[2700:])
+    assert main(["import-recording", *map(str, replaced(sample_arguments(), "--force", force)),
+                 "--out", str(tmp_path / "rows.csv")]) == 0
+    assert "wrote 3 recorded cuts" in capsys.readouterr().out
