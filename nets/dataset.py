@@ -27,7 +27,7 @@ from nets.dataset_header import check_header
 from nets.dataset_summary import DatasetSummary
 from nets.csv_errors import refused_as
 from nets.errors import DatasetError
-from robot_model.files import MiB, atomic_output, bounded_input
+from robot_model.files import MiB, atomic_output, bounded_input, file_path
 
 MAX_DATASET_BYTES = 2048 * MiB
 """The largest dataset CSV read; a larger file, a device or a pipe is refused before reading."""
@@ -261,6 +261,7 @@ def load_dataset(path: str | os.PathLike) -> CutDataset:
     nets.errors.DatasetError: feed_mm_s in row 2 (line 3 of .../runs.csv) is -3.0; it must be in [0.1, 7000] mm/s (the feeds a plan may hold, ...)
     >>> folder.cleanup()
     """
+    file_path(path, "cut dataset path", DatasetError)   # pathlib's own TypeError names neither argument nor type
     source = str(path)
     bounded_input(path, MAX_DATASET_BYTES, "cut dataset", DatasetError)
     with _garbage_collector_paused():
