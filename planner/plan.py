@@ -15,6 +15,7 @@ say contract 2's units.
 
 import json
 import math
+import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -215,7 +216,9 @@ def _cuts(cuts, board, tool) -> list:
             raise PlannerError(f"cut id {cut_id!r} appears twice in the plan; ids must be unique")
         seen.add(cut_id)
         pass_index = cut.get("pass", 0)
-        if not isinstance(pass_index, int) or isinstance(pass_index, bool) or not 0 <= pass_index <= MAX_PASS_INDEX:
+        # numbers.Integral: a numpy integer is an integer here, as it is everywhere else in the API
+        if not isinstance(pass_index, numbers.Integral) or isinstance(pass_index, bool) \
+                or not 0 <= pass_index <= MAX_PASS_INDEX:
             raise PlannerError(f"pass of cut {cut_id!r} is {shown(pass_index)}; it must be an integer in "
                                f"[0, {MAX_PASS_INDEX}] (a pass is a layer of the board)")
         if parsed and pass_index < parsed[-1].pass_index:
@@ -244,7 +247,7 @@ def _cuts(cuts, board, tool) -> list:
             if f and frame["s_mm"] <= frames[f - 1]["s_mm"]:
                 raise PlannerError(f"s_mm in {where} is {frame['s_mm']!r}, not past frame {f - 1}'s "
                                    f"{frames[f - 1]['s_mm']!r}; a cut's frames run forward along it")
-        parsed.append(Cut(cut_id, pass_index, tuple(frames)))
+        parsed.append(Cut(cut_id, int(pass_index), tuple(frames)))   # an int: a numpy one is no JSON
     # Every frame's own fields first, then each cut's frames together: a fault in one frame is named
     # as such, not hidden behind a rule between frames of an earlier cut.
     for cut in parsed:
