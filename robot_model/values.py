@@ -70,6 +70,23 @@ def whole_number(value, what: str, error, must: str) -> int:
     return int(value)
 
 
+def boolean(value, what: str, error) -> bool:
+    """``value`` as a bool; ``error`` naming ``what``, the type and the value for anything but a Python or numpy
+    bool. A str is truthy whatever it says (``'false'``, ``'no'``), and 0 or 1 stands for a count as often as a
+    switch, so neither is read as one.
+
+    >>> boolean(np.True_, "invert", ValueError)
+    True
+    >>> boolean("false", "invert", ValueError)
+    Traceback (most recent call last):
+    ...
+    ValueError: invert is 'false', a str; it must be True or False (a bool)
+    """
+    if not isinstance(value, (bool, np.bool_)):
+        raise error(f"{what} is {shown(value)}, {a_type(value)}; it must be True or False (a bool)")
+    return bool(value)
+
+
 def number_vector(value, what: str, error, length: int | None, must: str) -> tuple:
     """``value``, a sequence of ``length`` finite real numbers (None: one or more), as a tuple of floats;
     ``error`` naming ``what`` and the value otherwise (a str, a wrong length, an entry that is not a number).

@@ -22,7 +22,7 @@ from targets.board import Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
 from robot_model.files import MiB, bounded_input
-from robot_model.values import of_type
+from robot_model.values import boolean, of_type
 
 MAX_TARGET_BYTES = 1024 * MiB
 """The largest target file read (a mesh of tens of millions of triangles); checked before reading."""
@@ -75,6 +75,7 @@ def load_target(source, pixel_mm: float | None = None, depth_mm: float | None = 
     """
     if board is not None:
         of_type(board, Board, "board", TargetError, "a targets.board.Board or None")
+    invert = boolean(invert, "invert", TargetError)
     if pixel_mm is not None and (isinstance(pixel_mm, bool) or not isinstance(pixel_mm, numbers.Real)
                                  or not math.isfinite(pixel_mm) or pixel_mm <= 0):
         raise TargetError(f"pixel size (--pixel-mm) is {pixel_mm!r} mm; it must be a finite number > 0 mm")
