@@ -17,6 +17,7 @@ True
 ['belief_vs_carved_region_rmse_mm']
 """
 
+import math
 import os
 import re
 from collections import Counter
@@ -36,7 +37,7 @@ from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
 from planner.stroke.designer import designer_label_terms
 from planner.stroke.problem import SOLVERS
-from robot_model.values import name_sequence, of_type, shown, whole_number
+from robot_model.values import boolean, finite_number, name_sequence, of_type, shown, whole_number
 from targets.board import Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
@@ -119,7 +120,9 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
         A model bundle folder; the shipped bundle by default (the Boolean planner needs none).
     planner : {"learned", "boolean", "constant"}
     pixel_mm, depth_mm, board
-        As :func:`targets.io.load_target`.
+        As :func:`targets.io.load_target`. A heightfield carries its own grid, depths and board: with one,
+        ``depth_mm`` is refused, and ``pixel_mm`` or ``board`` only taken where they are its own
+        (:func:`check_given_with_heightfield`).
     workers : int, optional
         Processes for the learned planner (default: every core).
     progress : bool
@@ -149,6 +152,7 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
     of_type(robot, (RobotCell, str, type(None)), "robot", PlannerError,
             "a planner.reachability.RobotCell, a robot's name (str) or None")
     of_type(passes, PassSettings, "passes", PlannerError, "a planner.passes.PassSettings")
+    guard, progress = boolean(guard, "guard", PlannerError), boolean(progress, "progress", PlannerError)
     if workers is not None:   # carve plan's own range, so that the API and the CLI take the same values
         ranges.WORKERS.check(workers, "workers", PlannerError)
     if solver not in SOLVERS:   # checked here: only the learned planner reaches the stroke solver
@@ -161,6 +165,8 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
     if not isinstance(target, (Heightfield, str, os.PathLike)):
         raise TargetError(f"target is {shown_value(target)}; it must be a file path (str or pathlib.Path), "
                           f"'{PATTERN_PREFIX}NAME' or a Heightfield")
+    if isinstance(target, Heightfield):
+        check_given_with_heightfield(target, pixel_mm, depth_mm, board)
     heightfield = target if isinstance(target, Heightfield) else load_target(target, pixel_mm, depth_mm, board)
     heightfield = with_wood_seed(heightfield, wood_seed)
     check_has_region(heightfield, target if isinstance(target, (str, os.PathLike)) else "the target")
@@ -210,6 +216,42 @@ def check_has_region(target: Heightfield, name="the target") -> None:
     raise PlannerError(f"{name} is nowhere deeper than {REGION_TOLERANCE_MM:g} mm (its deepest point is "
                        f"{deepest:.3g} mm): no pixel is deep enough to carve, by the region tolerance "
                        f"(targets/metrics.py){metres}")
+
+
+def check_given_with_heightfield(target: Heightfield, pixel_mm=None, depth_mm=None, board=None) -> None:
+    """Refuse a pixel size, depth or board given beside a heightfield that has its own: planned on the
+    heightfield's, they would be ignored without a word, and which grid or board is meant is ambiguous (as
+    ``carve plan`` refuses a ``--pixel-mm`` that a PNG's own text field contradicts). One that agrees with
+    the heightfield's is taken.
+
+    Examples
+    --------
+    >>> from targets.patterns import pattern
+    >>> check_given_with_heightfield(pattern("waves", pixel_mm=4.0), pixel_mm=4.0)
+    >>> check_given_with_heightfield(pattern("waves", pixel_mm=4.0), pixel_mm=1.0)
+    Traceback (most recent call last):
+    ...
+    targets.errors.TargetError: pixel_mm is given as 1 mm, but the target, a Heightfield, has its own 4 mm grid, so which is meant is ambiguous: leave pixel_mm out, or give a target on the grid meant (load_target(source, pixel_mm=...))
+    """
+    if pixel_mm is not None and not math.isclose(finite_number(pixel_mm, "pixel_mm", TargetError, "a finite number "
+                                                               "> 0 mm or None"), target.pixel_mm, rel_tol=1e-9):
+        raise TargetError(f"pixel_mm is given as {pixel_mm:g} mm, but the target, a Heightfield, has its own "
+                          f"{target.pixel_mm:g} mm grid, so which is meant is ambiguous: leave pixel_mm out, or give a "
+                          f"target on the grid meant (load_target(source, pixel_mm=...))")
+    if depth_mm is not None:
+        raise TargetError(f"depth_mm is given as {shown(depth_mm)}, but the target, a Heightfield, carries its own depths "
+                          f"(up to {target.max_depth_mm:g} mm): leave depth_mm out, or scale its depth_mm array")
+    if board is not None and of_type(board, Board, "board", TargetError, "a targets.board.Board or None") \
+            != target.board:
+        raise TargetError(f"board is given as {_board(board)}, but the target, a Heightfield, is on its own board, "
+                          f"{_board(target.board)}, so which is meant is ambiguous: leave board out, or give a target "
+                          "on the board meant (load_target(source, board=...))")
+
+
+def _board(board: Board) -> str:
+    seed = "" if board.wood_seed is None else f" (wood {board.wood_seed})"
+    return (f"{board.length_mm:g} x {board.width_mm:g} x {board.thickness_mm:g} mm of {board.species}{seed}, grain "
+            f"{board.grain_direction_deg:g} deg")
 
 
 def check_carves(plan: Plan, target: Heightfield, name="the target") -> None:
