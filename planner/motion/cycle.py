@@ -14,13 +14,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.errors import PlannerError
 from planner.motion.air import air_move, clear_of_board
+from planner.motion.arguments import plan_argument, robot_argument
 from planner.motion.limits import MotionLimits
 from planner.motion.timing import CutTiming, TimingSettings, time_cut
 from planner.motion.transfer import plan_transfer
 from planner.plan import Plan
-from robot_model.irb1600 import Robot
 from robot_model.tool import GougeTool
+from robot_model.values import of_type
 from robot_model.workobject import WorkObject
 
 
@@ -100,8 +102,11 @@ def time_plan(plan: Plan, robot="irb1600-10-1.45", tool: GougeTool | None = None
     >>> timing.is_success(), [m.kind for m in timing.moves], round(timing.cutting_s, 1)
     (True, ['approach', 'retract'], 2.0)
     """
-    robot = Robot.load(robot) if isinstance(robot, str) else robot
-    tool, workobject = tool or GougeTool(), workobject or WorkObject()
+    plan, robot = plan_argument(plan), robot_argument(robot)
+    tool = GougeTool() if tool is None else of_type(tool, GougeTool, "tool", PlannerError, "a robot_model.GougeTool or None")
+    workobject = WorkObject() if workobject is None else of_type(workobject, WorkObject, "workobject", PlannerError,
+                                                                "a robot_model.WorkObject or None")
+    of_type(settings, TimingSettings, "settings", PlannerError, "a planner.motion.TimingSettings")
     limits = MotionLimits.of(robot, settings.limit_fraction, settings.jerk_rise_s)
     moves, cuts, problems = [], [], []
     seed = exit_q = left = None
