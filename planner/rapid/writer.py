@@ -17,14 +17,17 @@ from pathlib import Path
 import numpy as np
 
 from planner.errors import PlannerError
+from planner.motion.arguments import plan_argument, robot_argument
 from planner.motion.transfer import TransferSettings, plan_transfer
 from planner.rapid.data import quaternion_wxyz
 from planner.rapid.payload import load_problem
+from planner.rapid.reader import MODULE_SUFFIX
 from planner.rapid.render import render_program
 from planner.rapid.robconf import robconf
 from planner.rapid.syntax import PREDEFINED_ZONES, identifier, part_path
-from robot_model import BoardFrames, GougeTool, Robot, WorkObject, check_frames
+from robot_model import BoardFrames, GougeTool, WorkObject, check_frames
 from robot_model.files import atomic_output, file_path
+from robot_model.values import of_type
 
 DEFAULT_ROBOT = "irb1600-10-1.45"
 ISO_REDUCED_SPEED_MM_S = 250.0
@@ -213,6 +216,10 @@ def write_rapid(plan, path, robot=DEFAULT_ROBOT, tool: GougeTool = GougeTool(),
     """Check ``plan`` on ``robot`` and write it as RAPID to ``path`` (see ``rapid_program``); the module
     is named after the file."""
     path = file_path(path, "RAPID module path", PlannerError)
+    if path.suffix.lower() != MODULE_SUFFIX:   # check-rapid reads FILE.mod only; a module named otherwise it refuses
+        kind = f"a {path.suffix} file" if path.suffix else "a file without a suffix"
+        raise PlannerError(f"RAPID module path {path} names {kind}; a module is written as FILE{MODULE_SUFFIX}, the name "
+                           f"check-rapid reads (and its parts FILE_2{MODULE_SUFFIX}, ...)")
     program = rapid_program(plan, identifier(path.stem), robot, tool, workobject, settings)
     program.write(path)
     return program
@@ -240,7 +247,10 @@ def rapid_program(plan, name: str = "carve", robot=DEFAULT_ROBOT, tool: GougeToo
     >>> program.modules[0].splitlines()[0]
     'MODULE demo'
     """
-    robot = Robot.load(robot) if isinstance(robot, str) else robot
+    plan, robot = plan_argument(plan), robot_argument(robot)
+    of_type(tool, GougeTool, "tool", PlannerError, "a robot_model.GougeTool")
+    of_type(workobject, WorkObject, "workobject", PlannerError, "a robot_model.WorkObject")
+    of_type(settings, RapidSettings, "settings", PlannerError, "a planner.rapid.writer.RapidSettings")
     if not plan.cuts:
         raise PlannerError("the plan has no cuts; there is nothing to write as RAPID")
     overload = load_problem(robot.name, tool.mass_kg, tool.cog_mm)
