@@ -63,8 +63,14 @@ from planner.rapid.grammar import rapidchecker_messages
 from planner.rapid.tool_match import mixed_tool_notes, tool_notes
 from planner.rapid.syntax import MAX_NUM, PREDEFINED_ZONES, builtin_kind, identifier_problem
 from planner.rapid.writer import DEFAULT_ROBOT, ISO_REDUCED_SPEED_MM_S, PART_HEADER_LINES
+from nets.frame_limits import MAX_FEED_MM_S
+from planner.errors import PlannerError
+from planner.motion.arguments import plan_argument, robot_argument
 from robot_model import Robot
+from robot_model.irb1600 import JOINT_NAMES
 from robot_model.kinematics import JOINT_MARGIN_DEG
+from robot_model.values import finite_number
+from targets.board import BOARD_FLOOR_MM, MAX_THICKNESS_MM
 
 _MOVE_ARGUMENTS = ("robtarget", "speeddata", "zonedata", "tooldata")
 
@@ -172,7 +178,10 @@ def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_S
     >>> report.is_success(), report.n_moves, report.speeds_mm_s
     (True, 5, (100.0, 15.0))
     """
-    robot = Robot.load(robot) if isinstance(robot, str) else robot
+    robot = robot_argument(robot)
+    _check_limits(robot, max_speed_mm_s, margin_deg, board_thickness_mm)
+    if plan is not None:
+        plan_argument(plan)
     paths = program_paths(path)
     issues, modules, texts = [], [], []
     for module_path in paths:
@@ -197,6 +206,25 @@ def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_S
         if len(modules) == len(paths) else (0, 0, ())
     return RapidReport(tuple(paths), robot.name, *counts, max_speed_mm_s, tuple(issues), plan is not None, floor,
                        plan is not None and plan.robot is not None, tuple(notes))
+
+
+def _check_limits(robot: Robot, max_speed_mm_s, margin_deg, board_thickness_mm) -> None:
+    """Refuse a limit check_rapid cannot hold a program to: each is a number, the speed in (0, 7000] mm/s as
+    ``carve check-rapid --max-speed-mm-s`` takes it (a limit of -1 flagged every speed), the margin less than
+    half the narrowest joint range (a wider one leaves a joint no range at all), the thickness a board's."""
+    fastest = f"a number of mm/s in (0, {MAX_FEED_MM_S:g}], up to RAPID's fastest speeddata v{MAX_FEED_MM_S:g}"
+    if not 0.0 < finite_number(max_speed_mm_s, "max_speed_mm_s", PlannerError, fastest) <= MAX_FEED_MM_S:
+        raise PlannerError(f"max_speed_mm_s is {max_speed_mm_s!r}; it must be {fastest}")
+    spans = {upper - lower: name for name, (lower, upper) in zip(JOINT_NAMES, robot.variant.position_limits_deg)}
+    narrowest = min(spans)
+    room = f"a number of degrees >= 0 and below {narrowest / 2:g}, half of {spans[narrowest]}'s range"
+    if not 0.0 <= finite_number(margin_deg, "margin_deg", PlannerError, room) < narrowest / 2:
+        raise PlannerError(f"margin_deg is {margin_deg!r}; it must be {room}")
+    if board_thickness_mm is not None:
+        board = f"a number of mm in ({BOARD_FLOOR_MM:g}, {MAX_THICKNESS_MM:g}], a board's thickness, or None"
+        if not BOARD_FLOOR_MM < finite_number(board_thickness_mm, "board_thickness_mm", PlannerError, board) \
+                <= MAX_THICKNESS_MM:
+            raise PlannerError(f"board_thickness_mm is {board_thickness_mm!r}; it must be {board}")
 
 
 def _part_of(text: str, path: Path) -> str | None:
