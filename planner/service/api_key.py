@@ -2,7 +2,9 @@
 
 A key is compared in constant time (``hmac.compare_digest``), so a client cannot find it a byte at
 a time from how long a refusal takes. It is read from ``X-API-Key`` or ``Authorization: Bearer``,
-the two forms HTTP clients (Grasshopper's, Python's requests) set most easily.
+the two forms HTTP clients (Grasshopper's, Python's requests) set most easily. A refusal says which
+is wrong: no key sent, or a key sent (naming the header) that is not the service's; it never echoes
+the key.
 """
 
 import hmac
@@ -19,18 +21,29 @@ class ApiKey:
         self.app, self.key = app, key.encode()
 
     async def __call__(self, scope, receive, send):
-        if scope["type"] != "http" or scope["path"] in OPEN_PATHS or self._holds_key(dict(scope["headers"])):
+        if scope["type"] != "http" or scope["path"] in OPEN_PATHS:
             return await self.app(scope, receive, send)
-        body = json.dumps({"detail": "this service needs its API key: send it as the header X-API-Key: KEY (or "
-                                     "Authorization: Bearer KEY); docs/http.md, 'The key'"}).encode()
+        header, given = self._given(dict(scope["headers"]))
+        if given is not None and hmac.compare_digest(given, self.key):
+            return await self.app(scope, receive, send)
+        # Which of the two: a client that sent a key is not sent looking for a header. The key is never echoed.
+        detail = ("this service needs its API key: send it as the header X-API-Key: KEY (or Authorization: Bearer "
+                  "KEY); docs/http.md, 'The key'") if given is None else \
+            (f"the key given as {header} is not this service's key (the one in its --api-key-file); "
+             "docs/http.md, 'The key'")
+        body = json.dumps({"detail": detail}).encode()
         await send({"type": "http.response.start", "status": 401,
                     "headers": [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode()),
                                 (b"www-authenticate", b'Bearer realm="adaptive-carving"')]})
         await send({"type": "http.response.body", "body": body})
 
-    def _holds_key(self, headers: dict) -> bool:
-        given = headers.get(b"x-api-key")
-        if given is None:
-            scheme, _, token = headers.get(b"authorization", b"").partition(b" ")
-            given = token.strip() if scheme.lower() == b"bearer" else b""
-        return hmac.compare_digest(given, self.key)
+    @staticmethod
+    def _given(headers: dict):
+        """(the header it came in, the key sent), or (None, None) where neither form holds a key (an empty one
+        is none)."""
+        if headers.get(b"x-api-key", b"").strip():
+            return "X-API-Key", headers[b"x-api-key"]
+        scheme, _, token = headers.get(b"authorization", b"").partition(b" ")
+        if scheme.lower() == b"bearer" and token.strip():
+            return "Authorization: Bearer", token.strip()
+        return None, None
