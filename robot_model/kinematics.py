@@ -132,15 +132,11 @@ class InverseKinematics:
                                            "a list of pinocchio.SE3 (BoardFrames.tcp_targets gives one)")):
             of_type(target, pin.SE3, f"tcp_targets[{i}]", RobotModelError,
                     "a pinocchio.SE3 (pin.SE3(matrix) makes one from a 4x4)")
-        if q_seed_rad is not None:
-            seed = real_array(q_seed_rad, "q_seed_rad", RobotModelError, "shape (6,), one angle per joint (rad)")
-            if seed.shape != (6,):
-                raise RobotModelError(f"q_seed_rad has shape {seed.shape}; it must have shape (6,), one angle per joint "
-                                      "(rad)")
+        # A seed is held as flange_pose holds joint angles: 90 for 90 deg was clamped to the range and solved from
+        previous = None if q_seed_rad is None else self.robot.checked_q_rad(q_seed_rad, "q_seed_rad")
         n = len(tcp_targets)
         q, converged, iterations = np.zeros((n, 6)), np.zeros(n, bool), np.zeros(n, int)
         position, orientation, shortfall = np.zeros(n), np.zeros(n), np.zeros(n)
-        previous = None if q_seed_rad is None else np.asarray(q_seed_rad, dtype=float)
         solutions = self._closed_form(tcp_targets)
         for i, target in enumerate(tcp_targets):
             shortfall[i] = self.reach_shortfall_m(target)

@@ -133,3 +133,16 @@ def test_a_tool_centre_of_gravity_far_from_the_flange_is_refused_as_check_rapid_
     assert MAX_COG_MM == MAX_TOOL_COG_MM
     assert GougeTool(cog_mm=(0.0, 0.0, MAX_COG_MM)).cog_mm[2] == MAX_COG_MM
     assert GougeTool().cog_mm == (0.0, 0.0, 70.0)
+
+
+def test_an_inverse_kinematics_seed_in_degrees_is_refused_naming_the_joint():
+    """S (beside flange_pose's): ik.solve(..., q_seed_rad=[0, 90, 0, 0, 0, 0]) clamped 90 rad to the range and
+    solved from there."""
+    target = [ROBOT.flange_pose(np.zeros(6)) * GougeTool().flange_to_tcp()]
+    with pytest.raises(RobotModelError) as error:
+        InverseKinematics(ROBOT).solve(target, q_seed_rad=[0, 90, 0, 0, 0, 0])
+    assert str(error.value).startswith("q_seed_rad joint_2 is 90 rad (5157 deg); it must be within one turn of its "
+                                       "range, -90 to 120 deg")
+    with pytest.raises(RobotModelError, match=r"^q_seed_rad joint_1 is nan; it must be a finite angle \(rad\)$"):
+        InverseKinematics(ROBOT).solve(target, q_seed_rad=[np.nan] * 6)
+    assert InverseKinematics(ROBOT).solve(target, q_seed_rad=[0.0, 0.1, 0.0, 0.0, 0.3, 0.0]).is_success()
