@@ -93,3 +93,19 @@ def test_carve_serve_names_a_port_glued_to_the_host(capsys, host, port):
     # probe 12 serve_host_with_port: said to serve beyond this machine, and sent to make a key
     line = refusal(["serve", "--host", host], capsys)
     assert line == f"carve serve: --host {host} holds a port ({port}); give the address alone and the port as --port {port}"
+
+
+def test_a_closed_standard_output_ends_the_command_quietly(tmp_path):
+    # probe 12 misc_eval_target_other_pattern: `carve evaluate ... | head` ended 'cannot use: Broken pipe', exit 1
+    import os
+    import subprocess
+    import sys
+
+    read, write = os.pipe()
+    os.close(read)   # the reader gone before the command writes its line, as head's after its bytes
+    out = tmp_path / "flutes.npy"
+    done = subprocess.run([sys.executable, "-m", "planner.cli", "target", "pattern:flutes", "--pixel-mm", "4",
+                           "--out", str(out)], stdout=write, stderr=subprocess.PIPE, text=True, timeout=120)
+    os.close(write)
+    assert (done.returncode, done.stderr) == (141, "")   # 128 + SIGPIPE, as a shell reports such a tool
+    assert out.exists()   # the work was done; only its line found no reader

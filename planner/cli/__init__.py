@@ -2,12 +2,15 @@
 
 Every failure ends with one line on standard error and a non-zero exit status; the
 project's own errors (:class:`robot_model.errors.CarvingError`) and file-system errors are
-reported by their message, never by a traceback.
+reported by their message, never by a traceback. A standard output closed by its reader
+(``carve evaluate ... | head``) ends the command quietly, with status 141, as it ends a Unix tool.
 """
 
 import argparse
 import errno
 import importlib
+import os
+import select
 import sys
 
 from robot_model.errors import CarvingError
@@ -17,6 +20,8 @@ SUBCOMMANDS = ("demo", "workshop", "dataset", "import-recording", "train", "pape
                "rapid", "check-rapid", "reconstruct", "serve", "batch")
 """Each is the module of this package of the same name (``-`` as ``_``), in the order ``--help`` lists them."""
 EXIT_BAD_INPUT = 1
+EXIT_STDOUT_CLOSED = 141
+"""128 + SIGPIPE (13): the status a shell gives a Unix tool ended by writing to a pipe no one reads."""
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -43,15 +48,38 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
     args = build_parser(argv[0] if argv and argv[0] in SUBCOMMANDS else None).parse_args(argv)
     try:
-        return args.run(args) or 0
+        status = args.run(args) or 0
+        sys.stdout.flush()   # a reader gone (carve evaluate | head) is met here, not in the flush at exit
+        return status
+    except BrokenPipeError as error:
+        if not _stdout_closed():   # another pipe (a worker's): a failure, named as any OSError is
+            print(f"carve {args.command}: cannot use{_filename(error)}: {_cause(error)}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        # What a Unix tool does when its reader stops reading: end quietly. Standard output goes to devnull
+        # first, so that Python's own flush at exit meets no closed pipe and prints nothing either.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_STDOUT_CLOSED
     except CarvingError as error:
         print(f"carve {args.command}: {error}", file=sys.stderr)
     except OSError as error:
-        target = f" {error.filename!r}" if error.filename else ""
-        print(f"carve {args.command}: cannot use{target}: {_cause(error)}", file=sys.stderr)
+        print(f"carve {args.command}: cannot use{_filename(error)}: {_cause(error)}", file=sys.stderr)
     except KeyboardInterrupt:
         print(f"carve {args.command}: interrupted", file=sys.stderr)
     return EXIT_BAD_INPUT
+
+
+def _filename(error: OSError) -> str:
+    return f" {error.filename!r}" if error.filename else ""
+
+
+def _stdout_closed() -> bool:
+    """Whether standard output is a pipe whose reader has closed it (poll's POLLERR on its write end)."""
+    try:
+        poller = select.poll()
+        poller.register(sys.stdout.fileno(), select.POLLOUT)
+        return any(events & select.POLLERR for _, events in poller.poll(0))
+    except (AttributeError, OSError, ValueError):   # no poll (Windows), or stdout is no file (captured)
+        return False
 
 
 def _cause(error: OSError) -> str:
