@@ -7,8 +7,12 @@ one line naming the file, the value and the rule. The sample itself still import
 (tests/test_recordings_cli.py).
 """
 
+from pathlib import Path
+
 import pytest
 
+from nets.recordings.mocap import read_mocap
+from nets.recordings.plain_mocap import write_plain_mocap
 from test_probe11_recordings import refused, replaced, rows_of, write_rows
 from planner.cli import main
 from test_recordings_cli import SAMPLE, sample_arguments
@@ -84,3 +88,28 @@ def test_a_gap_in_the_force_log_between_cuts_is_let_be(tmp_path, capsys):
     assert main(["import-recording", *map(str, replaced(sample_arguments(), "--force", force)),
                  "--out", str(tmp_path / "rows.csv")]) == 0
     assert "wrote 3 recorded cuts" in capsys.readouterr().out
+
+
+# ---- the plain layout ------------------------------------------------------------------------------
+
+def plain_take(tmp_path, position_scale=1.0, time_scale=1.0) -> Path:
+    """The sample's take in the plain layout, its positions and times scaled (0.001: metres written as mm)."""
+    take = read_mocap(SAMPLE / "take.csv")
+    bodies = {name: (track.position_mm * position_scale, track.quaternion_xyzw) for name, track in take.bodies.items()}
+    return write_plain_mocap(tmp_path / "plain.csv", take.time_s * time_scale, bodies)
+
+
+def test_the_sample_in_the_plain_layout_imports(tmp_path, capsys):
+    arguments = replaced(sample_arguments(scan=False), None, plain_take(tmp_path))
+    assert main(["import-recording", *map(str, arguments), "--out", str(tmp_path / "rows.csv")]) == 0
+    assert "wrote 3 recorded cuts (42 frames)" in capsys.readouterr().out
+
+
+def test_a_plain_row_with_a_position_but_no_orientation_is_refused_naming_it(tmp_path, capsys):
+    """It was dropped as a body not seen, its position discarded without a word."""
+    rows = rows_of(plain_take(tmp_path))
+    rows[21][5:9] = [""] * 4
+    take = write_rows(tmp_path / "partial.csv", rows)
+    line = refused(tmp_path, capsys, replaced(sample_arguments(scan=False), None, take))
+    assert line == (f"carve import-recording: line 22 of {take} gives body 'Gouge' x_mm, y_mm, z_mm but leaves qw, qx, "
+                    "qy, qz empty (column 6); a body's pose is all seven cells, or none where the body was not seen")

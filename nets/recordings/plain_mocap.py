@@ -10,7 +10,8 @@ For a capture system other than Motive, or a recording converted by a script::
 ``time_s`` is on the capture system's clock; positions are the body origin in the capture
 volume (mm); ``qw, qx, qy, qz`` the body-to-volume rotation, scalar first (as most robotics
 code writes it; Motive writes scalar last). The samples lie on an even grid; a body that was
-not seen at a sample has empty pose cells there, or no row. Other columns are ignored.
+not seen at a sample has empty pose cells there, or no row; a row with some of its pose cells
+empty and others not is refused. Other columns are ignored.
 """
 
 from collections.abc import Mapping
@@ -84,6 +85,7 @@ def read_plain_mocap(path) -> MocapRecording:
                              "every row must name its rigid body")
     pose = {name: numeric_cells(cells(name), name, column[name], data_lines, source, allow_empty=True)
             for name in PLAIN_COLUMNS[2:]}
+    _refuse_partial_poses(pose, body, column, data_lines, source)
     grid, rate = _even_grid(time_s, body, data_lines, source)
     slot = np.rint((time_s - grid[0]) * rate).astype(np.int64)
     bodies = {}
@@ -122,6 +124,21 @@ def write_plain_mocap(path, time_s: np.ndarray, rigid_bodies: Mapping):
                         else [f"{v:.4f}" for v in p] + [f"{v:.7f}" for v in (q[3], q[0], q[1], q[2])])
                 file.write(",".join([f"{t:.6f}", name] + pose) + "\n")
     return path
+
+
+def _refuse_partial_poses(pose: dict, body: np.ndarray, column: dict, lines: list[int], source: str) -> None:
+    """Refuse a row whose pose cells are neither all given nor all empty: a body not seen has none of them, and
+    a position without its orientation (or a part of either) is a row cut short, not a body unseen."""
+    given = np.column_stack([~np.isnan(pose[name]) for name in PLAIN_COLUMNS[2:]])
+    partial = np.flatnonzero(given.any(axis=1) & ~given.all(axis=1))
+    if partial.size:
+        i = int(partial[0])
+        empty = [name for name, cell in zip(PLAIN_COLUMNS[2:], given[i]) if not cell]
+        filled = [name for name, cell in zip(PLAIN_COLUMNS[2:], given[i]) if cell]
+        more = f" ({partial.size - 1} more rows so)" if partial.size > 1 else ""
+        raise RecordingError(f"line {lines[i]} of {source} gives body {body[i]!r} {', '.join(filled)} but leaves "
+                             f"{', '.join(empty)} empty (column {column[empty[0]] + 1}){more}; a body's pose is all "
+                             "seven cells, or none where the body was not seen")
 
 
 def _even_grid(time_s, body, lines, source) -> tuple[np.ndarray, float]:
