@@ -113,3 +113,19 @@ def test_a_plain_row_with_a_position_but_no_orientation_is_refused_naming_it(tmp
     line = refused(tmp_path, capsys, replaced(sample_arguments(scan=False), None, take))
     assert line == (f"carve import-recording: line 22 of {take} gives body 'Gouge' x_mm, y_mm, z_mm but leaves qw, qx, "
                     "qy, qz empty (column 6); a body's pose is all seven cells, or none where the body was not seen")
+
+
+def test_a_plain_take_timed_in_milliseconds_is_told_so(tmp_path, capsys):
+    """It was refused in one very long line of cut fragments, tracking gaps and short touches."""
+    take = plain_take(tmp_path, time_scale=1000.0)
+    line = refused(tmp_path, capsys, replaced(sample_arguments(scan=False), None, take))
+    assert line == (f"carve import-recording: {take} is sampled at 0.1 Hz (10 s apart); tracking a stroke needs at "
+                    "least 25 Hz (five samples in the tip's 0.2 s smoothing window); read as milliseconds it is 100 Hz "
+                    "over 14.53 s, so its time looks like milliseconds: write it in seconds")
+
+
+def test_a_take_too_slow_for_the_smoothing_is_refused_naming_the_rate(tmp_path, capsys):
+    take = plain_take(tmp_path, time_scale=5.0)   # 20 Hz: no unit, but too slow to track a stroke
+    line = refused(tmp_path, capsys, replaced(sample_arguments(scan=False), None, take))
+    assert line == (f"carve import-recording: {take} is sampled at 20 Hz (0.05 s apart); tracking a stroke needs at "
+                    "least 25 Hz (five samples in the tip's 0.2 s smoothing window)")

@@ -42,6 +42,7 @@ from nets.recordings.mocap import read_mocap
 from nets.recordings.pivot import PivotCalibration, calibrate_pivot
 from nets.recordings.scan_measure import GrooveGauge
 from nets.recordings.stall import StallRule
+from nets.recordings.take_rate import check_take_rate
 from nets.recordings.take_units import check_take_units
 from nets.recordings.tip_track import Smoothing, TipTrack, track_tip
 from nets.recordings.tool_geometry import ToolGeometry
@@ -272,6 +273,7 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
     if fiducials_path is not None and scan_path is None:
         raise RecordingError(f"fiducials {fiducials_path} were given without a scan; they register a scan to the board")
     recording = read_mocap(mocap_path)
+    check_take_rate(recording)
     pivot, tip = _tip(pivot_path, tip_mm, setup.tool_body)
     tool = ToolGeometry(tuple(tip), setup.shaft_axis)
     check_take_units(recording, setup.tool_body, setup.board_body, tip, setup.board_frame, setup.board_length_mm,
