@@ -129,3 +129,23 @@ def test_a_take_too_slow_for_the_smoothing_is_refused_naming_the_rate(tmp_path, 
     line = refused(tmp_path, capsys, replaced(sample_arguments(scan=False), None, take))
     assert line == (f"carve import-recording: {take} is sampled at 20 Hz (0.05 s apart); tracking a stroke needs at "
                     "least 25 Hz (five samples in the tip's 0.2 s smoothing window)")
+
+
+@pytest.mark.parametrize("unit, scale, moved, per_unit", [("metres", 0.001, "0.192", "1000"),
+                                                          ("centimetres", 0.1, "19.2", "10")])
+def test_a_plain_take_in_metres_or_centimetres_names_the_unit(tmp_path, capsys, unit, scale, moved, per_unit):
+    """It was blamed on the board frame, the tip and the body names, as no cut found."""
+    take = plain_take(tmp_path, position_scale=scale)
+    line = refused(tmp_path, capsys, replaced(sample_arguments(scan=False), None, take))
+    assert line == (f"carve import-recording: no cut found in {take} as millimetres: the tool's rigid body ('Gouge') "
+                    f"moves {moved} mm in all (its bounding box's diagonal) and the tip never goes more than 0.3 mm "
+                    f"below the board's surface for 5 mm; read as {unit} (x {per_unit}) it holds 3 cuts, so its "
+                    f"positions look like {unit}: the plain layout's x_mm, y_mm, z_mm are millimetres, write them so")
+
+
+def test_a_plain_take_with_no_cut_in_any_unit_still_names_the_board_frame(tmp_path, capsys):
+    arguments = replaced(sample_arguments(scan=False), None, plain_take(tmp_path))
+    arguments[arguments.index("--board-origin-mm") + 1:arguments.index("--board-origin-mm") + 4] = [-70, 200, 45]
+    line = refused(tmp_path, capsys, arguments)
+    assert "no cut found in" in line and "check the board frame (its axes and origin)" in line
+    assert "look like" not in line

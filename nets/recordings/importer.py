@@ -46,6 +46,7 @@ from nets.recordings.take_rate import check_take_rate
 from nets.recordings.take_units import check_take_units
 from nets.recordings.tip_track import Smoothing, TipTrack, track_tip
 from nets.recordings.tool_geometry import ToolGeometry
+from nets.recordings.tracks import PoseTrack
 from robot_model.gouge import DEFAULT_GOUGE, MIN_WIDTH_MM, Gouge
 from robot_model.tolerances import TOLERANCES
 
@@ -286,6 +287,7 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
     # which says more than a clock offset that cannot be estimated.
     spans, skipped = find_cuts(track, dataclasses.replace(settings.detection, force_threshold_n=None))
     if not spans:
+        _refuse_plain_unit(recording, setup, tool, settings)
         raise RecordingError(f"no cut found in {recording.source}: the tool tip never went more than "
                              f"{settings.detection.depth_threshold_mm:g} mm below the board's surface for "
                              f"{settings.detection.min_length_mm:g} mm; check the board frame (its axes and origin), "
@@ -314,6 +316,40 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
         _track_outcomes(cuts, setup.gouge)
     dataset = _dataset(cuts, settings.session, setup.gouge, f"the recording {recording.source}")
     return RecordingImport(dataset, clock, pivot, tuple(skipped), registration)
+
+
+#: Units a plain-layout take's positions may have been written in instead of mm, and mm per unit.
+_OTHER_LENGTH_UNITS = {"centimetres": 10.0, "metres": 1000.0}
+
+
+def _refuse_plain_unit(recording, setup: "RecordingSetup", tool: ToolGeometry, settings: "ImportSettings") -> None:
+    """Where a take of the plain layout, which states no unit (its columns say mm), shows no cut, refuse it naming
+    the unit its positions are in if read in that unit they show cuts: in metres every distance is a thousand
+    times short, the tool's body scarcely moves and the tip swings about it at the tip's full distance, which no
+    board frame or body name explains. A Motive take states its Length Units, which `check_take_units` holds."""
+    if recording.length_units is not None:
+        return
+    detection = dataclasses.replace(settings.detection, force_threshold_n=None)
+    for unit, mm in _OTHER_LENGTH_UNITS.items():
+        bodies = {name: PoseTrack(name, body.position_mm * mm, body.quaternion_xyzw)
+                  for name, body in recording.bodies.items()}
+        scaled = dataclasses.replace(recording, bodies=bodies)
+        try:
+            board = ClampedBoard.from_track(scaled.body(setup.board_body), setup.board_frame, source=scaled.source,
+                                            tool=scaled.body(setup.tool_body))
+            spans, _ = find_cuts(track_tip(scaled.time_s, scaled.frame_rate_hz, scaled.body(setup.tool_body), tool,
+                                           board, settings.smoothing), detection)
+        except RecordingError:
+            continue
+        if spans:
+            tool_track = recording.body(setup.tool_body)
+            moved = float(np.linalg.norm(np.ptp(tool_track.position_mm[tool_track.tracked], axis=0)))
+            raise RecordingError(
+                f"no cut found in {recording.source} as millimetres: the tool's rigid body ({setup.tool_body!r}) moves "
+                f"{moved:.3g} mm in all (its bounding box's diagonal) and the tip never goes more than "
+                f"{detection.depth_threshold_mm:g} mm below the board's surface for {detection.min_length_mm:g} mm; "
+                f"read as {unit} (x {mm:g}) it holds {len(spans)} cut{'s' if len(spans) > 1 else ''}, so its positions "
+                f"look like {unit}: the plain layout's x_mm, y_mm, z_mm are millimetres, write them so")
 
 
 def _recorded_cuts(track, spans, force, settings, setup, prefix, skipped) -> list[dict]:
