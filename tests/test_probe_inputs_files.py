@@ -84,6 +84,7 @@ def test_a_weight_file_linked_to_a_device_is_called_a_device(tmp_path, target, c
     shutil.copytree(DEFAULT_BUNDLE_DIR, bundle)
     (bundle / "forward.npz").unlink()
     (bundle / "forward.npz").symlink_to("/dev/urandom")
+    np.save(target, np.full((30, 40), 2.0))   # something to carve: a flat target is refused before the bundle is read
     assert refusal(["plan", "--target", target, "--pixel-mm", 2, "--workers", 1, "--models", bundle, "--out", out],
                    capsys, quiet=False) == (f"carve plan: net 'forward' of bundle {bundle}: weight file {bundle / 'forward.npz'} is "
                                "a character device, not a file; only files are read (their size is checked first)")
