@@ -28,9 +28,8 @@ MAX_MASS_KG = 10.0
 data sheet, docs/robot.md [DS]; the 6 kg variant's own limit is checked where RAPID is written,
 ``planner.rapid.payload``). A heavier tool is a mass in grams (1200 for 1.2 kg)."""
 MAX_COG_MM = 1000.0
-"""Farthest a tool's centre of gravity may lie from the flange (mm): the bound ``carve check-rapid`` holds a
-tooldata's load to (``planner.rapid.payload.MAX_TOOL_COG_MM``; a test holds the two equal, as this package
-does not import the planner). A plausibility bound, not ABB's load diagram, which allows less payload the
+"""Farthest a tool's centre of gravity may lie from the flange (mm), the bound ``carve check-rapid`` also holds a
+tooldata's load to (``planner.rapid.payload`` reads it from here). A plausibility bound, not ABB's load diagram, which allows less payload the
 farther out the centre of gravity lies: a metre out is over two thirds of the longer arm's 1.45 m reach, far
 beyond any tool the arm carries, so a centre of gravity there is a length in another unit (50 m: metres read
 as mm) or mistyped."""

@@ -9,7 +9,7 @@ from robot_model.values import real_array, whole_number
 
 MAX_FRAMES = 5_000_000
 """Most frames one set of commands may hold (cuts x frames per cut): the rows a ``carve workshop`` session may
-write (``planner.cli.workshop.MAX_SESSION_FRAMES``; a test holds the two equal), some 1.4 GB of CSV. Every
+write (``planner.cli.workshop`` reads it from here), some 1.4 GB of CSV. Every
 frame takes a row of each array, so 10**12 would ask numpy for terabytes before any check could run."""
 
 _RANGES = {

@@ -11,11 +11,12 @@ from nets.workshop.sessions import DEFAULT_CUTS, DEFAULT_FRAMES_PER_CUT, SESSION
 from nets.workshop.species import SPECIES
 from nets.workshop.woods import draw_wood
 from nets.workshop.workshop import Workshop
+from nets.workshop.commands import MAX_FRAMES
 from planner.cli.wood_options import add_wood_seed_option
 from planner.cli import ranges
 from robot_model.files import refuse_output_over_inputs
 
-MAX_SESSION_FRAMES = 5_000_000
+MAX_SESSION_FRAMES = MAX_FRAMES
 """Rows (cuts x frames) one session may write: about 1.4 GB of CSV, which load_dataset still reads (its
 limit is MAX_DATASET_BYTES), simulated in some three minutes. --cuts and --frames are each bounded, but
 their product is what the arrays are allocated for."""

@@ -6,6 +6,8 @@ a load it cannot carry is a tool the arm would overload, or a tooldata mistyped.
 
 import math
 
+from robot_model.tool import MAX_COG_MM
+
 PAYLOAD_KG = {"irb1600-10-1.45": 10.0, "irb1600-6-1.2": 6.0}
 """Each variant's rated payload, tool included (kg): ABB, *Product specification IRB 1600*, handling
 capacity (IRB 1600-10/1.45: 10 kg; IRB 1600-6/1.2: 6 kg). ``robot_model.irb1600.VARIANTS`` holds no payload."""
@@ -13,11 +15,9 @@ MIN_TOOL_MASS_KG = 0.01
 """The lightest load a tooldata may give (kg): a plausibility bound. A carving gouge's blade alone weighs
 more than 50 g, and the tool carve rapid writes (gouge and holder) 1.2 kg; a load of 1e-30 kg is a tooldata
 mistyped, and the controller would plan every move's torques without the tool's weight."""
-MAX_TOOL_COG_MM = 1000.0
-"""How far from the flange a tool's centre of gravity may be (mm). A plausibility bound, not ABB's load
-diagram (*Product specification IRB 1600*), which allows less payload the farther out its centre of
-gravity lies: a metre out is more than two thirds of the longer arm's 1.45 m reach, far beyond any
-tool the arm carries, so a centre of gravity there is a tooldata mistyped."""
+MAX_TOOL_COG_MM = MAX_COG_MM
+"""How far from the flange a tool's centre of gravity may be (mm): ``robot_model.tool.MAX_COG_MM``, the bound a
+``GougeTool`` is held to, so that a tool the API takes is one check-rapid passes."""
 
 
 def load_problem(robot_name: str, mass_kg: float, cog_mm) -> str | None:
