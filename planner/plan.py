@@ -69,6 +69,8 @@ class Plan:
         ``workobject``: ``origin_mm``, ``yaw_deg``), or None when it was not.
     units_stated : bool
         Whether the file the plan was read from said its ``units`` (see `reading_notes`).
+    units_left_out : tuple of str
+        The quantities its ``units`` did not name, where it gave some (read in contract 2's too).
     """
 
     board: dict
@@ -78,15 +80,19 @@ class Plan:
     notes: tuple = field(default=())
     robot: dict | None = None
     units_stated: bool = field(default=True, compare=False)
+    units_left_out: tuple = field(default=(), compare=False)
 
     @property
     def reading_notes(self) -> tuple:
         """What reading the plan assumed, one line each, for a command to print: a plan that states no
         ``units`` (contract 2 shows them in every plan, this project writes them; another tool may not) is
         read in contract 2's."""
-        if self.units_stated:
-            return ()
-        return (f"the plan states no units; it is read in contract 2's ({', '.join(UNITS.values())})",)
+        if not self.units_stated:
+            return (f"the plan states no units; it is read in contract 2's ({', '.join(UNITS.values())})",)
+        if self.units_left_out:
+            left = ", ".join(f"{q} ({UNITS[q]})" for q in self.units_left_out)
+            return (f"the plan's units state no {' or '.join(self.units_left_out)}; read in contract 2's: {left}",)
+        return ()
 
     @property
     def n_frames(self) -> int:
@@ -165,7 +171,8 @@ class Plan:
         for name, part in (("board", board), ("tool", tool), ("cuts", cuts), ("notes", notes), ("robot", robot)):
             _check_finite(part, name)   # what save writes back, as JSON, which has no NaN or infinity
         parsed = _cuts(cuts, board, tool)   # after: a NaN anywhere is named where it is, before any rule reads it
-        return cls(dict(board), dict(tool), tuple(parsed), planner, notes, robot, units_stated="units" in data)
+        return cls(dict(board), dict(tool), tuple(parsed), planner, notes, robot, units_stated="units" in data,
+                   units_left_out=tuple(q for q in UNITS if q not in (data.get("units") or {})) if "units" in data else ())
 
     @classmethod
     def load(cls, path) -> "Plan":

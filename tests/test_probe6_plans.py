@@ -81,6 +81,15 @@ def test_a_plan_without_units_is_read_in_contract_2s_and_the_command_says_so(tmp
     assert "  plan: the plan states no units" in capsys.readouterr().out
 
 
+def test_units_that_leave_a_quantity_out_are_read_in_contract_2s_and_say_so():
+    """Probe 12 plan_units_missing_force: a units object without force was read without a word."""
+    assert Plan.from_dict(changed(lambda p: p["units"].pop("force"))).reading_notes == (
+        "the plan's units state no force; read in contract 2's: force (N)",)
+    both = changed(lambda p: (p["units"].pop("force"), p["units"].pop("time")))
+    assert Plan.from_dict(both).reading_notes == ("the plan's units state no time or force; read in contract 2's: "
+                                                  "time (s), force (N)",)
+
+
 def test_the_tool_angle_jump_is_refused_by_carve_rapid_and_nothing_is_written(tmp_path, capsys):
     path, program = tmp_path / "plan.json", tmp_path / "p.mod"
     path.write_text(json.dumps(changed(lambda p: frame(2)(p).update(tool_angle_deg=59.0))))
