@@ -169,6 +169,18 @@ def _check_carved_length(columns: dict[str, np.ndarray], where: Where) -> None:
         + ", as far as a split ahead of the edge can run (a length in metres or another unit?)"))
 
 
+def _neighbours(columns: dict[str, np.ndarray], first: np.ndarray) -> tuple:
+    """Each pair of a cut's neighbouring frames, in the order of ``frame``: the rows before and after (arrays of
+    the same length), and per row the row of the frame before it (-1 for a cut's first)."""
+    order = np.lexsort((columns["frame"], first))
+    before, after = order[:-1], order[1:]
+    same = first[before] == first[after]
+    before, after = before[same], after[same]
+    previous = np.full(len(first), -1)
+    previous[after] = before
+    return before, after, previous
+
+
 def _check_time(columns: dict[str, np.ndarray], first: np.ndarray, where: Where) -> None:
     """``time_s``, where given, never back along a cut: its frames are carved one after another, in the order of
     ``frame`` (the importer's are the tip's times on the motion-capture clock). Equal times are let be, for a
@@ -176,12 +188,7 @@ def _check_time(columns: dict[str, np.ndarray], first: np.ndarray, where: Where)
     if "time_s" not in columns:
         return
     time_s = np.asarray(columns["time_s"], np.float64)
-    order = np.lexsort((columns["frame"], first))
-    before, after = order[:-1], order[1:]
-    same = first[before] == first[after]
-    before, after = before[same], after[same]
-    previous = np.full(len(time_s), -1)
-    previous[after] = before
+    before, after, previous = _neighbours(columns, first)
     back = np.zeros(len(time_s), bool)
     back[after] = time_s[after] < time_s[before]
     frame = columns["frame"]
@@ -222,12 +229,7 @@ def _check_travel(columns: dict[str, np.ndarray], first: np.ndarray, where: Wher
     if "x_mm" not in columns or "y_mm" not in columns:
         return
     s_mm, x, y = columns["s_mm"], columns["x_mm"], columns["y_mm"]
-    order = np.lexsort((columns["frame"], first))
-    before, after = order[:-1], order[1:]
-    same = first[before] == first[after]
-    before, after = before[same], after[same]
-    previous = np.full(len(s_mm), -1)
-    previous[after] = before
+    before, after, previous = _neighbours(columns, first)
     step = np.full(len(s_mm), np.nan)
     chord = np.full(len(s_mm), np.nan)
     step[after] = s_mm[after] - s_mm[before]

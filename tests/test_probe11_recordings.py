@@ -7,7 +7,6 @@ one line naming the file, the value and the rule. The sample itself still import
 (tests/test_recordings_cli.py).
 """
 
-import csv
 from pathlib import Path
 
 import numpy as np
@@ -25,18 +24,8 @@ from nets.recordings.scan_register import fit_fiducials
 from nets.recordings.tip_track import TipTrack
 from nets.recordings.tracks import LengthUnits, PoseTrack
 from planner.cli import main
+from test_probe4_recordings import rows_of, write_rows
 from test_recordings_cli import SAMPLE, TRUTH, sample_arguments
-
-
-def rows_of(path) -> list[list[str]]:
-    with Path(path).open(newline="", encoding="utf-8") as file:
-        return list(csv.reader(file))
-
-
-def write_rows(path, rows, terminator="\n"):
-    with Path(path).open("w", newline="", encoding="utf-8") as file:
-        csv.writer(file, lineterminator=terminator).writerows(rows)
-    return path
 
 
 def replaced(arguments: list, flag: str, path) -> list:
