@@ -14,6 +14,9 @@ The steps, each in its own module:
    label (:mod:`~nets.recordings.stall`);
 5. the outcomes: measured on the scan (:mod:`~nets.recordings.scan`) where one is given.
 
+What the recording says about itself that no step can judge alone (a board's size, cuts off the board, a
+take in another unit, a scan that shows no cut) is refused in :mod:`~nets.recordings.import_checks`.
+
 Without a scan the outcomes come from the track itself, and say so in the ``outcome_source``
 column (``track``; ``scan`` otherwise): ``depth_mm`` is the tip's tracked depth, ``width_mm``
 the gouge's section at that depth, ``length_mm`` the tracked length. Such rows describe the
@@ -29,7 +32,6 @@ from pathlib import Path
 import numpy as np
 
 from nets.dataset import CutDataset
-from nets.dataset_extras import MAX_BOARD_MM, OFF_BOARD_MM
 from nets.errors import RecordingError
 from nets.recordings import force_checks
 from nets.recordings.board_frame import BoardFrame, ClampedBoard
@@ -38,6 +40,8 @@ from nets.recordings.cut_detection import CutDetection, find_cuts
 from nets.recordings.cut_frames import cut_frames
 from nets.recordings.fiducials import read_fiducials
 from nets.recordings.force_log import ForceLog, read_force_log
+from nets.recordings.import_checks import (check_board_side, check_cuts_on_board, check_positive, refuse_plain_unit,
+                                           refuse_unseen_cuts)
 from nets.recordings.mocap import read_mocap
 from nets.recordings.pivot import PivotCalibration, calibrate_pivot
 from nets.recordings.scan_measure import GrooveGauge
@@ -46,54 +50,8 @@ from nets.recordings.take_rate import check_take_rate
 from nets.recordings.take_units import check_take_units
 from nets.recordings.tip_track import Smoothing, TipTrack, track_tip
 from nets.recordings.tool_geometry import ToolGeometry
-from nets.recordings.tracks import PoseTrack
-from robot_model.gouge import DEFAULT_GOUGE, MIN_WIDTH_MM, Gouge
+from robot_model.gouge import DEFAULT_GOUGE, Gouge
 from robot_model.tolerances import TOLERANCES
-
-MIN_SEEN_ABOUT_CUTS = 0.99
-"""The least share of the ground within the groove search of the cuts' paths that a scan showing none of
-them must see for its registration to be blamed rather than its holes."""
-
-
-def _check_positive(name: str, value, unit: str):
-    if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
-        raise RecordingError(f"{name} is {value!r}; it must be a number > 0 {unit}")
-
-
-def _check_board_side(name: str, value) -> None:
-    """A side of the board no shorter than the narrowest gouge's groove (`MIN_WIDTH_MM`): a board a gouge carves
-    holds at least the groove's width, and a smaller side is a size in metres (0.09 for a 90 mm board)."""
-    _check_positive(name, value, "mm")
-    if value < MIN_WIDTH_MM:
-        raise RecordingError(f"{name} (--{name.replace('_', '-')}) is {value!r} mm; a board must be >= {MIN_WIDTH_MM:g} "
-                             f"mm along each side, the narrowest gouge's width: is it in metres ({value:g} m is "
-                             f"{value * 1000:g} mm)?")
-
-
-def _check_cuts_on_board(cuts: list[dict], setup: "RecordingSetup", source: str) -> None:
-    """Every frame of every cut on the board: from its corner at 0 to its length and width, give or take
-    ``OFF_BOARD_MM`` (half the widest gouge: a cut along an edge holds the edge's middle beyond it), the rule a
-    dataset's ``x_mm`` and ``y_mm`` keep. The cuts are found where the tip dips below the board's top, a plane
-    that runs on past the board; a frame beyond it is no cut in the board, but a board size or frame gone wrong."""
-    for frames in cuts:
-        for name, size_name, size in (("x_mm", "board_length_mm", setup.board_length_mm),
-                                      ("y_mm", "board_width_mm", setup.board_width_mm)):
-            values = frames[name]
-            off = np.flatnonzero((values < -OFF_BOARD_MM) | (values > size + OFF_BOARD_MM))
-            if off.size:
-                k = int(off[0])
-                in_metres = 1000.0 * size <= MAX_BOARD_MM and bool(
-                    np.all((values >= -OFF_BOARD_MM) & (values <= 1000.0 * size + OFF_BOARD_MM)))
-                more = f" (and {off.size - 1} more of its frames)" if off.size > 1 else ""
-                raise RecordingError(
-                    f"cut {frames['cut_id'][k]} of {source} has frame {k} at {name} {float(values[k]):.4g} "
-                    f"(time_s {float(frames['time_s'][k]):.3f} s){more}, off the {setup.board_length_mm:g} x "
-                    f"{setup.board_width_mm:g} mm board: a cut's frames lie in [{-OFF_BOARD_MM:g}, "
-                    f"{size + OFF_BOARD_MM:g}] mm ({size_name} {size:g} + {OFF_BOARD_MM:g}, half the widest gouge, "
-                    f"beyond the edge); check --{size_name.replace('_', '-')}"
-                    + (f" (is it in metres? {size:g} m is {1000 * size:g} mm, which holds the cut)" if in_metres else "")
-                    + " and the board frame (--board-axes, --board-origin-mm)")
-
 
 @dataclass(frozen=True)
 class RecordingSetup:
@@ -127,7 +85,7 @@ class RecordingSetup:
 
     def __post_init__(self):
         for name in ("board_length_mm", "board_width_mm"):
-            _check_board_side(name, getattr(self, name))
+            check_board_side(name, getattr(self, name))
         if self.tool_body == self.board_body:   # the tip would be tracked in its own body's frame: no cut, ever
             raise RecordingError(f"tool_body (--tool-body) and board_body (--board-body) are both "
                                  f"{self.tool_body!r}; the tool and the board are two rigid bodies of the "
@@ -179,7 +137,7 @@ class ImportSettings:
     def __post_init__(self):
         for name, unit in (("frame_spacing_mm", "mm"), ("max_clock_offset_s", "s"), ("force_window_s", "s"),
                            ("scan_pixel_mm", "mm")):
-            _check_positive(name, getattr(self, name), unit)
+            check_positive(name, getattr(self, name), unit)
         if self.clock_offset_s is not None and not np.isfinite(self.clock_offset_s):
             raise RecordingError(f"clock_offset_s is {self.clock_offset_s!r}; it must be a finite number of seconds")
 
@@ -287,7 +245,7 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
     # which says more than a clock offset that cannot be estimated.
     spans, skipped = find_cuts(track, dataclasses.replace(settings.detection, force_threshold_n=None))
     if not spans:
-        _refuse_plain_unit(recording, setup, tool, settings)
+        refuse_plain_unit(recording, setup, tool, settings)
         raise RecordingError(f"no cut found in {recording.source}: the tool tip never went more than "
                              f"{settings.detection.depth_threshold_mm:g} mm below the board's surface for "
                              f"{settings.detection.min_length_mm:g} mm; check the board frame (its axes and origin), "
@@ -302,7 +260,7 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
         spans, skipped = find_cuts(track, settings.detection, force.mean_around(track.time_s, settings.force_window_s))
     cuts = _recorded_cuts(track, spans, force, settings, setup, settings.cut_id_prefix or Path(mocap_path).stem,
                           skipped)
-    _check_cuts_on_board(cuts, setup, recording.source)
+    check_cuts_on_board(cuts, setup, recording.source)
     if not cuts:
         raise RecordingError(f"no cut of {recording.source} is as long as one frame spacing "
                              f"({settings.frame_spacing_mm:g} mm): {'; '.join(skipped)}")
@@ -316,40 +274,6 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
         _track_outcomes(cuts, setup.gouge)
     dataset = _dataset(cuts, settings.session, setup.gouge, f"the recording {recording.source}")
     return RecordingImport(dataset, clock, pivot, tuple(skipped), registration)
-
-
-#: Units a plain-layout take's positions may have been written in instead of mm, and mm per unit.
-_OTHER_LENGTH_UNITS = {"centimetres": 10.0, "metres": 1000.0}
-
-
-def _refuse_plain_unit(recording, setup: "RecordingSetup", tool: ToolGeometry, settings: "ImportSettings") -> None:
-    """Where a take of the plain layout, which states no unit (its columns say mm), shows no cut, refuse it naming
-    the unit its positions are in if read in that unit they show cuts: in metres every distance is a thousand
-    times short, the tool's body scarcely moves and the tip swings about it at the tip's full distance, which no
-    board frame or body name explains. A Motive take states its Length Units, which `check_take_units` holds."""
-    if recording.length_units is not None:
-        return
-    detection = dataclasses.replace(settings.detection, force_threshold_n=None)
-    for unit, mm in _OTHER_LENGTH_UNITS.items():
-        bodies = {name: PoseTrack(name, body.position_mm * mm, body.quaternion_xyzw)
-                  for name, body in recording.bodies.items()}
-        scaled = dataclasses.replace(recording, bodies=bodies)
-        try:
-            board = ClampedBoard.from_track(scaled.body(setup.board_body), setup.board_frame, source=scaled.source,
-                                            tool=scaled.body(setup.tool_body))
-            spans, _ = find_cuts(track_tip(scaled.time_s, scaled.frame_rate_hz, scaled.body(setup.tool_body), tool,
-                                           board, settings.smoothing), detection)
-        except RecordingError:
-            continue
-        if spans:
-            tool_track = recording.body(setup.tool_body)
-            moved = float(np.linalg.norm(np.ptp(tool_track.position_mm[tool_track.tracked], axis=0)))
-            raise RecordingError(
-                f"no cut found in {recording.source} as millimetres: the tool's rigid body ({setup.tool_body!r}) moves "
-                f"{moved:.3g} mm in all (its bounding box's diagonal) and the tip never goes more than "
-                f"{detection.depth_threshold_mm:g} mm below the board's surface for {detection.min_length_mm:g} mm; "
-                f"read as {unit} (x {mm:g}) it holds {len(spans)} cut{'s' if len(spans) > 1 else ''}, so its positions "
-                f"look like {unit}: the plain layout's x_mm, y_mm, z_mm are millimetres, write them so")
 
 
 def _recorded_cuts(track, spans, force, settings, setup, prefix, skipped) -> list[dict]:
@@ -458,36 +382,8 @@ def _scan_outcomes(cuts: list[dict], scan_path, fiducials_path, setup, settings,
         elif frames["s_mm"].size:
             measured_cuts.append(frames)
     if not measured_cuts:
-        _refuse_unseen_cuts(cuts, removal, scan_path)
+        refuse_unseen_cuts(cuts, removal, scan_path)
     return measured_cuts, removal.registration
-
-
-def _refuse_unseen_cuts(cuts: list[dict], removal, scan_path) -> None:
-    """Refuse a scan that shows none of the cuts, naming what hides them: its holes, or where it lies.
-
-    A scan of a board's top sees every pixel of it (the sample's sees 99.996 %). Where it sees
-    under ``MIN_SEEN_ABOUT_CUTS`` (99 %) of the ground within the groove search of the cuts'
-    paths, what it misses there is either holes in it (unseen pixels its surface surrounds) or
-    ground outside its outline, where a misplaced registration or a wrong board size leaves it;
-    the larger of the two is named.
-    """
-    search_mm = GrooveGauge().search_mm
-    seen, in_holes = removal.coverage(np.concatenate([frames["x_mm"] for frames in cuts]),
-                                      np.concatenate([frames["y_mm"] for frames in cuts]), search_mm)
-    about = f"{100 * seen:.3g} % of the ground within {search_mm:g} mm of their paths"
-    shows_none = f"the scan {scan_path} shows none of the {len(cuts)} recorded cuts"
-    if seen >= MIN_SEEN_ABOUT_CUTS:
-        raise RecordingError(f"{shows_none}, though it sees {about}; check its registration (fiducials) and the "
-                             "board's size")
-    board_seen, board_holes = removal.coverage()
-    if in_holes >= 1.0 - seen - in_holes:
-        raise RecordingError(f"{shows_none}: it has holes there, seeing only {about} and missing {100 * in_holes:.3g} % "
-                             f"in holes (of the board's top it sees {100 * board_seen:.3g} %, and misses "
-                             f"{100 * board_holes:.3g} % in holes); it must see at least {100 * MIN_SEEN_ABOUT_CUTS:g} "
-                             "%: fill its holes, or scan the board again")
-    raise RecordingError(f"{shows_none}: it sees only {about}, most of the rest outside its outline on the board "
-                         f"(of the board's top it sees {100 * board_seen:.3g} %); check its registration (fiducials) "
-                         "and the board's size")
 
 
 def _dataset(cuts: list[dict], session: str, gouge: Gouge, source: str) -> CutDataset:

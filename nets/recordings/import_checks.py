@@ -1,0 +1,127 @@
+"""The import's own refusals of what the recording says about itself: a board's size and where its cuts lie,
+a plain-layout take written in another length unit, and a scan that shows none of the cuts.
+
+Each names the likely cause (a size in metres, a take in centimetres, holes in the scan) rather than the
+step where it first shows; the steps' own checks stay in their modules.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from nets.dataset_extras import MAX_BOARD_MM, OFF_BOARD_MM
+from nets.errors import RecordingError
+from nets.recordings.board_frame import ClampedBoard
+from nets.recordings.cut_detection import find_cuts
+from nets.recordings.scan_measure import GrooveGauge
+from nets.recordings.tip_track import track_tip
+from nets.recordings.tool_geometry import ToolGeometry
+from nets.recordings.tracks import PoseTrack
+from robot_model.gouge import MIN_WIDTH_MM
+
+
+def check_positive(name: str, value, unit: str):
+    if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+        raise RecordingError(f"{name} is {value!r}; it must be a number > 0 {unit}")
+
+
+def check_board_side(name: str, value) -> None:
+    """A side of the board no shorter than the narrowest gouge's groove (`MIN_WIDTH_MM`): a board a gouge carves
+    holds at least the groove's width, and a smaller side is a size in metres (0.09 for a 90 mm board)."""
+    check_positive(name, value, "mm")
+    if value < MIN_WIDTH_MM:
+        raise RecordingError(f"{name} (--{name.replace('_', '-')}) is {value!r} mm; a board must be >= {MIN_WIDTH_MM:g} "
+                             f"mm along each side, the narrowest gouge's width: is it in metres ({value:g} m is "
+                             f"{value * 1000:g} mm)?")
+
+
+def check_cuts_on_board(cuts: list[dict], setup: "RecordingSetup", source: str) -> None:
+    """Every frame of every cut on the board: from its corner at 0 to its length and width, give or take
+    ``OFF_BOARD_MM`` (half the widest gouge: a cut along an edge holds the edge's middle beyond it), the rule a
+    dataset's ``x_mm`` and ``y_mm`` keep. The cuts are found where the tip dips below the board's top, a plane
+    that runs on past the board; a frame beyond it is no cut in the board, but a board size or frame gone wrong."""
+    for frames in cuts:
+        for name, size_name, size in (("x_mm", "board_length_mm", setup.board_length_mm),
+                                      ("y_mm", "board_width_mm", setup.board_width_mm)):
+            values = frames[name]
+            off = np.flatnonzero((values < -OFF_BOARD_MM) | (values > size + OFF_BOARD_MM))
+            if off.size:
+                k = int(off[0])
+                in_metres = 1000.0 * size <= MAX_BOARD_MM and bool(
+                    np.all((values >= -OFF_BOARD_MM) & (values <= 1000.0 * size + OFF_BOARD_MM)))
+                more = f" (and {off.size - 1} more of its frames)" if off.size > 1 else ""
+                raise RecordingError(
+                    f"cut {frames['cut_id'][k]} of {source} has frame {k} at {name} {float(values[k]):.4g} "
+                    f"(time_s {float(frames['time_s'][k]):.3f} s){more}, off the {setup.board_length_mm:g} x "
+                    f"{setup.board_width_mm:g} mm board: a cut's frames lie in [{-OFF_BOARD_MM:g}, "
+                    f"{size + OFF_BOARD_MM:g}] mm ({size_name} {size:g} + {OFF_BOARD_MM:g}, half the widest gouge, "
+                    f"beyond the edge); check --{size_name.replace('_', '-')}"
+                    + (f" (is it in metres? {size:g} m is {1000 * size:g} mm, which holds the cut)" if in_metres else "")
+                    + " and the board frame (--board-axes, --board-origin-mm)")
+
+
+#: Units a plain-layout take's positions may have been written in instead of mm, and mm per unit.
+OTHER_LENGTH_UNITS = {"centimetres": 10.0, "metres": 1000.0}
+
+
+def refuse_plain_unit(recording, setup: "RecordingSetup", tool: ToolGeometry, settings: "ImportSettings") -> None:
+    """Where a take of the plain layout, which states no unit (its columns say mm), shows no cut, refuse it naming
+    the unit its positions are in if read in that unit they show cuts: in metres every distance is a thousand
+    times short, the tool's body scarcely moves and the tip swings about it at the tip's full distance, which no
+    board frame or body name explains. A Motive take states its Length Units, which `check_take_units` holds."""
+    if recording.length_units is not None:
+        return
+    detection = dataclasses.replace(settings.detection, force_threshold_n=None)
+    for unit, mm in OTHER_LENGTH_UNITS.items():
+        bodies = {name: PoseTrack(name, body.position_mm * mm, body.quaternion_xyzw)
+                  for name, body in recording.bodies.items()}
+        scaled = dataclasses.replace(recording, bodies=bodies)
+        try:
+            board = ClampedBoard.from_track(scaled.body(setup.board_body), setup.board_frame, source=scaled.source,
+                                            tool=scaled.body(setup.tool_body))
+            spans, _ = find_cuts(track_tip(scaled.time_s, scaled.frame_rate_hz, scaled.body(setup.tool_body), tool,
+                                           board, settings.smoothing), detection)
+        except RecordingError:
+            continue
+        if spans:
+            tool_track = recording.body(setup.tool_body)
+            moved = float(np.linalg.norm(np.ptp(tool_track.position_mm[tool_track.tracked], axis=0)))
+            raise RecordingError(
+                f"no cut found in {recording.source} as millimetres: the tool's rigid body ({setup.tool_body!r}) moves "
+                f"{moved:.3g} mm in all (its bounding box's diagonal) and the tip never goes more than "
+                f"{detection.depth_threshold_mm:g} mm below the board's surface for {detection.min_length_mm:g} mm; "
+                f"read as {unit} (x {mm:g}) it holds {len(spans)} cut{'s' if len(spans) > 1 else ''}, so its positions "
+                f"look like {unit}: the plain layout's x_mm, y_mm, z_mm are millimetres, write them so")
+
+
+MIN_SEEN_ABOUT_CUTS = 0.99
+"""The least share of the ground within the groove search of the cuts' paths that a scan showing none of
+them must see for its registration to be blamed rather than its holes."""
+
+
+def refuse_unseen_cuts(cuts: list[dict], removal, scan_path) -> None:
+    """Refuse a scan that shows none of the cuts, naming what hides them: its holes, or where it lies.
+
+    A scan of a board's top sees every pixel of it (the sample's sees 99.996 %). Where it sees
+    under ``MIN_SEEN_ABOUT_CUTS`` (99 %) of the ground within the groove search of the cuts'
+    paths, what it misses there is either holes in it (unseen pixels its surface surrounds) or
+    ground outside its outline, where a misplaced registration or a wrong board size leaves it;
+    the larger of the two is named.
+    """
+    search_mm = GrooveGauge().search_mm
+    seen, in_holes = removal.coverage(np.concatenate([frames["x_mm"] for frames in cuts]),
+                                      np.concatenate([frames["y_mm"] for frames in cuts]), search_mm)
+    about = f"{100 * seen:.3g} % of the ground within {search_mm:g} mm of their paths"
+    shows_none = f"the scan {scan_path} shows none of the {len(cuts)} recorded cuts"
+    if seen >= MIN_SEEN_ABOUT_CUTS:
+        raise RecordingError(f"{shows_none}, though it sees {about}; check its registration (fiducials) and the "
+                             "board's size")
+    board_seen, board_holes = removal.coverage()
+    if in_holes >= 1.0 - seen - in_holes:
+        raise RecordingError(f"{shows_none}: it has holes there, seeing only {about} and missing {100 * in_holes:.3g} % "
+                             f"in holes (of the board's top it sees {100 * board_seen:.3g} %, and misses "
+                             f"{100 * board_holes:.3g} % in holes); it must see at least {100 * MIN_SEEN_ABOUT_CUTS:g} "
+                             "%: fill its holes, or scan the board again")
+    raise RecordingError(f"{shows_none}: it sees only {about}, most of the rest outside its outline on the board "
+                         f"(of the board's top it sees {100 * board_seen:.3g} %); check its registration (fiducials) "
+                         "and the board's size")
