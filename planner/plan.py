@@ -158,6 +158,7 @@ class Plan:
         check_text(tool.get("name", ""), "name", "plan tool")
         check_tool_name(tool)
         robot = data.get("robot")
+        _check_finite(robot, "robot")   # its depth before its keys: a key it may not hold is no reason to read deeper
         if isinstance(robot, dict):
             check_keys(robot, ROBOT_KEYS, "plan robot")
             if isinstance(robot.get("workobject"), dict):
@@ -168,7 +169,7 @@ class Plan:
         if not isinstance(cuts, list):
             raise PlannerError("plan has no 'cuts' list")
         notes = check_notes(data.get("notes", []))
-        for name, part in (("board", board), ("tool", tool), ("cuts", cuts), ("notes", notes), ("robot", robot)):
+        for name, part in (("board", board), ("tool", tool), ("cuts", cuts), ("notes", notes)):
             _check_finite(part, name)   # what save writes back, as JSON, which has no NaN or infinity
         parsed = _cuts(cuts, board, tool)   # after: a NaN anywhere is named where it is, before any rule reads it
         return cls(dict(board), dict(tool), tuple(parsed), planner, notes, robot, units_stated="units" in data,
