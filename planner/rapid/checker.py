@@ -56,7 +56,8 @@ from planner.rapid.entry import entry_problems
 from planner.rapid.heading import heading_problems
 from planner.rapid.plan_poses import plan_pose_problems
 from planner.rapid.zones import predefined_zone, zone_problems
-from planner.rapid.feeds import board_line_problem, board_thickness_comment, floor_problems, planned_feed_problems
+from planner.rapid.feeds import (BOARD_LINE_SOURCE, board_floor, board_line_problem, floor_problems,
+                                 planned_feed_problems, thickness_conflict)
 from planner.rapid.reach import Move, check_moves
 from planner.rapid.reader import Name, RapidSyntaxError, parse_module, program_paths, read_text
 from planner.rapid.grammar import rapidchecker_messages
@@ -197,10 +198,10 @@ def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_S
     board_lines = board_line_problem(texts[0], paths[0].name) if texts else None
     if board_lines:
         issues.append(RapidIssue("structure", board_lines))
-    two_thicknesses = _thickness_conflict(board_thickness_mm, plan)
+    two_thicknesses = thickness_conflict(board_thickness_mm, plan)
     if two_thicknesses:
         issues.append(RapidIssue("floor", two_thicknesses))
-    floor = None if board_lines or two_thicknesses else _board_thickness(board_thickness_mm, plan, texts[0])
+    floor = None if board_lines or two_thicknesses else board_floor(board_thickness_mm, plan, texts[0])
     notes = []
     counts = _check_program(modules, robot, max_speed_mm_s, margin_deg, plan, floor, issues, notes) \
         if len(modules) == len(paths) else (0, 0, ())
@@ -239,33 +240,6 @@ def _part_of(text: str, path: Path) -> str | None:
 
 #: The line ``render`` writes at the top of part K of a program (``writer.PART_HEADER_LINES``).
 PART_LINE = re.compile(r"^ *! Part ([0-9]+) of program ([A-Za-z][A-Za-z0-9_]*):", re.M | re.ASCII)
-THICKNESS_TOLERANCE_MM = 1e-6
-"""How far a given board thickness may differ from the plan's and still be the same: both are read as given."""
-
-
-def _thickness_conflict(given_mm, plan) -> str | None:
-    """Why the caller's thickness and the plan's board leave the floor ambiguous (they differ), or None."""
-    if given_mm is None or plan is None or "thickness_mm" not in plan.board:
-        return None
-    planned_mm = float(plan.board["thickness_mm"])
-    if abs(float(given_mm) - planned_mm) <= THICKNESS_TOLERANCE_MM:
-        return None
-    return (f"the board's thickness is given as {float(given_mm):g} mm (--board-thickness-mm), but the plan's board is "
-            f"{planned_mm:g} mm thick, so which floor the targets are held to is ambiguous: give the plan's "
-            "thickness, or leave it out")
-
-
-def _board_thickness(given_mm, plan, main_text: str):
-    """``(thickness_mm, source)`` of the board to hold the targets above, or None when none is known."""
-    if given_mm is not None:
-        return float(given_mm), "as given"
-    if plan is not None and "thickness_mm" in plan.board:
-        return float(plan.board["thickness_mm"]), "the plan's board"
-    named = board_thickness_comment(main_text)
-    return (named, BOARD_LINE_SOURCE) if named is not None else None
-
-
-BOARD_LINE_SOURCE = "the program's Board line"
 
 
 def _check_program(modules, robot, max_speed_mm_s: float, margin_deg: float, plan, floor, issues: list,

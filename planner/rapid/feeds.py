@@ -142,3 +142,32 @@ def board_line_problem(text: str, module: str):
 
 #: The lowest target the header line names: ``... no target is lower than z -38 mm in wBoard.``
 LOWEST_CLAIM = re.compile(r"^ *! Board: [^\n]*no target is lower than z -([0-9]+(?:\.[0-9]+)?) mm", re.M | re.ASCII)
+
+
+THICKNESS_TOLERANCE_MM = 1e-6
+"""How far a given board thickness may differ from the plan's and still be the same: both are read as given."""
+
+
+def thickness_conflict(given_mm, plan) -> str | None:
+    """Why the caller's thickness and the plan's board leave the floor ambiguous (they differ), or None."""
+    if given_mm is None or plan is None or "thickness_mm" not in plan.board:
+        return None
+    planned_mm = float(plan.board["thickness_mm"])
+    if abs(float(given_mm) - planned_mm) <= THICKNESS_TOLERANCE_MM:
+        return None
+    return (f"the board's thickness is given as {float(given_mm):g} mm (--board-thickness-mm), but the plan's board is "
+            f"{planned_mm:g} mm thick, so which floor the targets are held to is ambiguous: give the plan's "
+            "thickness, or leave it out")
+
+
+def board_floor(given_mm, plan, main_text: str):
+    """``(thickness_mm, source)`` of the board to hold the targets above, or None when none is known."""
+    if given_mm is not None:
+        return float(given_mm), "as given"
+    if plan is not None and "thickness_mm" in plan.board:
+        return float(plan.board["thickness_mm"]), "the plan's board"
+    named = board_thickness_comment(main_text)
+    return (named, BOARD_LINE_SOURCE) if named is not None else None
+
+
+BOARD_LINE_SOURCE = "the program's Board line"
