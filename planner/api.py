@@ -37,6 +37,7 @@ from planner.stroke.constraints import DEFAULT_CONSTRAINTS
 from planner.stroke.costs import DEFAULT_COSTS
 from planner.stroke.designer import designer_label_terms
 from planner.stroke.problem import SOLVERS
+from robot_model.files import file_path
 from robot_model.values import boolean, finite_number, name_sequence, of_type, shown, whole_number
 from targets.board import Board
 from targets.errors import TargetError
@@ -49,6 +50,8 @@ def load_bundle(models=None) -> ModelBundle:
     """A model bundle from a folder, or the one shipped with the package."""
     from nets.default_bundle import DEFAULT_BUNDLE_DIR
 
+    if models is not None:
+        file_path(models, "models (a model bundle's folder)", PlannerError)
     return ModelBundle.load(models or DEFAULT_BUNDLE_DIR)
 
 
@@ -157,11 +160,17 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
         ranges.WORKERS.check(workers, "workers", PlannerError)
     if solver not in SOLVERS:   # checked here: only the learned planner reaches the stroke solver
         raise PlannerError(f"the stroke solver is {shown(solver)}; choose one of {', '.join(SOLVERS)}")
+    if solver != "ipopt" and planner != "learned":
+        raise PlannerError(f"solver {solver!r} is the learned planner's stroke solver; the {planner} planner solves no "
+                           "stroke NLP: leave solver out")
     avoid_labels, want_labels = (name_sequence(labels, what, PlannerError, "label names", ("rough_surface",))
                                  for labels, what in ((avoid_labels, "avoid_labels"), (want_labels, "want_labels")))
     designer_constraints, designer_costs = designer_label_terms(avoid_labels, want_labels, label_margin, label_weight)
     if (designer_constraints or designer_costs) and planner != "learned":
         raise PlannerError(f"designer labels steer the learned planner; the {planner} planner does not use them")
+    if label_weight and not (avoid_labels or want_labels):
+        raise PlannerError(f"label_weight is {label_weight!r}, but no avoid_labels or want_labels are given for it to "
+                           "weigh")
     if not isinstance(target, (Heightfield, str, os.PathLike)):
         raise TargetError(f"target is {shown_value(target)}; it must be a file path (str or pathlib.Path), "
                           f"'{PATTERN_PREFIX}NAME' or a Heightfield")

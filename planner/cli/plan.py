@@ -87,6 +87,15 @@ def run(args):
     if (constraints or costs) and args.planner != "learned":
         raise PlannerError(f"--avoid-label and --want-label steer the learned planner; --planner {args.planner} does "
                            "not use them")
+    if args.label_weight and not (args.avoid_label or args.want_label):
+        raise PlannerError(f"--label-weight {args.label_weight:g} weighs the labels of --avoid-label and --want-label, "
+                           "but neither is given")
+    if args.solver != "ipopt" and args.planner != "learned":
+        raise PlannerError(f"--solver {args.solver} is the learned planner's stroke solver; --planner {args.planner} "
+                           "solves no stroke NLP: leave --solver out")
+    if Path(args.out).suffix.lower() != ".json":
+        raise PlannerError(f"--out {args.out} names a {Path(args.out).suffix or 'suffixless'} file; a plan is written "
+                           "as JSON (contract 2): give FILE.json")
     bundle = ModelBundle.load(args.models or DEFAULT_BUNDLE_DIR) if args.planner != "boolean" else None
     settings = PanelSettings(workers=args.workers, robot=robot_cell(args), stroke_costs=DEFAULT_COSTS + costs,
                              stroke_constraints=DEFAULT_CONSTRAINTS + constraints,

@@ -1,0 +1,36 @@
+"""Probe 13's silent accepts and the traceback of carve plan's options and plan_target's arguments (issue 14)."""
+
+import pytest
+
+from cli_refusal import refusal
+from planner.api import load_bundle, plan_target
+from planner.errors import PlannerError
+
+BOOLEAN = ["plan", "--target", "pattern:groove", "--pixel-mm", "4", "--planner", "boolean"]
+
+
+def test_models_that_is_no_path_is_named_not_left_to_pathlib():
+    # api_plan_target_models_int: pathlib's TypeError
+    with pytest.raises(PlannerError, match=r"^models \(a model bundle's folder\) is int 5; it must be a file path"):
+        plan_target("pattern:groove", models=5)
+    with pytest.raises(PlannerError, match="it must be a file path"):
+        load_bundle(models=["a"])
+
+
+@pytest.mark.parametrize("extra, text", [
+    (["--solver", "sqp"], "--solver sqp is the learned planner's stroke solver; --planner boolean solves no stroke NLP"),
+    (["--label-weight", "2"], "--label-weight 2 weighs the labels of --avoid-label and --want-label, but neither is given"),
+    ([], "names a .csv file; a plan is written as JSON (contract 2): give FILE.json")])
+def test_carve_plan_refuses_an_option_it_would_ignore_and_a_plan_named_as_another_kind(extra, text, tmp_path, capsys):
+    # plan_solver_boolean, plan_label_weight_nolabel, plan_out_csv: taken without a word
+    out = tmp_path / ("plan.csv" if not extra else "plan.json")
+    line = refusal(BOOLEAN + extra + ["--out", out], capsys)
+    assert text in line and not out.exists()
+
+
+def test_plan_target_refuses_a_solver_or_a_label_weight_it_would_ignore():
+    # api_plan_target_solver_bool
+    with pytest.raises(PlannerError, match="solver 'sqp' is the learned planner's stroke solver; the boolean planner"):
+        plan_target("pattern:groove", planner="boolean", solver="sqp")
+    with pytest.raises(PlannerError, match="label_weight is 2.0, but no avoid_labels or want_labels are given"):
+        plan_target("pattern:groove", label_weight=2.0)
