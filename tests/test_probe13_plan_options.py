@@ -34,3 +34,15 @@ def test_plan_target_refuses_a_solver_or_a_label_weight_it_would_ignore():
         plan_target("pattern:groove", planner="boolean", solver="sqp")
     with pytest.raises(PlannerError, match="label_weight is 2.0, but no avoid_labels or want_labels are given"):
         plan_target("pattern:groove", label_weight=2.0)
+
+
+@pytest.mark.parametrize("option, value", [("--scan-units", "m"), ("--scan-pixel-mm", "0.25")])
+def test_import_recording_refuses_a_scan_setting_without_a_scan(option, value, tmp_path, capsys):
+    # rec_scan_units_noscan, rec_scan_pixel_noscan: ignored, where --fiducials without --scan is refused
+    from test_recordings_cli import sample_arguments
+
+    out = tmp_path / "cuts.csv"
+    line = refusal(["import-recording", *sample_arguments(scan=False), option, value, "--out", out], capsys)
+    assert line == (f"carve import-recording: {option} {value} is given without --scan; it describes the scan, and "
+                    "without one the outcomes come from the track")
+    assert not out.exists()

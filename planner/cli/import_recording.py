@@ -49,13 +49,19 @@ def add_parser(commands):
     parser.add_argument("--force-threshold-n", type=ranges.FORCE_N, default=None,
                         help="a force that counts as cutting whatever the tracked depth (N; default none)")
     parser.add_argument("--session", default="recorded", help="the session column (default recorded)")
-    parser.add_argument("--scan-pixel-mm", type=ranges.PIXEL_MM, default=0.5, help="pixel of the scan's removal field (mm)")
-    parser.add_argument("--scan-units", default="mm", help="length unit of the scan and its fiducials (default mm)")
+    parser.add_argument("--scan-pixel-mm", type=ranges.PIXEL_MM, default=None,
+                        help="pixel of the scan's removal field (mm; default 0.5); only with --scan")
+    parser.add_argument("--scan-units", default=None,
+                        help="length unit of the scan and its fiducials (default mm); only with --scan")
     parser.set_defaults(run=run)
 
 
 def run(args):
     refuse_output_over_inputs(args.out, [args.mocap, args.force, args.pivot, args.scan, args.fiducials], RecordingError)
+    for option, value in (("--scan-units", args.scan_units), ("--scan-pixel-mm", args.scan_pixel_mm)):
+        if value is not None and args.scan is None:   # as --fiducials: a scan's own setting, taken without one
+            raise RecordingError(f"{option} {value} is given without --scan; it describes the scan, and without one the "
+                                 "outcomes come from the track")
     setup = RecordingSetup(tool_body=args.tool_body, board_body=args.board_body,
                            board_frame=BoardFrame(args.board_axes, tuple(args.board_origin_mm)),
                            board_length_mm=args.board_length_mm, board_width_mm=args.board_width_mm,
@@ -64,7 +70,8 @@ def run(args):
                               clock_offset_s=args.clock_offset_s,
                               detection=CutDetection(depth_threshold_mm=args.depth_threshold_mm,
                                                      force_threshold_n=args.force_threshold_n),
-                              scan_pixel_mm=args.scan_pixel_mm, scan_units=args.scan_units)
+                              scan_pixel_mm=0.5 if args.scan_pixel_mm is None else args.scan_pixel_mm,
+                              scan_units="mm" if args.scan_units is None else args.scan_units)
     imported = import_recording(args.mocap, args.force, args.scan, pivot_path=args.pivot, tip_mm=args.tip_mm,
                                 fiducials_path=args.fiducials, setup=setup, settings=settings)
     path = save_dataset(imported.dataset, args.out)
