@@ -261,6 +261,10 @@ def _check_obj_lines(path) -> None:
                 continue
             if words[:1] != [b"f"]:
                 continue
+            if len(words) < 4:   # trimesh drops a face of fewer than 3 corners without a word
+                shown = raw.decode("ascii", errors="replace").strip()[:60]
+                raise TargetError(f"line {number} of {path} ({shown!r}) gives a face {len(words) - 1} corner(s); a face "
+                                  "of a mesh target has 3 or more")
             for corner in words[1:]:
                 written = corner.split(b"/")[0]   # a corner is v, v/vt, v//vn or v/vt/vn
                 index = written.lstrip(b"+-")
@@ -334,6 +338,9 @@ def _check_ply_counts(path) -> None:
             shown = " ".join(words)[:60]
             if words[:1] == ["format"] and len(words) > 1:
                 form = words[1]
+                if words[2:] != ["1.0"]:   # trimesh reads any version as 1.0, the only one there is
+                    raise TargetError(f"line {number} of {path} ({shown!r}) gives PLY version "
+                                      f"{' '.join(words[2:]) or 'none'}; PLY has version 1.0 alone ('format {form} 1.0')")
             elif words[:1] == ["element"]:
                 if len(words) != 3 or not (words[2].isascii() and words[2].isdigit()):
                     raise TargetError(f"line {number} of {path} ({shown!r}) must be 'element NAME COUNT' with a "
@@ -393,6 +400,9 @@ def _ply_line_problem(words: list, element: list, number: int, path) -> str | No
                     f"count {count.decode('ascii', errors='replace')!r}; a list's count must be a whole "
                     "number >= 0")
         given = len(words) - taken - 1
+        if name == "face" and int(count) < 3:   # trimesh drops such a face without a word
+            return (f"line {number} of {path} ({shown}) gives a face {int(count)} corner(s); a face of a mesh target "
+                    "has 3 or more")
         taken += 1 + int(count)
         if taken > len(words):
             return (f"line {number} of {path} ({shown}) gives the list {property_name!r} of a {name} the "
