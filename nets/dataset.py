@@ -264,10 +264,25 @@ def load_dataset(path: str | os.PathLike) -> CutDataset:
     file_path(path, "cut dataset path", DatasetError)   # pathlib's own TypeError names neither argument nor type
     source = str(path)
     bounded_input(path, MAX_DATASET_BYTES, "cut dataset", DatasetError)
+    _refuse_json(Path(path), source)
     with _garbage_collector_paused():
         header, fields, lines = _read_csv(Path(path), source)
     columns = validate_columns(dict(zip(header, fields)), source, np.array(lines))
     return CutDataset._of_validated(columns, source)
+
+
+def _refuse_json(path: Path, source: str) -> None:
+    """A JSON file (a plan, a bundle's manifest) given for a dataset is named as such: read as CSV, its first row
+    was told it has more fields than a header of one ('{')."""
+    try:
+        with open(path, "rb") as file:
+            start = file.read(256).lstrip(b"\xef\xbb\xbf \t\r\n")
+    except OSError:   # the reader names what is wrong with the file
+        return
+    if start[:1] in (b"{", b"["):
+        kind = "a plan (contract 2)" if b'"version"' in start or b'"cuts"' in start else "JSON"
+        raise DatasetError(f"{source} looks like {kind}, not a cut dataset: it starts with {start[:1].decode()!r}; a "
+                           "cut dataset is CSV (contract 1), its first line the column names")
 
 
 def save_dataset(dataset: CutDataset, path: str | os.PathLike) -> Path:

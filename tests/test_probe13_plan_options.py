@@ -46,3 +46,18 @@ def test_import_recording_refuses_a_scan_setting_without_a_scan(option, value, t
     assert line == (f"carve import-recording: {option} {value} is given without --scan; it describes the scan, and "
                     "without one the outcomes come from the track")
     assert not out.exists()
+
+
+@pytest.mark.parametrize("command", [["train", "--data", "{path}", "--out", "{out}"], ["dataset", "{path}"],
+                                     ["workshop", "--session", "robot", "--cuts", "2", "--human", "{path}", "--out",
+                                      "{out}"]])
+def test_a_plan_given_as_a_dataset_is_named_as_a_plan(command, tmp_path, capsys):
+    # train_data_plan, ws_human_is_plan: 'row 1 has 2 fields but the header has 1'
+    import json
+
+    path, out = tmp_path / "plan.json", tmp_path / "out.csv"
+    path.write_text(json.dumps({"version": 1, "cuts": [], "board": {}}))
+    argv = [a.format(path=path, out=tmp_path / "b" if command[0] == "train" else out) for a in command]
+    line = refusal(argv, capsys)
+    assert line.endswith(f"{path} looks like a plan (contract 2), not a cut dataset: it starts with '{{'; a cut "
+                         "dataset is CSV (contract 1), its first line the column names")
