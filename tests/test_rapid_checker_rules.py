@@ -305,3 +305,14 @@ def test_given_the_plan_a_target_moved_or_turned_off_its_frame_is_refused(old, n
     report = report_on(text, tmp_path, PLAN)
     plan_issues = [i.message for i in report.issues if i.check == "plan"]
     assert len(plan_issues) == 1 and message in plan_issues[0], report.issues
+
+
+def test_given_the_plan_a_board_line_of_another_thickness_is_refused(tmp_path):
+    """Probe 13 chk_hdr_vs_plan: with --plan, a header naming a 400 mm board beside the plan's 40 mm passed."""
+    board = MODULE.split("\n")[4]
+    other = board.replace("40 mm thick", "400 mm thick").replace("lower than z -38 mm", "lower than z -398 mm")
+    report = report_on(edited(board, other), tmp_path, PLAN)
+    assert not report.is_success()
+    assert [issue.message for issue in report.issues if issue.check == "floor"] == [
+        "the program's Board line says its board is 400 mm thick, but the plan's board is 40 mm thick: the program "
+        "was written for another board, or the plan given is not its plan"]

@@ -198,7 +198,7 @@ def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_S
     board_lines = board_line_problem(texts[0], paths[0].name) if texts else None
     if board_lines:
         issues.append(RapidIssue("structure", board_lines))
-    two_thicknesses = thickness_conflict(board_thickness_mm, plan)
+    two_thicknesses = thickness_conflict(board_thickness_mm, plan, texts[0] if texts and not board_lines else "")
     if two_thicknesses:
         issues.append(RapidIssue("floor", two_thicknesses))
     floor = None if board_lines or two_thicknesses else board_floor(board_thickness_mm, plan, texts[0])

@@ -148,11 +148,19 @@ THICKNESS_TOLERANCE_MM = 1e-6
 """How far a given board thickness may differ from the plan's and still be the same: both are read as given."""
 
 
-def thickness_conflict(given_mm, plan) -> str | None:
-    """Why the caller's thickness and the plan's board leave the floor ambiguous (they differ), or None."""
-    if given_mm is None or plan is None or "thickness_mm" not in plan.board:
+def thickness_conflict(given_mm, plan, main_text: str = "") -> str | None:
+    """Why the caller's thickness, the plan's board and the program's Board line leave the floor ambiguous (two
+    of them differ), or None."""
+    if plan is None or "thickness_mm" not in plan.board:
         return None
     planned_mm = float(plan.board["thickness_mm"])
+    named = board_thickness_comment(main_text) if main_text else None
+    if given_mm is None and named is not None and abs(named - planned_mm) > THICKNESS_TOLERANCE_MM:
+        return (f"the program's Board line says its board is {named:g} mm thick, but the plan's board is "
+                f"{planned_mm:g} mm thick: the program was written for another board, or the plan given is not "
+                "its plan")
+    if given_mm is None:
+        return None
     if abs(float(given_mm) - planned_mm) <= THICKNESS_TOLERANCE_MM:
         return None
     return (f"the board's thickness is given as {float(given_mm):g} mm (--board-thickness-mm), but the plan's board is "
