@@ -145,6 +145,7 @@ LOWEST_CLAIM = re.compile(r"^ *! Board: [^\n]*no target is lower than z -([0-9]+
 
 
 THICKNESS_TOLERANCE_MM = 1e-6
+BOARD_LINE_ROUNDING_MM = 0.0005 + 1e-9
 """How far a given board thickness may differ from the plan's and still be the same: both are read as given."""
 
 
@@ -155,7 +156,8 @@ def thickness_conflict(given_mm, plan, main_text: str = "") -> str | None:
         return None
     planned_mm = float(plan.board["thickness_mm"])
     named = board_thickness_comment(main_text) if main_text else None
-    if given_mm is None and named is not None and abs(named - planned_mm) > THICKNESS_TOLERANCE_MM:
+    # The line gives the thickness to 3 decimals (render._board_comment): half the last of them is the same board.
+    if given_mm is None and named is not None and abs(named - planned_mm) > BOARD_LINE_ROUNDING_MM:
         return (f"the program's Board line says its board is {named:g} mm thick, but the plan's board is "
                 f"{planned_mm:g} mm thick: the program was written for another board, or the plan given is not "
                 "its plan")
