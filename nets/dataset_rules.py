@@ -24,6 +24,7 @@ import numpy as np
 from nets.dataset_cells import (PRINTABLE_TEXT, Where, plain_decimal_text, printable_cells, refuse_first,
                                 spelling_twins)
 from nets.dataset_extras import GROOVE_WIDTH_PER_TOOL_WIDTH, check_extras
+from nets.dataset_units import check_units
 from nets.errors import DatasetError
 from nets.frame_limits import FEED_RANGE, MAX_FEED_MM_S, MIN_FEED_MM_S
 from robot_model.gouge import MAX_WIDTH_MM
@@ -183,6 +184,7 @@ def validate_columns(columns: Mapping[str, object], source: str,
                      if name not in CONTRACT_COLUMNS)
     first = _check_cuts(converted, where)
     _check_frames(converted, where)
+    check_units(converted, where.source)
     check_extras(converted, first, where)
     return {name: _read_only(column) for name, column in converted.items()}
 

@@ -1,5 +1,7 @@
 """Probe 13's silent accepts and the traceback of carve plan's options and plan_target's arguments (issue 14)."""
 
+import re
+
 import pytest
 
 from cli_refusal import refusal
@@ -61,3 +63,24 @@ def test_a_plan_given_as_a_dataset_is_named_as_a_plan(command, tmp_path, capsys)
     line = refusal(argv, capsys)
     assert line.endswith(f"{path} looks like a plan (contract 2), not a cut dataset: it starts with '{{'; a cut "
                          "dataset is CSV (contract 1), its first line the column names")
+
+
+@pytest.mark.parametrize("column, scale, text", [
+    ("tool_angle_deg", 3.141592653589793 / 180.0, "are they radians? give degrees"),
+    ("target_depth_mm", 0.001, "are they metres? give millimetres"),
+    ("force_n", 0.001, "is force_n in kN? give newtons")])
+def test_a_dataset_in_another_unit_is_refused_naming_it(column, scale, text, tmp_path):
+    # ds_angle_rad, ds_depth_m, ds_force_kn: accepted, each value inside its column's range
+    from nets.dataset import CutDataset, load_dataset, save_dataset
+    from nets.errors import DatasetError
+    from nets.workshop import Workshop, record_session
+
+    data = record_session("robot-only", Workshop(seed=3), n_cuts=6, frames_per_cut=6, seed=3)
+    path = save_dataset(data, tmp_path / "cuts.csv")
+    assert len(load_dataset(path)) == len(data)
+    columns = {name: data[name] for name in data.column_names}
+    columns[column] = columns[column] * scale
+    if column == "target_depth_mm":   # the carved depths follow the command into metres
+        columns["depth_mm"] = columns["depth_mm"] * scale
+    with pytest.raises(DatasetError, match=re.escape(text)):
+        CutDataset(columns)

@@ -31,6 +31,7 @@ right and are not:
 
 import numpy as np
 
+from nets.dataset_units import CUTTING_DEPTH_MM, MIN_CUTTING_FORCE_N
 from nets.errors import RecordingError
 from nets.recordings.clock import ClockAlignment
 from nets.recordings.force_log import ForceLog
@@ -40,8 +41,6 @@ MIN_WINDOW_SAMPLES = 2
 AIR_MM = 2.0
 MAX_IN_AIR_N = 10.0
 LOW_PERCENT = 5.0
-CUTTING_DEPTH_MM = 1.0
-MIN_CUTTING_FORCE_N = 1.0
 
 
 def check_live(log: ForceLog) -> None:

@@ -1,0 +1,43 @@
+"""A whole cut dataset whose numbers read as another unit: tool angles in radians, depths in metres,
+forces in kN.
+
+Each column's own range (``nets.dataset_rules``) lets such a file through, as its values are small: a
+tool angle of 0.5 is inside [0, 90] deg, a depth of 0.002 is a depth. Taken together they are no carving.
+A gouge's shaft stands 15 to 60 deg off the board (paper, Table 1; docs/workshop.md), so a file whose
+every tool angle is at most pi/2 (1.571, 90 deg in radians) holds radians. A cut of 10 um is below what
+any scan resolves (0.2 mm, robot_model.tolerances), so a file whose every commanded depth is under
+0.01 holds metres. And a frame cutting ``CUTTING_DEPTH_MM`` deep or more takes at least
+``MIN_CUTTING_FORCE_N`` (the lightest 1 mm cut, a 3 mm veiner in balsa, takes about 4 N by the
+workshop's force law), so forces under it on every such frame are kN; ``nets.recordings.force_checks``
+holds a force log to the same rule.
+"""
+
+import math
+
+import numpy as np
+
+from nets.errors import DatasetError
+
+CUTTING_DEPTH_MM = 1.0
+MIN_CUTTING_FORCE_N = 1.0
+RADIANS_AT_MOST = math.pi / 2
+METRES_BELOW = 0.01
+
+
+def check_units(columns: dict, source: str) -> None:
+    """Refuse a dataset whose tool angles, depths or forces all read as another unit, naming it."""
+    angle = columns["tool_angle_deg"]
+    if np.nanmax(angle) <= RADIANS_AT_MOST and np.nanmax(angle) > 0:
+        raise DatasetError(f"every tool_angle_deg of {source} is at most {np.nanmax(angle):.4g}; a gouge cut stands "
+                           f"15 to 60 deg off the board, and {RADIANS_AT_MOST:.4g} is 90 deg in radians: are they "
+                           "radians? give degrees")
+    command = columns["target_depth_mm"]
+    if np.nanmax(command) < METRES_BELOW and np.nanmax(command) > 0:
+        raise DatasetError(f"every target_depth_mm of {source} is under {METRES_BELOW:g} (at most "
+                           f"{np.nanmax(command):.4g}); a cut of 10 um carves nothing a scan resolves: are they "
+                           "metres? give millimetres")
+    cutting = columns["depth_mm"] >= CUTTING_DEPTH_MM
+    if cutting.any() and np.nanmax(columns["force_n"][cutting]) < MIN_CUTTING_FORCE_N:
+        raise DatasetError(f"force_n of {source} is at most {np.nanmax(columns['force_n'][cutting]):.4g} N on the "
+                           f"{int(cutting.sum())} frames carved {CUTTING_DEPTH_MM:g} mm deep or more; such a cut takes "
+                           f"at least {MIN_CUTTING_FORCE_N:g} N: is force_n in kN? give newtons")
