@@ -21,7 +21,9 @@ LIMIT_BYTES = 64 * 1024
 BOARD = {"length_mm": 120, "width_mm": 60}
 SMALL_PLANS = [{"pattern": name, "pixel_mm": 2.0, "planner": "boolean", "board": BOARD}
                for name in ("flutes", "scallops", "rosette", "waves")]
-SLOW = {"pattern": "waves", "pixel_mm": 1.0, "planner": "learned"}   # far past the 8 s limit below
+# Ten times the default board's area: far past the 30 s job limit below on any machine (the default board's
+# waves at 1 mm came to plan inside it once the planner got faster, 2026-12-25).
+SLOW = {"pattern": "waves", "pixel_mm": 1.0, "planner": "learned", "board": {"length_mm": 1000, "width_mm": 600}}
 DOCUMENTED = {200, 202, 404, 409, 413, 422, 503, 504}
 
 
