@@ -11,3 +11,25 @@ def refusal(argv, capsys, quiet: bool = True) -> str:
     if quiet:
         assert captured.out == "", captured.out
     return captured.err.strip()
+
+
+def with_options(arguments, change) -> list:
+    """``arguments`` with each option of ``change`` put in place of its earlier value: ``carve`` refuses an
+    option given twice, so a test that varies one option of a base command line replaces it.
+
+    >>> with_options(["in.csv", "--force", "f.csv", "--board-origin-mm", "1", "-2", "3", "--grain-deg=0"],
+    ...              ["--board-origin-mm", "4", "5", "6", "--grain-deg", "90"])
+    ['in.csv', '--force', 'f.csv', '--board-origin-mm', '4', '5', '6', '--grain-deg', '90']
+    """
+    arguments, change = [str(a) for a in arguments], [str(a) for a in change]
+    options = {word.split("=")[0] for word in change if word.startswith("--")}
+    kept, skipping = [], False
+    for word in arguments:
+        if word.startswith("--"):
+            skipping = word.split("=")[0] in options and "=" not in word
+            if word.split("=")[0] in options:
+                continue
+        elif skipping:
+            continue
+        kept.append(word)
+    return kept + change

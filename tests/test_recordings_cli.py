@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cli_refusal import with_options
 from nets.dataset import load_dataset
 from nets.recordings.mocap import read_mocap
 from nets.recordings.sample_recording import write_sample_recording
@@ -98,8 +99,8 @@ def test_without_a_scan_the_outcomes_come_from_the_track(tmp_path):
      "own\n"),
 ])
 def test_bad_input_is_refused_in_one_line_and_writes_nothing(tmp_path, change, message):
-    done = carve("import-recording", *sample_arguments(scan=False), *change, "--out", tmp_path / "rows.csv",
-                 cwd=tmp_path)
+    done = carve("import-recording", *with_options(sample_arguments(scan=False), change), "--out",
+                 tmp_path / "rows.csv", cwd=tmp_path)
     assert done.returncode != 0 and done.stdout == ""
     assert len(done.stderr.strip().splitlines()) == 1 and message in done.stderr
     assert not (tmp_path / "rows.csv").exists()

@@ -24,11 +24,41 @@ EXIT_STDOUT_CLOSED = 141
 """128 + SIGPIPE (13): the status a shell gives a Unix tool ended by writing to a pipe no one reads."""
 
 
+class _GivenOnce:
+    """An option given twice is refused: argparse would keep the last value without a word, and
+    ``--pixel-mm 2 ... --pixel-mm 20`` (a line edited by hand) would plan at a pixel nobody meant."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        if getattr(self, "given", False):
+            parser.error(f"{option_string} given twice: give it once")
+        self.given = True
+        super().__call__(parser, namespace, values, option_string)
+
+
 class OneLineParser(argparse.ArgumentParser):
-    """argparse, its refusals of a bad option in one line (contract 5), the usage left to ``--help``."""
+    """argparse, its refusals of a bad option in one line (contract 5), the usage left to ``--help``,
+    and every option that takes one value (or is a switch) given at most once."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        for key in (None, "store", "store_const", "store_true", "store_false"):
+            plain = self._registry_get("action", key)
+            self.register("action", key, type(f"Once{plain.__name__}", (_GivenOnce, plain), {}))
+
+    def parse_known_args(self, args=None, namespace=None):
+        _forget_given(self)   # a parser is parsed again in one process (tests, the demo's steps)
+        return super().parse_known_args(args, namespace)
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
+
+
+def _forget_given(parser: argparse.ArgumentParser) -> None:
+    for action in parser._actions:
+        action.given = False
+        if isinstance(action, argparse._SubParsersAction):
+            for subparser in action.choices.values():
+                _forget_given(subparser)
 
 
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
