@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from nets.dataset_cells import PRINTABLE_TEXT, Where, plain_decimal_text, printable_cells, refuse_first
+from nets.errors import DatasetError
 from nets.frame_limits import ARC_OVER_CHORD, GRAIN_CONSISTENCY_DEG, HELD_MM, S_BEHIND_CHORD_MM, grain_angle_deg
 from robot_model.gouge import MAX_WIDTH_MM, size_in_name
 
@@ -77,6 +78,7 @@ def check_extras(columns: dict[str, np.ndarray], first: np.ndarray, where: Where
             refuse_first(printable_cells(values), lambda row, name=name, values=values: (
                 f"{name} in row {row + 1}{where.of(row)} is {values[row]!r}; it must be {PRINTABLE_TEXT}"))
     _check_per_cut(columns, first, where, ("session",) + PER_CUT_EXTRAS)
+    _check_one_spelling(columns, where)
     _check_numbers(columns, first, where)
     _check_board_sizes(columns, first, where)
     _check_carved_length(columns, where)
@@ -100,6 +102,23 @@ def _check_per_cut(columns: dict[str, np.ndarray], first: np.ndarray, where: Whe
             f"{name} of cut {cut_id[row]!r} is {_shown(values[first[row]])} in row {first[row] + 1} but "
             f"{_shown(values[row])} in row {row + 1}{where.of(first[row], row)}; it describes the whole cut and "
             "must be the same on every row of a cut"))
+
+
+def _check_one_spelling(columns: dict[str, np.ndarray], where: Where) -> None:
+    """A species, tool or board is free text (a real recording may name any wood), but one name in two
+    cases ('lime' and 'Lime') would be counted as two woods in the summary and in any split by them."""
+    for name in ("species", "tool", "board"):
+        values = columns.get(name)
+        if values is None or values.dtype != object:
+            continue
+        names, rows = np.unique(values, return_index=True)   # a few names over many rows: fold only those
+        seen: dict[str, int] = {}
+        for text, row in sorted(zip(names, rows), key=lambda pair: pair[1]):
+            other = seen.setdefault(text.casefold(), row)
+            if other != row:
+                raise DatasetError(f"{name} in rows {other + 1} and {row + 1}{where.of(other, row)} is "
+                                   f"{values[other]!r} and {text!r}: one name in two cases, which would be "
+                                   "counted as two; write it one way")
 
 
 def _check_numbers(columns: dict[str, np.ndarray], first: np.ndarray, where: Where) -> None:

@@ -1,5 +1,5 @@
-"""A whole cut dataset whose numbers read as another unit: tool angles in radians, depths in metres,
-forces in kN.
+"""A whole cut dataset whose numbers read as another unit or convention: tool angles in radians, depths
+in metres, forces in kN, frames numbered from 1.
 
 Each column's own range (``nets.dataset_rules``) lets such a file through, as its values are small: a
 tool angle of 0.5 is inside [0, 90] deg, a depth of 0.002 is a depth. Taken together they are no carving.
@@ -9,7 +9,8 @@ any scan resolves (0.2 mm, robot_model.tolerances), so a file whose every comman
 0.01 holds metres. And a frame cutting ``CUTTING_DEPTH_MM`` deep or more takes at least
 ``MIN_CUTTING_FORCE_N`` (the lightest 1 mm cut, a 3 mm veiner in balsa, takes about 4 N by the
 workshop's force law), so forces under it on every such frame are kN; ``nets.recordings.force_checks``
-holds a force log to the same rule.
+holds a force log to the same rule. Contract 1 numbers a cut's frames from 0; one cut may have lost its
+first frame (a scan that missed it), but a file in which no cut has a frame 0 was numbered from 1.
 """
 
 import math
@@ -41,3 +42,9 @@ def check_units(columns: dict, source: str) -> None:
         raise DatasetError(f"force_n of {source} is at most {np.nanmax(columns['force_n'][cutting]):.4g} N on the "
                            f"{int(cutting.sum())} frames carved {CUTTING_DEPTH_MM:g} mm deep or more; such a cut takes "
                            f"at least {MIN_CUTTING_FORCE_N:g} N: is force_n in kN? give newtons")
+    frame = columns["frame"]
+    if frame.min() > 0:
+        row = int(np.argmin(frame))
+        raise DatasetError(f"no cut of {source} has a frame 0: the smallest frame is {int(frame[row])} (row {row + 1}, "
+                           f"cut {columns['cut_id'][row]!r}); contract 1 numbers the frames of a cut from 0: are they "
+                           "numbered from 1? number them from 0")
