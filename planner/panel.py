@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from tqdm import tqdm
 
+from planner.errors import PlannerError
 from planner.grooves import cut_groove, half_segment_mm
 from planner.guard import choose, nets_carving, with_predictions
 from planner.passes import FINISHING, PassSettings, schedule
@@ -23,10 +24,12 @@ from planner.reachability import RobotAwarePlanner, RobotCell, StrokePath
 from planner.strategies import (BOOLEAN_ANGLE_DEG, BOOLEAN_FEED_MM_S, STROKE_TIME_LIMIT_S, IdealGouge, LearnedPlanner,
                                 human_medians, shallowest_trusted_cut_mm)
 from planner.stroke import StrokeRequest
+from planner.stroke.problem import ToolBounds
 from planner.stroke.constraints import DEFAULT_CONSTRAINTS, ForceMargin
 from planner.stroke.costs import DEFAULT_COSTS
 from planner.stroke.designer import DESIGNER_TERMS, check_designer_terms
 from robot_model.gouge import DEFAULT_GOUGE
+from robot_model.workobject import board_over_base
 from targets.carving import Stroke, carve
 from targets.heightfield import Heightfield
 from targets.layout import LayoutSettings, lay_out_pass
@@ -103,6 +106,10 @@ def plan_panel(target: Heightfield, planner: str = "learned", bundle=None, setti
     better (:mod:`planner.guard`), unless ``settings.guard`` is off or designer labels are
     asked for (the geometric plans know nothing of them).
     """
+    if settings.robot is not None:   # before any stroke: each would fail its inverse kinematics at length
+        problem = board_over_base(settings.robot.workobject, target.board.length_mm, target.board.width_mm)
+        if problem:
+            raise PlannerError(problem)
     designer = any(isinstance(term, DESIGNER_TERMS) for term in settings.stroke_costs + settings.stroke_constraints)
     if planner != "learned" or not settings.guard or designer:
         return _plan_passes(target, planner, bundle, settings, gouge)
@@ -236,7 +243,8 @@ def _split_long(stroke, max_stroke_mm):
 
 def _request(target, stroke, part, layout, gouge, finishing: bool) -> StrokeRequest:
     surface = stroke.surface_mm[part]
-    wanted = np.maximum(stroke.depth_mm[part] - surface, 0.0)
+    wanted = _without_dives(stroke.x_mm[part], stroke.y_mm[part], surface,
+                            np.maximum(stroke.depth_mm[part] - surface, 0.0))
     limit = np.maximum(stroke.limit_depth_mm[part] - surface, 0.0)
     if finishing:
         # A finishing stroke tracks the target where it reaches it; one that only takes a layer
@@ -249,6 +257,20 @@ def _request(target, stroke, part, layout, gouge, finishing: bool) -> StrokeRequ
                          target_length_mm=part.size * spacing, target_depth_mm=wanted,
                          target_width_mm=gouge.width_at_depth(wanted), limit_depth_mm=limit,
                          step_mm=np.full(part.size, spacing), finishing=finishing)
+
+
+def _without_dives(x, y, surface, wanted):
+    """``wanted`` made no deeper than lets the edge go down between frames at the shallowest tool angle a planner
+    may choose: contract 2 refuses a steeper dive (``planner.plan_checks``: the gouge's heel ploughs in before its
+    edge). A target on coarse pixels steps down by more than that within one frame (the waves at 10 mm: 31 deg);
+    measured on the eight patterns' Boolean layouts, nothing changes at 0.5, 1 and 2 mm (steepest 19.6 deg), 2 frames
+    of the rosette at 4 mm (25 deg)."""
+    slope = math.tan(math.radians(ToolBounds().tool_angle_deg[0]))
+    chord = np.hypot(np.diff(x), np.diff(y))
+    edge = surface + wanted
+    for f in range(1, edge.size):
+        edge[f] = min(edge[f], edge[f - 1] + chord[f - 1] * slope)
+    return np.maximum(edge - surface, 0.0)
 
 
 def _short_note(name: str, length_mm: float, min_cut_mm: float) -> dict:

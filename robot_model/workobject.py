@@ -22,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from robot_model.errors import RobotModelError
+from robot_model.irb1600 import SHOULDER_M
 from robot_model.values import finite_number, name_sequence, number_vector, real_array
 
 MAX_ORIGIN_MM = 10000.0
@@ -94,6 +95,41 @@ class WorkObject:
         """Base-frame points, shape (N, 3) (or one point, (3,)) in m, as board-frame points of that shape in mm."""
         pose = self.pose()
         return (_points(points_m, "points_m", "m") - pose.translation) @ pose.rotation * 1000.0
+
+
+BASE_RADIUS_MM = SHOULDER_M[0] * 1000.0
+"""How far from joint 1's axis the robot itself stands below its shoulder (mm): joint 2 sits 150 mm out from
+the axis and 486.5 mm up (``robot_model.irb1600.SHOULDER_M``, from ROS-Industrial's ``abb_irb1600_support``),
+on a link turning about that axis over the base casting, so no board can lie within that radius below it."""
+SHOULDER_HEIGHT_MM = SHOULDER_M[2] * 1000.0
+
+
+def board_over_base(workobject: WorkObject, length_mm: float, width_mm: float) -> str | None:
+    """Why a board of ``length_mm`` by ``width_mm`` at ``workobject`` would stand inside the robot, or None.
+
+    A work object given in metres for millimetres (``(0.94, -0.15, 0.05)``) puts the board's corner at the
+    base: planned, its strokes take minutes of failing inverse kinematics, and carried out, the robot is
+    driven into its own base. The board's top below the shoulder and any of it nearer joint 1's axis than
+    ``BASE_RADIUS_MM`` is refused.
+
+    >>> board_over_base(WorkObject(), 300.0, 200.0) is None
+    True
+    >>> board_over_base(WorkObject((0.94, -0.15, 0.05)), 300.0, 200.0)[:60]
+    'the board (300 x 200 mm, its corner at origin_mm [0.94, -0.1'
+    """
+    if workobject.origin_mm[2] >= SHOULDER_HEIGHT_MM:
+        return None
+    axis = workobject.to_board_mm(np.zeros(3))   # joint 1's axis, at the base's origin, in the board frame
+    dx = max(0.0, -axis[0], axis[0] - length_mm)
+    dy = max(0.0, -axis[1], axis[1] - width_mm)
+    distance = float(np.hypot(dx, dy))
+    if distance >= BASE_RADIUS_MM:
+        return None
+    origin = ", ".join(f"{v:g}" for v in workobject.origin_mm)
+    metres = ("; are the origin's values metres? give them in mm" if max(map(abs, workobject.origin_mm)) < 10 else "")
+    return (f"the board ({length_mm:g} x {width_mm:g} mm, its corner at origin_mm [{origin}] in the robot's base frame) "
+            f"{'lies over' if distance == 0 else f'comes {distance:.0f} mm from'} joint 1's axis, inside the robot: below its shoulder ({SHOULDER_HEIGHT_MM:g} "
+            f"mm up) nothing can stand within {BASE_RADIUS_MM:g} mm of that axis{metres}")
 
 
 def _points(value, what: str, unit: str) -> np.ndarray:

@@ -28,6 +28,7 @@ from planner.rapid.syntax import PREDEFINED_ZONES, identifier, part_path
 from robot_model import BoardFrames, GougeTool, WorkObject, check_frames
 from robot_model.files import atomic_output, file_path
 from robot_model.values import of_type
+from robot_model.workobject import board_over_base
 
 DEFAULT_ROBOT = "irb1600-10-1.45"
 ISO_REDUCED_SPEED_MM_S = 250.0
@@ -253,6 +254,10 @@ def rapid_program(plan, name: str = "carve", robot=DEFAULT_ROBOT, tool: GougeToo
     of_type(settings, RapidSettings, "settings", PlannerError, "a planner.rapid.writer.RapidSettings")
     if not plan.cuts:
         raise PlannerError("the plan has no cuts; there is nothing to write as RAPID")
+    if "length_mm" in plan.board and "width_mm" in plan.board:
+        inside = board_over_base(workobject, float(plan.board["length_mm"]), float(plan.board["width_mm"]))
+        if inside:
+            raise PlannerError(inside)
     overload = load_problem(robot.name, tool.mass_kg, tool.cog_mm)
     if overload:   # carve check-rapid refuses the tooldata it would write
         raise PlannerError(f"tool: {overload}")
