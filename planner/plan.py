@@ -113,8 +113,13 @@ class Plan:
         path = file_path(path, "plan path", PlannerError)
         if not path.parent.is_dir():
             raise PlannerError(f"cannot write plan {path}: {missing_folder(path)}")
+        data = self.to_dict()
+        try:   # the rules every reader holds a plan to (contract 2), so no command writes one another refuses
+            Plan.from_dict(data)
+        except PlannerError as error:
+            raise PlannerError(f"plan {path} is not written: {error}") from None
         with atomic_output(path, encoding="utf-8") as file:
-            json.dump(self.to_dict(), file, indent=1, allow_nan=False)
+            json.dump(data, file, indent=1, allow_nan=False)
         return path
 
     @classmethod

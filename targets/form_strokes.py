@@ -204,8 +204,13 @@ class _Laying:
 
     def layout(self, lines, paths) -> FormLayout:
         strokes, notes = [], []
+        board = self.target.board
         for path in paths:
-            working = path.needed > 0.0
+            # A path recentred or carried on past a region at the board's edge may leave the board (by up to a
+            # pixel): a frame there cuts air, or the bench, and contract 2 refuses it.
+            x, y = path.xy[:, 0], path.xy[:, 1]
+            on_board = (x >= 0.0) & (x <= board.length_mm) & (y >= 0.0) & (y <= board.width_mm)
+            working = (path.needed > 0.0) & on_board
             for run in np.split(np.arange(working.size), np.flatnonzero(np.diff(working)) + 1):
                 if not working[run[0]]:
                     continue
