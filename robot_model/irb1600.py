@@ -265,11 +265,30 @@ class Robot:
         return pin.updateFramePlacement(self.model, self.data, self.flange_frame_id).copy()
 
     def flange_poses(self, q_rad) -> tuple:
-        """Flange rotations (K, 3, 3) and positions (K, 3) in m for joint angles ``q_rad``, shape (K, 6):
-        ``flange_pose`` for many at once, in numpy (``closed_form.flange_poses``)."""
+        """Flange rotations (K, 3, 3) and positions (K, 3) in m for joint angles ``q_rad``, shape (K, 6)
+        (or (6,), one vector): ``flange_pose`` for many at once, in numpy (``closed_form.flange_poses``).
+
+        RobotModelError for another shape, a value that is not a number, or an angle that is not finite,
+        naming its row and joint. The range is not checked here: the joint path checks evaluate angles
+        past it in order to report them.
+
+        >>> Robot.load("irb1600-10-1.45").flange_poses(np.zeros((2, 2, 6)))
+        Traceback (most recent call last):
+        ...
+        robot_model.errors.RobotModelError: q_rad has shape (2, 2, 6); it must have shape (K, 6), one row of 6 joint angles per pose (rad)
+        """
         from robot_model.closed_form import flange_poses   # closed_form reads this module's geometry
 
-        return flange_poses(self.variant.upper_arm_m, q_rad)
+        must = "shape (K, 6), one row of 6 joint angles per pose (rad)"
+        q = real_array(q_rad, "q_rad", RobotModelError, f"an array of {must}")
+        if q.ndim not in (1, 2) or q.shape[-1] != len(JOINT_NAMES):
+            raise RobotModelError(f"q_rad has shape {q.shape}; it must have {must}")
+        finite = np.isfinite(q)
+        if not finite.all():
+            row, joint = np.argwhere(~np.atleast_2d(finite))[0]
+            raise RobotModelError(f"q_rad row {row} {JOINT_NAMES[joint]} is {np.atleast_2d(q)[row, joint]}; "
+                                  "it must be a finite angle (rad)")
+        return flange_poses(self.variant.upper_arm_m, q)
 
     def flange_pose_and_jacobian(self, q_rad) -> tuple:
         """The flange pose (as ``flange_pose``) and its Jacobian, shape (6, 6), in one pass.
