@@ -14,6 +14,7 @@ from planner.errors import PlannerError
 from planner.grooves import cut_groove, half_segment_mm
 from planner.plan import Plan
 from robot_model.gouge import Gouge
+from robot_model.values import of_type
 from targets.carving import carve
 from targets.heightfield import Heightfield
 
@@ -61,7 +62,18 @@ def believed_surface(plan: Plan, target: Heightfield) -> Heightfield | None:
 
 def check_same_board(plan: Plan, target: Heightfield) -> None:
     """Refuse a plan made for another board than ``target``'s: its size, thickness, grain direction and
-    species (the wood seed may differ: ``carve evaluate --wood-seed`` judges a plan on another wood)."""
+    species (the wood seed may differ: ``carve evaluate --wood-seed`` judges a plan on another wood).
+
+    A ``plan`` that is not a :class:`Plan` (its JSON read as a dict) or a ``target`` that is not a
+    :class:`Heightfield` (a target spec or a bare depth array) is refused by its type, before any attribute
+    of it is read.
+    """
+    if not isinstance(plan, Plan):
+        from planner.motion.arguments import plan_argument   # planner.motion loads toppra: only on this refusal
+
+        plan_argument(plan)
+    of_type(target, Heightfield, "target", PlannerError, "a targets.heightfield.Heightfield: "
+            "targets.io.load_target(spec, pixel_mm=...) reads or builds one")
     board = target.board
     for key, value in (("length_mm", board.length_mm), ("width_mm", board.width_mm),
                        ("thickness_mm", board.thickness_mm), ("grain_direction_deg", board.grain_direction_deg)):
