@@ -1,4 +1,4 @@
-"""Contract 1, the cut dataset: the dataset object, its CSV files, and splits by cut.
+"""Contract 1, the cut dataset: the dataset object, its CSV files, and splits by cut (:mod:`nets.dataset_folds`).
 
 A cut dataset is a table with one row per target frame of a cut (one gouge stroke). Every
 column of contract 1 (``DESIGN.md``) is required and checked against the rules of
@@ -12,7 +12,6 @@ from __future__ import annotations
 import contextlib
 import csv
 import gc
-import numbers
 import os
 from collections.abc import Iterable, Mapping
 from functools import cached_property
@@ -23,6 +22,7 @@ import numpy as np
 from nets.dataset_rules import (COLUMN_RULES, CONTRACT_COLUMNS, INPUT_COLUMNS, LABEL_COLUMNS,
                                 OUTCOME_COLUMNS, PER_CUT_COLUMNS, TEXT_COLUMNS, ColumnRule,
                                 first_appearance, validate_columns, validate_label)
+from nets.dataset_folds import check_folds, grouped_kfold
 from nets.dataset_header import check_header
 from nets.dataset_summary import DatasetSummary
 from nets.csv_errors import refused_as
@@ -323,49 +323,6 @@ def cut_groups(dataset: CutDataset) -> np.ndarray:
     >>> cross_validate(model, X, y, groups=cut_groups(ds), cv=GroupKFold(5))  # doctest: +SKIP
     """
     return dataset.cut_index
-
-
-def grouped_kfold(dataset: CutDataset, n_folds: int = 5,
-                  seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:
-    """K-fold (train_rows, test_rows) index pairs in which every cut lies in one fold only.
-
-    Frames of one cut are strongly correlated, so a split that put some of them in training
-    and others in the test fold would overstate how well a model predicts a new cut.
-
-    Parameters
-    ----------
-    dataset : CutDataset
-    n_folds : int
-        At least 2 and at most ``dataset.n_cuts``.
-    seed : int
-        Seeds the shuffle of cuts among folds.
-
-    Returns
-    -------
-    list of (ndarray, ndarray)
-        ``n_folds`` pairs of int64 row indices; each row is in exactly one test fold.
-    """
-    check_folds(dataset, n_folds)
-    from sklearn.model_selection import GroupKFold  # imported here: it takes a second to load
-
-    splitter = GroupKFold(n_splits=int(n_folds), shuffle=True, random_state=seed)
-    return list(splitter.split(np.zeros((len(dataset), 1)), groups=dataset.cut_index))
-
-
-def check_folds(dataset: CutDataset, n_folds: int) -> None:
-    """Refuse ``n_folds`` unless it is an integer from 2 to ``dataset.n_cuts``: a caller that makes
-    folders or trains before splitting checks this first.
-
-    Raises
-    ------
-    DatasetError
-    """
-    if isinstance(n_folds, bool) or not isinstance(n_folds, numbers.Integral) or n_folds < 2:
-        raise DatasetError(f"n_folds is {n_folds!r}; it must be an integer >= 2, for a "
-                           "training and a test fold")
-    if n_folds > dataset.n_cuts:
-        raise DatasetError(f"n_folds is {n_folds} but {dataset.source} has only {dataset.n_cuts} "
-                           "cuts; every test fold needs at least one whole cut")
 
 
 def _read_csv(path: Path, source: str) -> tuple[list[str], list[tuple[str, ...]], list[int]]:

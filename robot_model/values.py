@@ -70,6 +70,26 @@ def whole_number(value, what: str, error, must: str) -> int:
     return int(value)
 
 
+MAX_SEED = 2**32 - 1
+"""Largest seed taken (numpy's generators and scikit-learn's ``random_state`` take 32-bit seeds)."""
+
+
+def seed_number(value, what: str, error) -> int:
+    """``value`` as a seed, a whole number in [0, :data:`MAX_SEED`]; ``error`` naming ``what`` otherwise (a
+    float, which ``int`` would truncate, a str, a negative number numpy would refuse from deep inside).
+
+    >>> seed_number(-1, "seed", ValueError)
+    Traceback (most recent call last):
+    ...
+    ValueError: seed is -1; it must be a whole number in [0, 4294967295]
+    """
+    must = f"a whole number in [0, {MAX_SEED}]"
+    seed = whole_number(value, what, error, must)
+    if not 0 <= seed <= MAX_SEED:
+        raise error(f"{what} is {seed}; it must be {must}")
+    return seed
+
+
 def boolean(value, what: str, error) -> bool:
     """``value`` as a bool; ``error`` naming ``what``, the type and the value for anything but a Python or numpy
     bool. A str is truthy whatever it says (``'false'``, ``'no'``), and 0 or 1 stands for a count as often as a

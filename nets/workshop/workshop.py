@@ -10,32 +10,26 @@ from nets.workshop.commands import FrameCommands
 from nets.workshop.physics import CuttingModel, FrameOutcomes, simulate_cuts
 from nets.workshop.species import Species, species_by_name
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
-from robot_model.values import finite_number, of_type, whole_number
+from robot_model.values import MAX_SEED, finite_number, of_type, seed_number, whole_number
 
 if TYPE_CHECKING:
     from nets.workshop.woods import Wood
 
 _CARVE_STREAM = 0xCA2FE
-MAX_SEED = 2**32 - 1
-"""Largest workshop seed, as ``carve workshop --seed`` takes (numpy's seeds are 32-bit)."""
 MAX_GRAIN_DEG = 360.0
 """|grain_direction_deg| of a board carved: one turn either way, as a ``targets.board.Board`` holds its grain."""
 
 
 def check_seed(value, what: str) -> int:
-    """``value`` as a seed, a whole number in [0, :data:`MAX_SEED`]; NetsError naming ``what`` otherwise (a
-    float, which ``int`` would truncate, a str, NaN).
+    """``value`` as a seed, a whole number in [0, :data:`MAX_SEED`] (``carve workshop --seed`` takes the
+    same); NetsError naming ``what`` otherwise (a float, which ``int`` would truncate, a str, NaN).
 
     >>> check_seed(1.7, "workshop seed")
     Traceback (most recent call last):
     ...
     nets.errors.NetsError: workshop seed is 1.7, a float; it must be a whole number in [0, 4294967295]
     """
-    must = f"a whole number in [0, {MAX_SEED}]"
-    seed = whole_number(value, what, NetsError, must)
-    if not 0 <= seed <= MAX_SEED:
-        raise NetsError(f"{what} is {seed}; it must be {must}")
-    return seed
+    return seed_number(value, what, NetsError)
 
 
 class Workshop:
