@@ -28,6 +28,7 @@ from nets.features import DESIGNER, column_unit
 from nets.numpy_mlp import NUMPY_ACTIVATIONS, numpy_forward
 from robot_model.files import MiB, atomic_output, bounded_input, file_sha256, missing_folder
 from robot_model.json_input import load_json
+from robot_model.values import real_array
 
 BUNDLE_FORMAT = "adaptive-carving/model-bundle"
 BUNDLE_VERSION = 1
@@ -79,8 +80,32 @@ class TrainedNet:
                    tuple(features.outputs), tuple(features.units(features.outputs)), first.activation,
                    first.network_.layer_sizes, features.rows_text, members)
 
+    def checked_inputs(self, X) -> np.ndarray:
+        """``X`` as a float array of shape (n, n_inputs), one column per name in ``inputs``, in that order.
+
+        NetsError naming the columns wanted for another shape or values that are not numbers (numpy's own
+        broadcasting or conversion error said neither), and the row and column of a value that is not
+        finite, which would come out as a NaN prediction without a word.
+        """
+        must = (f"an array of shape (n, {len(self.inputs)}) for the {self.name} net, one column each for "
+                + ", ".join(f"{name} ({unit})" for name, unit in zip(self.inputs, self.input_units)))
+        if type(X) is np.ndarray and X.dtype == np.float64:   # the planner's own calls: kept fast
+            array = X
+        else:
+            array = real_array(X, "X", NetsError, must)
+        if array.ndim != 2 or array.shape[1] != len(self.inputs):
+            raise NetsError(f"X has shape {array.shape}; it must be {must}")
+        finite = np.isfinite(array)
+        if not finite.all():
+            row, column = np.argwhere(~finite)[0]
+            raise NetsError(f"X row {row} column {self.inputs[column]} ({self.input_units[column]}) is "
+                            f"{array[row, column]}; the {self.name} net takes only finite inputs")
+        return array
+
     def predict_members(self, X: np.ndarray) -> np.ndarray:
-        """Each member's outputs (logits for a classifier), shape (n_members, n, n_outputs)."""
+        """Each member's outputs (logits for a classifier), shape (n_members, n, n_outputs), for inputs ``X``
+        of shape (n, n_inputs) (:meth:`checked_inputs`)."""
+        X = self.checked_inputs(X)
         return np.stack([numpy_forward(w, self.activation, X) for w in self.members])
 
     def predict(self, X: np.ndarray) -> np.ndarray:
