@@ -62,6 +62,13 @@ real: the workshop's deepest, in the runs above, is 8.2 radii (a 3 mm gouge driv
 torn out below). 20 leaves room beyond that, and still refuses a depth in another unit (a 20 mm
 gouge's 200 mm is a board's full thickness several times over)."""
 
+COMMAND_PAST_RADIUS_MM = 12.0
+"""How much deeper than its tool's radius a cut's ``target_depth_mm`` may be (mm). A plan commands at most the
+radius (contract 2: past it the whole edge is buried and the shank ploughs); the workshop's robot-only session
+drives stall cuts past it, to at most 6 mm whatever the gouge (nets.workshop.sessions.WideRange; 4 radii of a
+3 mm gouge, 12 of the narrowest accepted, 1 mm). 12 mm past the radius is twice that, and still refuses a
+command no session or plan makes (50 mm on a 20 mm gouge: deeper than a plan's default board, 40 mm thick)."""
+
 
 def check_extras(columns: dict[str, np.ndarray], first: np.ndarray, where: Where) -> None:
     """The rules of the extra columns this module names, against the converted columns of a dataset;
@@ -305,6 +312,12 @@ def _check_outcomes_against_tool(columns: dict[str, np.ndarray], where: Where) -
             f"carves: it must be <= {bound[row]:g} mm, {per:g} times the tool's {measure} "
             f"({(width_of if measure == 'width' else radius_of)[row]:g} mm), which tear-out and a buried edge "
             "stay within"))
+    command = columns["target_depth_mm"]
+    refuse_first(command <= radius_of + COMMAND_PAST_RADIUS_MM, lambda row: (
+        f"target_depth_mm in row {row + 1}{where.of(row)} is {float(command[row])!r}, deeper than tool "
+        f"{tool[row]!r} is driven: it must be <= {radius_of[row] + COMMAND_PAST_RADIUS_MM:g} mm, the tool's radius "
+        f"({radius_of[row]:g} mm, the deepest a plan commands) and {COMMAND_PAST_RADIUS_MM:g} mm more, twice the "
+        "deepest stall cut a workshop session commands"))
 
 
 def _shown(value) -> str:
