@@ -55,6 +55,9 @@ def run(args):
     if suffix.lower() != ".csv":   # carve target picks its format by the suffix; a dataset has one format
         raise NetsError(f"--out {args.out} ends in {suffix or 'no suffix'}; a cut dataset is written as CSV "
                         "(contract 1): give a file ending in .csv")
+    repeated = [name for k, name in enumerate(args.designer_labels) if name in args.designer_labels[:k]]
+    if repeated:   # each label is one column, so a repeat would be dropped without a word
+        raise NetsError(f"--designer-labels names {repeated[0]!r} twice; each label is one column: give it once")
     if args.human and args.session != "robot":
         raise NetsError(f"--human is only used by the robot session, not by {args.session!r}")
     cuts = DEFAULT_CUTS[args.session] if args.cuts is None else args.cuts
