@@ -120,7 +120,7 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
     target : str, Path or Heightfield
         A target file, ``"pattern:NAME"``, or a heightfield.
     models : str or Path, optional
-        A model bundle folder; the shipped bundle by default (the Boolean planner needs none).
+        A model bundle folder; the shipped bundle by default (the Boolean planner uses none, and refuses one).
     planner : {"learned", "boolean", "constant"}
     pixel_mm, depth_mm, board
         As :func:`targets.io.load_target`. A heightfield carries its own grid, depths and board: with one,
@@ -163,6 +163,9 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
     if solver != "ipopt" and planner != "learned":
         raise PlannerError(f"solver {solver!r} is the learned planner's stroke solver; the {planner} planner solves no "
                            "stroke NLP: leave solver out")
+    if models is not None and planner == "boolean":
+        raise PlannerError(f"models is {shown_value(models)}, the model bundle of the learned and constant planners; "
+                           "the boolean planner uses no bundle: leave models out")
     avoid_labels, want_labels = (name_sequence(labels, what, PlannerError, "label names", ("rough_surface",))
                                  for labels, what in ((avoid_labels, "avoid_labels"), (want_labels, "want_labels")))
     designer_constraints, designer_costs = designer_label_terms(avoid_labels, want_labels, label_margin, label_weight)

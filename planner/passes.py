@@ -24,6 +24,7 @@ import numpy as np
 
 from planner.errors import PlannerError
 from robot_model.gouge import MIN_WIDTH_MM, Gouge
+from robot_model.tolerances import TOLERANCES
 from targets.heightfield import Heightfield
 from targets.layout import LayoutSettings
 
@@ -33,6 +34,11 @@ MIN_CUT_FLOOR_MM = MIN_WIDTH_MM
 (``robot_model.gouge.MIN_WIDTH_MM``, 1 mm). A gouge's edge leaves the wood as it enters on a cut
 shorter than the edge is wide, which takes a nick, not a chip, whatever the gouge; so a shorter
 minimum is a length in metres (0.015 for 15 mm) or a slip, not a setting."""
+MIN_FINISH_ALLOWANCE_MM = TOLERANCES.removal_depth_mm
+"""The least ``finish_allowance_mm`` accepted (mm), whichever the planner: the depth a cut must reach to
+remove material a scan resolves (``TOLERANCES.removal_depth_mm``, 0.2 mm; the workshop labels a shallower
+cut ``material_removal`` 0). Thinner stock leaves the finishing pass no chip to take, and hides none of a
+roughing layer's error; a smaller value is an allowance in metres (0.0008 for 0.8 mm), not a setting."""
 
 
 @dataclass(frozen=True)
@@ -42,8 +48,9 @@ class PassSettings:
     Attributes
     ----------
     finish_allowance_mm : float
-        Stock the roughing passes leave above the target for the finishing pass (mm); raised
-        to ``trusted_margin_mm`` over the shallowest cut the nets trust when that is more.
+        Stock the roughing passes leave above the target for the finishing pass (mm); at least
+        ``MIN_FINISH_ALLOWANCE_MM`` (0.2 mm), and raised to ``trusted_margin_mm`` over the
+        shallowest cut the nets trust when that is more.
     trusted_margin_mm : float
         How far over the shallowest trusted cut the allowance is kept at least (mm).
     finish_scallop_mm : float
@@ -67,6 +74,10 @@ class PassSettings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise PlannerError(f"pass setting {name} is {value!r}; it must be a finite number > 0 mm")
+        if self.finish_allowance_mm < MIN_FINISH_ALLOWANCE_MM:
+            raise PlannerError(f"pass setting finish_allowance_mm is {self.finish_allowance_mm!r} mm; it must be >= "
+                               f"{MIN_FINISH_ALLOWANCE_MM:g} mm, the depth a cut must reach to remove material a scan "
+                               "resolves: thinner stock leaves the finishing pass no chip (an allowance in metres?)")
         if self.min_cut_mm < MIN_CUT_FLOOR_MM:
             raise PlannerError(f"pass setting min_cut_mm is {self.min_cut_mm!r} mm; it must be >= "
                                f"{MIN_CUT_FLOOR_MM:g} mm, as long as the narrowest carving gouge is wide: no gouge takes "

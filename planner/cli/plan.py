@@ -6,7 +6,7 @@ from planner.api import check_carves, check_has_region, with_wood_seed
 from planner.cli.robot_options import add_robot_options, robot_cell
 from planner.cli.wood_options import add_wood_seed_option
 from planner.panel import PLANNERS, PanelSettings, plan_panel
-from planner.passes import PassSettings
+from planner.passes import MIN_FINISH_ALLOWANCE_MM, PassSettings
 from planner.strategies import STROKE_TIME_LIMIT_S
 from planner.stroke.problem import SOLVERS
 from targets.io import load_target
@@ -43,8 +43,9 @@ def add_parser(commands):
     defaults = PassSettings()
     parser.add_argument("--finish-allowance-mm", type=ranges.FINISH_ALLOWANCE_MM, default=defaults.finish_allowance_mm, metavar="MM",
                         help="stock the roughing passes leave for the finishing pass (default "
-                             f"{defaults.finish_allowance_mm:g} mm; at least {defaults.trusted_margin_mm:g} mm over "
-                             "the shallowest cut the nets were trained on)")
+                             f"{defaults.finish_allowance_mm:g} mm; at least {MIN_FINISH_ALLOWANCE_MM:g} mm, and "
+                             f"raised to {defaults.trusted_margin_mm:g} mm over the shallowest cut the nets were "
+                             "trained on where that is more)")
     parser.add_argument("--finish-scallop-mm", type=ranges.FINISH_SCALLOP_MM, default=defaults.finish_scallop_mm, metavar="MM",
                         help="ridge height the finishing strokes may leave between them; sets their stepover "
                              f"(default {defaults.finish_scallop_mm:g} mm)")
@@ -73,7 +74,16 @@ def run(args):
     from nets.default_bundle import DEFAULT_BUNDLE_DIR
 
     from planner.errors import PlannerError
+    from planner.plan import plan_path
 
+    plan_path(args.out, "--out")
+    if args.models is not None and args.planner == "boolean":
+        raise PlannerError(f"--models {args.models} is the model bundle of the learned and constant planners; "
+                           "--planner boolean uses no bundle: leave --models out")
+    if args.finish_allowance_mm < MIN_FINISH_ALLOWANCE_MM:   # before the target and the bundle are read
+        raise PlannerError(f"--finish-allowance-mm {args.finish_allowance_mm:g} is under {MIN_FINISH_ALLOWANCE_MM:g} "
+                           "mm, the depth a cut must reach to remove material a scan resolves: thinner stock leaves "
+                           "the finishing pass no chip (an allowance in metres?)")
     if not Path(args.out).parent.is_dir():
         raise PlannerError(f"cannot write plan {args.out}: {missing_folder(args.out)}")
     refuse_output_over_inputs(args.out, [args.target], PlannerError)
@@ -93,9 +103,6 @@ def run(args):
     if args.solver != "ipopt" and args.planner != "learned":
         raise PlannerError(f"--solver {args.solver} is the learned planner's stroke solver; --planner {args.planner} "
                            "solves no stroke NLP: leave --solver out")
-    if Path(args.out).suffix.lower() != ".json":
-        raise PlannerError(f"--out {args.out} names a {Path(args.out).suffix or 'suffixless'} file; a plan is written "
-                           "as JSON (contract 2): give FILE.json")
     bundle = ModelBundle.load(args.models or DEFAULT_BUNDLE_DIR) if args.planner != "boolean" else None
     settings = PanelSettings(workers=args.workers, robot=robot_cell(args), stroke_costs=DEFAULT_COSTS + costs,
                              stroke_constraints=DEFAULT_CONSTRAINTS + constraints,
