@@ -47,6 +47,17 @@ class Cut:
         return {"id": self.id, "pass": self.pass_index, "frames": [dict(f) for f in self.frames]}
 
 
+def plan_path(path, what: str = "plan path") -> Path:
+    """``path`` as a Path, refused unless it ends in ``.json``: a plan is written as JSON (contract 2), under a
+    name that says so. `Plan.save` holds every writer to it; a command checks its ``--out`` with it before any
+    work, in the same words."""
+    path = file_path(path, what, PlannerError)
+    if path.suffix.lower() != ".json":
+        raise PlannerError(f"{what} {path} names a {path.suffix or 'suffixless'} file; a plan is written as JSON "
+                           "(contract 2): give FILE.json")
+    return path
+
+
 @dataclass(frozen=True)
 class Plan:
     """A carving plan (contract 2).
@@ -109,8 +120,8 @@ class Plan:
                 **({"robot": dict(self.robot)} if self.robot is not None else {})}
 
     def save(self, path) -> Path:
-        """Write the plan as JSON, whole or not at all."""
-        path = file_path(path, "plan path", PlannerError)
+        """Write the plan as JSON, whole or not at all, to a path ending in ``.json`` (`plan_path`)."""
+        path = plan_path(path)
         if not path.parent.is_dir():
             raise PlannerError(f"cannot write plan {path}: {missing_folder(path)}")
         data = self.to_dict()

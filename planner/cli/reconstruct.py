@@ -34,8 +34,10 @@ def add_parser(commands):
 def run(args):
     from planner.api import load_bundle
     from planner.reconstruct import reconstruct
+    from planner.plan import plan_path
     from targets.io import load_target
 
+    plan_path(args.out, "--out")   # before the target and the bundle are read, as carve plan
     if not Path(args.out).parent.is_dir():
         raise PlannerError(f"cannot write plan {args.out}: {missing_folder(args.out)}")
     refuse_output_over_inputs(args.out, [args.source], PlannerError)
