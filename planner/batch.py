@@ -33,6 +33,8 @@ from robot_model.files import MiB, atomic_output, bounded_input, file_sha256
 from targets.io import MAX_TARGET_BYTES, PATTERN_PREFIX, READERS
 
 PATTERN_LIST = "patterns.txt"
+SHOWN_LINE_CHARACTERS = 80
+"""The longest line of the pattern list a refusal shows whole: the longest pattern name and more."""
 MAX_PATTERN_LIST_BYTES = MiB
 """The largest patterns.txt read: tens of thousands of lines, far more patterns than there are."""
 SUMMARY = "summary.json"
@@ -127,10 +129,10 @@ def find_targets(folder) -> list:
             spec = line.strip()
             if spec and not spec.startswith("#"):
                 if not spec.startswith(PATTERN_PREFIX):
-                    raise PlannerError(f"line {number} of {patterns} is {spec!r}; each line must be "
+                    raise PlannerError(f"line {number} of {patterns} is {_shown_line(spec)}; each line must be "
                                        f"{PATTERN_PREFIX}NAME, blank, or a # comment")
                 if spec in specs:   # planned once, it would read as the list's lines all done
-                    raise PlannerError(f"line {number} of {patterns} is {spec!r}, as line {specs[spec]} is; list "
+                    raise PlannerError(f"line {number} of {patterns} is {_shown_line(spec)}, as line {specs[spec]} is; list "
                                        "each pattern once")
                 specs[spec] = number
         sources += [(spec, spec, hashlib.sha256(spec.encode("utf-8")).hexdigest()) for spec in specs]
@@ -353,6 +355,14 @@ def _remove_stale_temporaries(folder: Path):
     for name in (*_OUTPUTS, SUMMARY):
         for stale in folder.glob(f".{name}.*.tmp"):
             stale.unlink(missing_ok=True)
+
+
+def _shown_line(spec: str) -> str:
+    """A line of the pattern list as a refusal shows it: whole up to ``SHOWN_LINE_CHARACTERS``, else its start,
+    its end and its length, as the dataset reader shows a long cell (a line of 100 kB is no one-line refusal)."""
+    if len(spec) <= SHOWN_LINE_CHARACTERS:
+        return repr(spec)
+    return f"{spec[:40]!r}...{spec[-8:]!r} ({len(spec)} characters)"
 
 
 def _one_line(error: BaseException) -> str:

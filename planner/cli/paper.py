@@ -1,5 +1,7 @@
 """``carve paper``: the paper's experiments on the virtual workshop, beside the paper's figures."""
 
+from pathlib import Path
+
 from planner.cli import ranges
 
 
@@ -17,12 +19,23 @@ def add_parser(commands):
 
 
 def run(args):
-    from nets.paper import run_paper_experiments  # torch and matplotlib load only when this runs
     from nets.errors import NetsError
-    from nets.paper_report import write_paper_report
-    from robot_model.files import refuse_unprintable_name
+    from robot_model.files import file_in_the_way, refuse_unprintable_name
 
     refuse_unprintable_name(args.out, NetsError)
+    # Before the sessions and the cross-validation (tens of seconds): a place the report cannot go is no run.
+    out = Path(args.out)
+    blocking = out if out.exists() and not out.is_dir() else file_in_the_way(out)
+    if blocking is not None:
+        raise NetsError(f"cannot create report folder {out}: {blocking} is a file, not a folder; give a folder "
+                        "(created if missing)")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise NetsError(f"cannot create report folder {out}: {error.strerror}") from None
+    from nets.paper import run_paper_experiments  # torch and matplotlib load only when this runs
+    from nets.paper_report import write_paper_report
+
     results = run_paper_experiments(seed=args.seed, n_folds=args.folds)
     paths = write_paper_report(results, args.out)
     print(f"The paper's experiments, simulated on the virtual workshop (seed {args.seed}):")
