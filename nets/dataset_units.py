@@ -1,5 +1,5 @@
 """A whole cut dataset whose numbers read as another unit or convention: tool angles in radians, depths
-in metres, forces in kN, frames numbered from 1.
+in metres, feeds in mm/min, forces in kN, frames numbered from 1.
 
 Each column's own range (``nets.dataset_rules``) lets such a file through, as its values are small: a
 tool angle of 0.5 is inside [0, 90] deg, a depth of 0.002 is a depth. Taken together they are no carving.
@@ -9,7 +9,8 @@ any scan resolves (0.2 mm, robot_model.tolerances), so a file whose every comman
 0.01 holds metres; so does one whose every measured depth is under 0.01 while ``MIN_REMOVED_FRAMES`` or
 more frames are labelled ``material_removal`` 1 (a groove at least 0.2 mm deep, docs/workshop.md section
 5). The workshop's fastest feed is 60 mm/s (its robot-only session's widest range; a human carver's is
-about 30 mm/s), so a file whose every feed is over ``MM_PER_MIN_ABOVE`` holds mm/min. And a frame cutting ``CUTTING_DEPTH_MM`` deep or more takes at least
+about 30 mm/s), so a file whose every feed is over ``MM_PER_MIN_ABOVE`` holds mm/min. And a frame cutting
+``CUTTING_DEPTH_MM`` deep or more takes at least
 ``MIN_CUTTING_FORCE_N`` (the lightest 1 mm cut, a 3 mm veiner in balsa, takes about 4 N by the
 workshop's force law), so forces under it on every such frame are kN; ``nets.recordings.force_checks``
 holds a force log to the same rule. Contract 1 numbers a cut's frames from 0; one cut may have lost its
@@ -34,8 +35,9 @@ together with probability 1e-10, which no file the workshop or the importer writ
 MM_PER_MIN_ABOVE = 120.0
 """A file whose every feed_mm_s is over this (mm/s) holds mm/min: twice the fastest feed any session of the
 workshop cuts (60 mm/s, the top of the robot-only session's range, nets.workshop.sessions.WideRange; its
-human carver's feeds are at most about 30 mm/s). Written in mm/min, the workshop's slowest feeds (5 mm/s
-and under) read 300 or less, so every file of it in mm/min is refused and none in mm/s."""
+human carver's feeds are at most about 30 mm/s). Written in mm/min, every feed of its sessions (5 mm/s and
+more; measured at seed 0: 7.4 to 29.4 human, 5.1 to 59.9 robot-only) reads 300 or more, so such a file is
+refused, and none in mm/s."""
 
 
 def check_units(columns: dict, source: str) -> None:

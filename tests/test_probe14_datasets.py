@@ -29,10 +29,11 @@ def test_every_feed_in_mm_per_min_is_refused_naming_the_unit(human, tmp_path, ca
     # feed_mm_min.csv: every feed 900, within the per-frame [0.1, 7000] mm/s
     path = tmp_path / "feed_mm_min.csv"
     save_dataset(changed(human), path)
-    rows = [line.split(",") for line in path.read_text().splitlines()]
-    feed = rows[0].index("feed_mm_s")
-    path.write_text("\n".join(",".join(row[:feed] + ["900"] + row[feed + 1:]) for row in rows[1:]).join(
-        [",".join(rows[0]) + "\n", "\n"]))
+    header, *rows = [line.split(",") for line in path.read_text().splitlines()]
+    feed = header.index("feed_mm_s")
+    for row in rows:
+        row[feed] = "900"
+    path.write_text("".join(",".join(row) + "\n" for row in [header] + rows))
     assert refusal(["dataset", path], capsys) == (
         f"carve dataset: every feed_mm_s of {path} is over 120 (at least 900); no session of the workshop cuts faster "
         "than 60 mm/s: are they mm/min? give mm/s")
