@@ -15,10 +15,11 @@ import trimesh
 
 from robot_model.files import atomic_output
 from robot_model.tolerances import TOLERANCES
-from targets.board import Board
+from targets.board import BOARD_FLOOR_MM, Board
 from targets.errors import TargetError
 from targets.heightfield import Heightfield
-from targets.io.mesh_checks import check_glb, check_obj_lines, check_ply_counts, without_header_comments
+from targets.io.gltf_checks import check_glb
+from targets.io.mesh_checks import check_obj_lines, check_ply_counts, without_header_comments
 from targets.io.stl import ascii_stl_problem, check_binary_stl_length
 
 #: Decimals (of a mm) a closed mesh's thickness is rounded to, dropping float32 noise (GLB stores metres).
@@ -87,7 +88,9 @@ def sample(vertices: np.ndarray, faces: np.ndarray, pixel_mm: float, board: Boar
         raise TargetError(f"{source} rises {z[i, j]:g} mm above the board's top at x {grid.x_mm[j]:g} mm, "
                           f"y {grid.y_mm[i]:g} mm (pixel [{i}, {j}]); the top must be at z = 0 with the carving "
                           "below it (z up, mm)")
-    return grid.with_depth(np.maximum(-z, 0.0))
+    sampled = grid.with_depth(np.maximum(-z, 0.0))   # refuses a pixel deeper than the board allows, by the pixel
+    _check_depth(vertices[faces], mesh.is_watertight, grid, source)
+    return sampled
 
 
 def _top_z(mesh: trimesh.Trimesh, grid: Heightfield) -> np.ndarray:
@@ -288,6 +291,27 @@ def _check_on_board(mesh: trimesh.Trimesh, grid: Heightfield, source: str) -> No
                       f"{y_high:g} mm (a corner at x {x:g} mm, y {y:g} mm), but the board runs x 0 to "
                       f"{board.length_mm:g} mm, y 0 to {board.width_mm:g} mm; a mesh target lies on the board, in "
                       "the board frame (the origin at a corner of its top), and what lies off it would be dropped")
+
+
+def _check_depth(corners: np.ndarray, closed: bool, grid: Heightfield, source: str) -> None:
+    """Refuse a mesh whose corners go deeper than its board allows: the grid samples pixel centres alone, so
+    a spike between them (a corner 500 mm down a 40 mm board) would be dropped without a word. A surface may
+    go as deep as the board less the floor a cut leaves (BOARD_FLOOR_MM, as a target's depth may); a closed
+    solid's bottom is the board's, so its corners may reach the board's bottom.
+
+    ``corners`` has shape (n_triangles, 3, 3), in the file's triangle order (mm)."""
+    board = grid.board
+    limit = board.thickness_mm if closed else board.thickness_mm - BOARD_FLOOR_MM
+    z = corners[:, :, 2]
+    if z.min() >= -limit - PIXEL_ROUNDING * grid.pixel_mm:
+        return
+    k, corner = np.unravel_index(np.argmin(z), z.shape)
+    x, y, lowest = corners[k, corner]
+    reach = (f"a closed solid of it reaches at most its bottom, z = {-limit:g} mm" if closed else
+             f"a surface goes at most {limit:g} mm deep (a cut leaves {BOARD_FLOOR_MM:g} mm of board under it)")
+    raise TargetError(f"triangle {k} of {source} has a corner at z = {lowest:g} mm (x {x:g} mm, y {y:g} mm), "
+                      f"deeper than the {board.thickness_mm:g} mm board allows: {reach}; give a thicker board or "
+                      "mend the mesh")
 
 
 def _gltf_from_board(vertices: np.ndarray) -> np.ndarray:

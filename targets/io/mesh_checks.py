@@ -1,23 +1,36 @@
 """Checks a mesh file must pass before trimesh reads it: what trimesh would read as something else, or
 read without a word (an OBJ face naming vertex 0, a PLY claiming more elements than it holds, a GLB whose
-lengths lie), each refused by its line, element or chunk.
+lengths lie), each refused by its line, element or chunk. A GLB's layout is checked in :mod:`targets.io.gltf_checks`.
 """
 
 import io
-import math
 import re
 import struct
 
 import numpy as np
 
-from robot_model.json_input import load_json
 from targets.errors import TargetError
+from targets.io.stl import ASCII_DECIMAL
 
-#: A GLB file begins with a 12-byte header: magic "glTF", version and the file's total length in bytes,
-#: each a little-endian uint32 (glTF 2.0 specification, "Binary glTF Layout", Header).
-GLB_MAGIC = b"glTF"
-#: The chunk types of a GLB's first (JSON) and second (binary) chunks, as they stand in the file.
-GLB_JSON, GLB_BIN = b"JSON", b"BIN\x00"
+#: A text mesh's numbers as bytes: an ASCII decimal, or a NaN or infinity, which trimesh reads and the corner
+#: check of ``mesh.sample`` then names by its triangle.
+_DECIMAL_WORD = re.compile(rb"(?:" + ASCII_DECIMAL.pattern.encode() + rb")|[+-]?(?i:nan|inf|infinity)")
+#: A whole number as a text mesh writes an index or a count: ASCII digits, signed (OBJ counts back from -1).
+_INTEGER_WORD = re.compile(rb"[+-]?[0-9]+")
+#: The OBJ lines whose words after the first are numbers: vertices, texture coordinates and normals.
+_OBJ_NUMBER_LINES = (b"v", b"vt", b"vn")
+
+
+def _line_of(word: re.Pattern) -> re.Pattern:
+    """A whole line of ``word``s apart by spaces or tabs, told by one match; a line it misses is looked at word
+    by word. Measured on an OBJ of 300,000 vertices and faces: these checks took 0.8 s before numbers were
+    looked at, 3.5 s matching word by word, 1.8 s matching lines (trimesh then reads it in 0.8 s)."""
+    return re.compile(rb"[ \t]*(?:" + word.pattern + rb")(?:[ \t]+(?:" + word.pattern + rb"))*[ \t\r\n]*")
+
+
+_DECIMAL_LINE, _INTEGER_LINE = _line_of(_DECIMAL_WORD), _line_of(_INTEGER_WORD)
+_OBJ_NUMBER_LINE = re.compile(rb"v[tn]?[ \t]+" + _DECIMAL_LINE.pattern)
+_OBJ_PLAIN_FACE = re.compile(rb"f[ \t]+" + _INTEGER_LINE.pattern)   # corners of vertex indices alone
 
 
 def check_obj_lines(path) -> None:
@@ -26,11 +39,20 @@ def check_obj_lines(path) -> None:
     whole), and a vertex with a weight ``w`` other than 1 (``v x y z w``: trimesh drops ``w``, so a point at
     infinity, w = 0, or a point to be divided through by its w would be read as the plain x, y, z). A face
     naming a vertex past the file's last (or, counting back, before its first) is refused by its line and
-    1-based index, where trimesh would fail on a 0-based one."""
+    1-based index, where trimesh would fail on a 0-based one. A number that is not an ASCII decimal (``1_50``,
+    fullwidth digits, ``0x96``, ``--150``, a NUL in it) or a face index that is not ASCII digits (``4.0``) is
+    named by its line, where numpy's parser says only that the file "could not be read to its end"."""
     vertex, first, largest = 0, None, None
     with open(path, "rb") as file:
         for number, raw in enumerate(file, start=1):
             words = raw.split()
+            if words[:1] and words[0] in _OBJ_NUMBER_LINES and not _OBJ_NUMBER_LINE.fullmatch(raw):
+                odd = next((word for word in words[1:] if not _DECIMAL_WORD.fullmatch(word)), None)
+                if odd is not None:
+                    raise TargetError(f"line {number} of {path} ({_shown(raw)!r}) holds {_shown(odd, 20)!r}, "
+                                      "which is not an ASCII decimal number; the numbers of an OBJ "
+                                      f"'{words[0].decode()}' line are written with ASCII digits, a sign, a point "
+                                      "and an exponent")
             if words[:1] == [b"v"]:
                 vertex += 1
                 # four numbers are x y z w; six (x y z r g b) carry a colour, which trimesh reads as one
@@ -48,15 +70,20 @@ def check_obj_lines(path) -> None:
                 shown = raw.decode("ascii", errors="replace").strip()[:60]
                 raise TargetError(f"line {number} of {path} ({shown!r}) gives a face {len(words) - 1} corner(s); a face "
                                   "of a mesh target has 3 or more")
+            plain = _OBJ_PLAIN_FACE.fullmatch(raw) is not None
             for corner in words[1:]:
-                written = corner.split(b"/")[0]   # a corner is v, v/vt, v//vn or v/vt/vn
+                parts = corner.split(b"/")   # a corner is v, v/vt, v//vn or v/vt/vn
+                written = parts[0]
+                indices = parts[:1] + [part for part in parts[1:] if part]   # v//vn leaves vt empty
+                if not plain and not all(_INTEGER_WORD.fullmatch(part) for part in indices):
+                    raise TargetError(f"line {number} of {path} ({_shown(raw)!r}) gives the face corner "
+                                      f"{_shown(corner, 20)!r}; an OBJ corner is v, v/vt, v//vn or v/vt/vn, each a "
+                                      "whole number of ASCII digits (counting from 1, or back from -1)")
                 index = written.lstrip(b"+-")
                 if index and not index.strip(b"0"):
                     shown = raw.decode("ascii", errors="replace").strip()[:60]
                     raise TargetError(f"line {number} of {path} ({shown!r}) names vertex 0; OBJ vertex indices "
                                       "start at 1 (or count back from -1)")
-                if not (index.isascii() and index.isdigit()):
-                    continue   # no index: trimesh's reader says what is wrong
                 if written.startswith(b"-") and int(index) > vertex:
                     shown = raw.decode("ascii", errors="replace").strip()[:60]
                     raise TargetError(f"line {number} of {path} ({shown!r}) names vertex -{int(index)}, but only "
@@ -135,18 +162,21 @@ def check_ply_counts(path) -> None:
                 is_list = words[1:2] == ["list"]
                 kind = words[2] if is_list and len(words) > 2 else words[1] if len(words) > 1 else ""
                 name = words[-1] if len(words) > 2 else ""
-                if name and name in [known for known, _ in elements[-1][3]]:
+                if name and name in [known for known, _, _ in elements[-1][3]]:
                     raise TargetError(f"line {number} of {path} ({shown!r}) names the property {name!r} of element "
                                       f"{elements[-1][0]!r} twice; a PLY element's property names must be unique")
                 elements[-1][2] += PLY_TYPE_BYTES.get(kind, 1)
-                elements[-1][3].append((name, is_list))
+                item = words[3] if is_list and len(words) > 3 else kind   # the type of a list's values
+                elements[-1][3].append((name, is_list, item))
                 layouts.setdefault(len(elements) - 1, []).append(words[1:4] if is_list else words[1:2])
         if not elements:
             return
         file.seek(start)
         if form == "ascii":
             header_lines = head[:start].count(b"\n")
-            rows = ((element, k) for element in elements for k in range(element[1]))
+            # each element's line, with the pattern its values' spelling is told by at once (None: word by word)
+            plain_lines = [_plain_values_line(element[3]) for element in elements]
+            rows = ((element, plain) for element, plain in zip(elements, plain_lines) for _ in range(element[1]))
             present, problem = 0, None
             for number, raw in enumerate(file, start=header_lines + 1):
                 words = raw.split()
@@ -155,7 +185,9 @@ def check_ply_counts(path) -> None:
                 present += 1
                 element = next(rows, None)
                 if element is not None and problem is None:
-                    problem = _ply_line_problem(words, element[0], number, path)
+                    plain = element[1]
+                    problem = _ply_line_problem(words, element[0], number, path,
+                                                values=plain is None or not plain.fullmatch(raw))
             needed = sum(element[1] for element in elements)
             need, hold = f"one line each ({needed} lines)", f"{present} lines"
         else:
@@ -215,40 +247,80 @@ def _binary_face_problem(file, elements: list, layouts: dict, form: str, path) -
     return None
 
 
-def _ply_line_problem(words: list, element: list, number: int, path) -> str | None:
-    """Why an ASCII PLY line does not hold exactly the values of its element's properties, or None."""
+def _where(number: int, path, words: list) -> str:
+    """An ASCII PLY line as a refusal names it: its number, the file and its words cut to 60 characters."""
+    shown = b" ".join(words).decode("utf-8", errors="replace")
+    return f"line {number} of {path} ({shown if len(shown) <= 60 else shown[:57] + '...'!r})"
+
+
+def _plain_values_line(properties: list) -> re.Pattern | None:
+    """The line an element's values make when all are of one kind (whole numbers, or decimals), else None."""
+    kinds = {kind in PLY_INTEGER_TYPES for _, _, kind in properties}
+    return None if len(kinds) != 1 else _INTEGER_LINE if kinds == {True} else _DECIMAL_LINE
+
+
+def _ply_line_problem(words: list, element: list, number: int, path, values: bool = True) -> str | None:
+    """Why an ASCII PLY line does not hold exactly the values of its element's properties, or None; with
+    ``values`` False, the values' spelling is known to be right and only their number is looked at."""
     name, _, _, properties = element
-    shown = b" ".join(words).decode("ascii", errors="replace")
-    shown = repr(shown if len(shown) <= 60 else shown[:57] + "...")
     taken = 0
-    for property_name, is_list in properties:
+    for property_name, is_list, kind in properties:
         if not is_list:
+            odd = _odd_ply_value(words[taken:taken + 1], kind) if values else None
+            if odd is not None:
+                return f"{_where(number, path, words)} gives {property_name!r} of a {name} {odd}"
             taken += 1
             continue
         count = words[taken] if taken < len(words) else b""
         if not (count.isascii() and count.isdigit()):
-            return (f"line {number} of {path} ({shown}) gives the list {property_name!r} of a {name} the "
+            return (f"{_where(number, path, words)} gives the list {property_name!r} of a {name} the "
                     f"count {count.decode('ascii', errors='replace')!r}; a list's count must be a whole "
                     "number >= 0")
         given = len(words) - taken - 1
         if name == "face" and int(count) < 3:   # trimesh drops such a face without a word
-            return (f"line {number} of {path} ({shown}) gives a face {int(count)} corner(s); a face of a mesh target "
+            return (f"{_where(number, path, words)} gives a face {int(count)} corner(s); a face of a mesh target "
                     "has 3 or more")
+        odd = _odd_ply_value(words[taken + 1:taken + 1 + int(count)], kind) if values else None
+        if odd is not None:
+            return f"{_where(number, path, words)} gives the list {property_name!r} of a {name} {odd}"
         taken += 1 + int(count)
         if taken > len(words):
-            return (f"line {number} of {path} ({shown}) gives the list {property_name!r} of a {name} the "
+            return (f"{_where(number, path, words)} gives the list {property_name!r} of a {name} the "
                     f"count {int(count)} but {max(given, 0)} value(s) after it; a list's count must be "
                     "the number of its values")
     if taken != len(words):
-        return (f"line {number} of {path} ({shown}) holds {len(words)} values, but the properties of a "
-                f"{name} ({', '.join(p for p, _ in properties)}) take {taken}; an ASCII PLY line must "
+        return (f"{_where(number, path, words)} holds {len(words)} values, but the properties of a "
+                f"{name} ({', '.join(p for p, _, _ in properties)}) take {taken}; an ASCII PLY line must "
                 "hold exactly its element's values")
     return None
+
+
+#: The PLY scalar types that hold whole numbers; float, float32, double and float64 hold decimals.
+PLY_INTEGER_TYPES = frozenset(kind for kind in PLY_TYPE_BYTES if "float" not in kind and kind != "double")
+
+
+def _odd_ply_value(values: list, kind: str) -> str | None:
+    """The end of a refusal ("the value '1_50'; a float ...") for the first of an ASCII PLY property's values
+    that its type cannot hold, or None: numpy's parser refuses ``1_50``, fullwidth digits or ``0x96`` without
+    naming the line, and reads a whole-number index ``4.5`` as 4 without a word."""
+    if kind in PLY_INTEGER_TYPES:
+        rule, word = "a whole number of ASCII digits", _INTEGER_WORD
+    elif kind in PLY_TYPE_BYTES:
+        rule, word = "an ASCII decimal number", _DECIMAL_WORD
+    else:
+        return None   # a type PLY lacks: trimesh says what is wrong
+    odd = next((value for value in values if not word.fullmatch(value)), None)
+    return None if odd is None else f"the value {_shown(odd, 20)!r}; a PLY {kind} value is {rule}"
 
 
 def _ply_plural(name: str, count: int) -> str:
     plural = {"vertex": "vertices", "face": "faces"}.get(name, f"{name} elements")
     return plural if count != 1 else {"vertex": "vertex", "face": "face"}.get(name, f"{name} element")
+
+
+def _shown(text: bytes, limit: int = 60) -> str:
+    """Bytes of a mesh file as a message shows them: decoded, stripped and cut to ``limit`` characters."""
+    return text.decode("utf-8", errors="replace").strip()[:limit]
 
 
 def _weight(word: bytes) -> float | None:
@@ -257,86 +329,3 @@ def _weight(word: bytes) -> float | None:
         return float(word)
     except ValueError:
         return None
-
-
-def _is_number(text: str) -> bool:
-    try:
-        return math.isfinite(float(text))
-    except ValueError:
-        return False
-
-
-def check_glb(path) -> None:
-    """Refuse a GLB that lies about its own layout, before trimesh reads it (glTF 2.0 specification,
-    "Binary glTF Layout"): the header's length must be the file's; the JSON chunk is read as every JSON
-    input of the project is (:func:`robot_model.json_input.load_json`: nesting within 64 levels, no key
-    twice in an object); and each embedded buffer's ``byteLength`` must fit in the BIN chunk that holds it,
-    as each buffer view must fit in its buffer, or the geometry read is not the geometry the file claims."""
-    with open(path, "rb") as file:
-        header = file.read(20)
-        if len(header) < 12 or header[:4] != GLB_MAGIC:
-            return   # not a GLB at all: trimesh says so in its own words
-        declared, actual = int.from_bytes(header[8:12], "little"), path.stat().st_size
-        if declared != actual:
-            raise TargetError(f"the GLB header of {path} gives the file's length as {declared} bytes, but the file is "
-                              f"{actual} bytes; the glTF 2.0 specification makes the header's length the total "
-                              "length of the file")
-        if len(header) < 20 or header[16:20] != GLB_JSON:
-            return   # trimesh refuses a GLB without its JSON chunk first
-        json_bytes = int.from_bytes(header[12:16], "little")
-        text = file.read(json_bytes)
-        binary = file.read(8)
-        binary_bytes = int.from_bytes(binary[:4], "little") if binary[4:8] == GLB_BIN else 0
-    try:
-        document = load_json(text.decode("utf-8"), f"the JSON chunk of {path}", TargetError)
-    except UnicodeDecodeError as error:
-        raise TargetError(f"the JSON chunk of {path} is not UTF-8 text ({error.reason} at byte {error.start}); "
-                          "the glTF 2.0 specification makes it UTF-8 JSON") from None
-    if not isinstance(document, dict):
-        return   # trimesh refuses a document that is no object
-    buffers = document.get("buffers") if isinstance(document.get("buffers"), list) else []
-    for k, buffer in enumerate(buffers):
-        if not isinstance(buffer, dict) or "uri" in buffer:
-            continue   # a buffer in another file is refused by the resolver
-        length = buffer.get("byteLength")
-        if not isinstance(length, int) or isinstance(length, bool) or length < 0 or length > binary_bytes:
-            raise TargetError(f"buffer {k} of {path} claims a byteLength of {str(length)[:40]}, but the file's BIN "
-                              f"chunk holds {binary_bytes} bytes; an embedded buffer must fit in the BIN chunk "
-                              "(glTF 2.0, Binary glTF Layout)")
-    views = document.get("bufferViews") if isinstance(document.get("bufferViews"), list) else []
-    for k, view in enumerate(views):
-        if not isinstance(view, dict) or not isinstance(view.get("buffer"), int):
-            continue
-        owner = view["buffer"]
-        if not 0 <= owner < len(buffers) or not isinstance(buffers[owner], dict):
-            raise TargetError(f"bufferView {k} of {path} names buffer {owner}, but the file has {len(buffers)} "
-                              "buffers")
-        size = buffers[owner].get("byteLength")
-        offset, length = view.get("byteOffset", 0), view.get("byteLength")
-        if all(isinstance(n, int) and not isinstance(n, bool) for n in (size, offset, length)) \
-                and not (offset >= 0 and length >= 0 and offset + length <= size):
-            raise TargetError(f"bufferView {k} of {path} spans bytes {offset} to {offset + length} of buffer "
-                              f"{owner}, which holds {size}; a buffer view must lie within its buffer")
-    _check_gltf_indices(document, path)
-
-
-#: The component types a glTF primitive's indices may have: unsigned byte, short and int (glTF 2.0, section
-#: 3.7.2.1, "Indices"); a float index is cast to a whole number by a reader, and so names other corners.
-GLTF_INDEX_TYPES = {5121: "UNSIGNED_BYTE", 5123: "UNSIGNED_SHORT", 5125: "UNSIGNED_INT"}
-
-
-def _check_gltf_indices(document: dict, path) -> None:
-    accessors = document.get("accessors") if isinstance(document.get("accessors"), list) else []
-    meshes = document.get("meshes") if isinstance(document.get("meshes"), list) else []
-    for m, mesh in enumerate(meshes):
-        primitives = mesh.get("primitives") if isinstance(mesh, dict) else None
-        for p, primitive in enumerate(primitives if isinstance(primitives, list) else []):
-            index = primitive.get("indices") if isinstance(primitive, dict) else None
-            if not isinstance(index, int) or isinstance(index, bool) or not 0 <= index < len(accessors):
-                continue   # no indices (a triangle list), or one trimesh refuses in its own words
-            accessor = accessors[index] if isinstance(accessors[index], dict) else {}
-            kind, shape = accessor.get("componentType"), accessor.get("type")
-            if kind not in GLTF_INDEX_TYPES or shape != "SCALAR":
-                raise TargetError(f"the indices of mesh {m} primitive {p} of {path} (accessor {index}) are of "
-                                  f"componentType {str(kind)[:20]} and type {str(shape)[:20]}; glTF 2.0 indices are "
-                                  "SCALAR of UNSIGNED_BYTE (5121), UNSIGNED_SHORT (5123) or UNSIGNED_INT (5125)")

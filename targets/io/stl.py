@@ -7,8 +7,9 @@ from pathlib import Path
 
 from targets.errors import TargetError
 
-#: A number as a text STL writes it: Python's float also reads digits of other scripts ("٥0" as 50) and "1_0".
-_ASCII_DECIMAL = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?", re.ASCII)
+#: A number as a text mesh (STL, OBJ, PLY) writes it: Python's float also reads digits of other scripts ("٥0" as
+#: 50) and "1_0", and numpy's parser refuses them without naming the line or the value.
+ASCII_DECIMAL = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?", re.ASCII)
 #: A binary STL: an 80-byte header, a little-endian uint32 triangle count, then 50 bytes a triangle
 #: (normal and three corners, 12 float32, and a 2-byte attribute count).
 BINARY_HEADER_BYTES, BINARY_TRIANGLE_BYTES = 84, 50
@@ -77,7 +78,7 @@ def ascii_stl_problem(path) -> str | None:
                 text = True
                 values = words[1:] if words[0] == "vertex" else words[2:]
                 shown = " ".join(words)[:60]
-                odd = next((v for v in values if not _ASCII_DECIMAL.fullmatch(v)), None)
+                odd = next((v for v in values if not ASCII_DECIMAL.fullmatch(v)), None)
                 if odd is not None:
                     return (f"line {number} ({shown!r}) must hold three numbers: {odd[:20]!r} is not an ASCII "
                             "decimal number")
