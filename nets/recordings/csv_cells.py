@@ -20,7 +20,8 @@ MAX_RECORDING_BYTES = 2048 * MiB
 """The largest recording CSV read (motion capture, force log, pivot, fiducials); checked before reading."""
 
 
-def read_csv_rows(path, what: str, first_only: bool = False) -> tuple[list[list[str]], list[int]]:
+def read_csv_rows(path, what: str, first_only: bool = False,
+                  keep_spaces: bool = False) -> tuple[list[list[str]], list[int]]:
     """Every row of a CSV file as text, and the file line each row ends on.
 
     Parameters
@@ -30,11 +31,13 @@ def read_csv_rows(path, what: str, first_only: bool = False) -> tuple[list[list[
         What the file is, for refusals: ``"motion-capture recording"``.
     first_only : bool
         Stop after the first row that is not blank (to tell a file's layout cheaply).
+    keep_spaces : bool
+        Keep the spaces around cells, for a reader of a format written without them (Motive's).
 
     Returns
     -------
     rows : list of list of str
-        Cells with the surrounding spaces removed; blank rows are kept (as ``[]``), because
+        Cells with the surrounding spaces removed (unless ``keep_spaces``); blank rows are kept (as ``[]``), because
         a Motive export's layout counts them.
     lines : list of int
         1-based file line of each row.
@@ -60,7 +63,7 @@ def read_csv_rows(path, what: str, first_only: bool = False) -> tuple[list[list[
             reader = csv.reader(file)
             rows, lines = [], []
             for row in reader:
-                rows.append([cell.strip() for cell in row])
+                rows.append(row if keep_spaces else [cell.strip() for cell in row])
                 lines.append(reader.line_num)
                 if first_only and any(rows[-1]):
                     break

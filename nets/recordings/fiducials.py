@@ -7,11 +7,13 @@ Layout (one row per fiducial, at least three not on a line; a ``name`` column is
 
 Board places are in the board frame (mm); scan places are in the scan's own frame and its
 length unit (the unit given to the scan, mm by default). A name given to two rows is refused:
-the fit would count that fiducial twice, or take two places for one point.
+the fit would count that fiducial twice, or take two places for one point. A name must print as
+itself (no control or format characters), as a dataset's text cells must.
 """
 
 import numpy as np
 
+from nets.dataset_cells import PRINTABLE_TEXT, printable_cells
 from nets.errors import RecordingError
 from nets.recordings.csv_cells import (is_blank, numeric_cells, read_csv_rows, refuse_repeated_columns,
                                        rows_fitted_to_header)
@@ -52,11 +54,23 @@ def read_fiducials(path) -> tuple[np.ndarray, np.ndarray]:
     data = rows_fitted_to_header([row for row, _ in kept[1:]], data_lines, header, header_line,
                                  f"fiducials file {source}")
     if "name" in header:
-        _refuse_repeated_names([row[header.index("name")] for row in data], data_lines, source)
+        names = [row[header.index("name")] for row in data]
+        _refuse_hidden_characters(names, header.index("name"), data_lines, source)
+        _refuse_repeated_names(names, data_lines, source)
     values = np.column_stack([
         numeric_cells([row[header.index(name)] for row in data], name, header.index(name), data_lines, source,
                       allow_empty=False) for name in FIDUCIAL_COLUMNS]) if data else np.zeros((0, 6))
     return values[:, :3], values[:, 3:]
+
+
+def _refuse_hidden_characters(names: list[str], column: int, lines: list[int], source: str) -> None:
+    """Refuse a name holding a control or format character (a NUL, an escape, a direction override): it
+    prints as something else in a refusal or a report, as the text cells of a dataset are held to."""
+    printable = printable_cells(np.array(names, dtype=object))
+    if not printable.all():
+        i = int(np.flatnonzero(~printable)[0])
+        raise RecordingError(f"name in line {lines[i]}, column {column + 1} of fiducials file {source} is "
+                             f"{names[i][:60]!r}; it must be {PRINTABLE_TEXT}")
 
 
 def _refuse_repeated_names(names: list[str], lines: list[int], source: str) -> None:

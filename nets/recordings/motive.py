@@ -15,7 +15,8 @@ its first row, of which the middle is left out here)::
 Only rigid bodies are read (their Rotation X, Y, Z, W and Position X, Y, Z columns): the
 markers of a rigid body, labelled markers and unlabelled ones (``Unlabeled 1000``, stray
 reflections) are skipped, as are columns such as Mean Marker Error. A frame where Motive
-lost a body keeps its row with the body's cells empty; it is read as a dropped sample.
+lost a body keeps its row with the body's seven cells empty; it is read as a dropped sample (some of
+them empty and others given is refused, as is a number written with spaces around it).
 """
 
 from collections.abc import Mapping
@@ -73,7 +74,8 @@ def read_motive_csv(path) -> MocapRecording:
     (2.0, [1.0, 2.0, 3.0], [True, False])
     """
     source = str(path)
-    rows, lines = read_csv_rows(path, "Motive recording")
+    written, lines = read_csv_rows(path, "Motive recording", keep_spaces=True)
+    rows = [[cell.strip() for cell in row] for row in written]
     if not rows or not rows[0] or rows[0][0] != FORMAT_MARK:
         first = ",".join(rows[0])[:60] if rows else ""
         raise RecordingError(f"{source} is not a Motive CSV export: its first line must begin "
@@ -86,8 +88,9 @@ def read_motive_csv(path) -> MocapRecording:
                              "is read: export the take again from Motive with Rotation Type Quaternion")
     header, header_lines, first_data = _header(rows, lines, source)
     time_column = _time_column(header["axis"], lines[first_data - 1], source)
-    data = [row for row in rows[first_data:] if not is_blank(row)]
-    data_lines = [line for row, line in zip(rows[first_data:], lines[first_data:]) if not is_blank(row)]
+    kept = [k for k in range(first_data, len(rows)) if not is_blank(rows[k])]
+    data, data_lines, data_written = [rows[k] for k in kept], [lines[k] for k in kept], [written[k] for k in kept]
+    padded = [i for i, k in enumerate(kept) if rows[k] != written[k]]   # rows with a cell written with spaces
     data = rows_fitted_to_header(data, data_lines, header["axis"], header_lines["axis"], source, _column_names(header))
     columns = [list(cells) for cells in zip(*data)]
     if len(data) < 2:
@@ -96,8 +99,10 @@ def read_motive_csv(path) -> MocapRecording:
                            allow_empty=False)
     rate = _frame_rate(settings, source)
     rate = uniform_time_grid(time_s, data_lines, source, rate)
+    layouts = _rigid_bodies(header, header_lines, source)
+    _refuse_padded_numbers(padded, data_written, time_column, layouts, data_lines, source)
     bodies = {}
-    for name, layout in _rigid_bodies(header, header_lines, source).items():
+    for name, layout in layouts.items():
         described = lambda component, axis: f"{component} {axis} of rigid body {name!r}"
         position = np.column_stack([
             numeric_cells(columns[layout["Position", axis]], described("Position", axis),
@@ -107,6 +112,7 @@ def read_motive_csv(path) -> MocapRecording:
             numeric_cells(columns[layout["Rotation", axis]], described("Rotation", axis),
                           layout["Rotation", axis], data_lines, source, allow_empty=True)
             for axis in _ROTATION_AXES])
+        _refuse_partial_poses(position, quaternion, name, layout, data_lines, source)
         _check_reach(position, name, layout, settings["Length Units"], scale_mm, data_lines, source)
         check_unit_quaternions(quaternion, name, data_lines, source)
         bodies[name] = PoseTrack(name, position, quaternion)
@@ -176,6 +182,39 @@ def _cells(values: np.ndarray, digits: int) -> np.ndarray:
     """Numbers as text with a fixed number of decimals; NaN as an empty cell."""
     text = np.char.mod(f"%.{digits}f", np.nan_to_num(values))
     return np.where(np.isnan(values), "", text)
+
+
+def _refuse_padded_numbers(padded: list[int], written: list[list[str]], time_column: int, layouts: dict,
+                           lines: list[int], source: str) -> None:
+    """Refuse a number read with spaces around it (``' -23.7'``): Motive writes its cells without them, so a
+    padded one was edited by hand or by a script, as numbers padded with spaces are refused in dataset cells."""
+    read = [("Time (Seconds)", time_column)] + [
+        (f"{component} {axis} of rigid body {name!r}", layout[component, axis])
+        for name, layout in layouts.items() for component, axes in (("Rotation", _ROTATION_AXES),
+                                                                      ("Position", _POSITION_AXES)) for axis in axes]
+    for k in padded:
+        for what, column in read:
+            cell = written[k][column] if column < len(written[k]) else ""
+            if cell != cell.strip() and cell.strip():
+                raise RecordingError(f"{what} in line {lines[k]}, column {column + 1} of {source} is {cell[:40]!r}; "
+                                     "a Motive export writes its numbers without spaces around them")
+
+
+def _refuse_partial_poses(position: np.ndarray, quaternion: np.ndarray, name: str, layout: dict, lines: list[int],
+                          source: str) -> None:
+    """Refuse a frame whose body's seven pose cells are neither all given nor all empty: Motive, losing a body,
+    leaves all seven empty, so a position without its orientation (or a part of either) is a row cut short or
+    edited, not a dropped frame (as the plain layout refuses it)."""
+    given = ~np.isnan(np.column_stack([quaternion, position]))
+    partial = np.flatnonzero(given.any(axis=1) & ~given.all(axis=1))
+    if partial.size:
+        i = int(partial[0])
+        cells = [("Rotation", axis) for axis in _ROTATION_AXES] + [("Position", axis) for axis in _POSITION_AXES]
+        empty = [cell for cell, held in zip(cells, given[i]) if not held]
+        more = f" ({partial.size - 1} more frames so)" if partial.size > 1 else ""
+        raise RecordingError(f"line {lines[i]} of {source} leaves {', '.join(' '.join(c) for c in empty)} of rigid "
+                             f"body {name!r} empty (column {layout[empty[0]] + 1}) but gives its other pose cells"
+                             f"{more}; a body's pose is all seven cells, or none where Motive lost the body")
 
 
 def _settings(row: list[str]) -> dict[str, str]:

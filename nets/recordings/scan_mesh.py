@@ -50,6 +50,8 @@ def read_scan_mesh(path, units: str = "mm") -> tuple:
     bounded_input(path, MAX_SCAN_BYTES, "scan", ScanError)
     if path.is_dir():   # trimesh, handed a folder, fails in its own terms ("'str' object has no attribute ...")
         raise ScanError(f"scan {path} is a folder, not a file")
+    if file_type == "ply":
+        _check_ply_vertex(path)
     try:
         # Unprocessed, so that a NaN vertex is seen rather than silently dropped.
         scene = trimesh.load_scene(path, file_type=file_type, process=False)
@@ -76,6 +78,39 @@ def read_scan_mesh(path, units: str = "mm") -> tuple:
         raise ScanError(f"scan {path}: triangle {k} names vertex {faces[k, corner]}, but the scan has {len(vertices)} "
                         f"vertices (0 to {len(vertices) - 1})")
     return vertices, faces
+
+
+#: How far into a PLY scan its header is looked for (bytes); a header is a few hundred.
+PLY_HEADER_BYTES = 64 * 1024
+
+
+def _check_ply_vertex(path: Path) -> None:
+    """Refuse a PLY scan whose header gives no ``vertex`` element with properties x, y and z: a PLY vertex's
+    position is those three (Turk's PLY format, the vertex element), and trimesh, missing one, fails with a
+    bare ``KeyError: 'y'``. A header trimesh cannot find is left for it to name."""
+    with open(path, "rb") as file:
+        head = file.read(PLY_HEADER_BYTES)
+    end = head.find(b"end_header")
+    if not head.startswith(b"ply") or end < 0:
+        return
+    properties, element = {}, None
+    for line in head[:end].decode("ascii", errors="replace").splitlines():
+        words = line.split()
+        if words[:1] == ["element"] and len(words) > 1:
+            element = words[1]
+            properties.setdefault(element, [])
+        elif words[:1] == ["property"] and element is not None and len(words) > 2:
+            properties[element].append(words[-1])
+    if "vertex" not in properties:
+        raise ScanError(f"cannot read scan {path} as PLY: its header gives no 'vertex' element (it gives "
+                        f"{', '.join(repr(name[:20]) for name in properties) or 'none'}); a scan's vertices are a "
+                        "PLY 'vertex' element with properties x, y and z")
+    missing = [axis for axis in "xyz" if axis not in properties["vertex"]]
+    if missing:
+        given = ", ".join(repr(name[:20]) for name in properties["vertex"][:8]) or "none"
+        noun = "properties" if len(missing) > 1 else "property"
+        raise ScanError(f"cannot read scan {path} as PLY: its vertices lack the {noun} {', '.join(missing)} (they "
+                        f"have {given}); a PLY vertex's position is its properties x, y and z")
 
 
 def write_synthetic_scan(removal: RemovalField, path, *, rng: np.random.Generator, noise_sd_mm: float = 0.1,
