@@ -59,9 +59,13 @@ def test_an_output_that_is_the_input_is_refused_by_every_command(tmp_path, targe
         "workshop": (["workshop", "--session", "robot", "--human", data, "--out", data],
                      f"--out {data} is the input {data} itself"),
     }
+    # a plan's --out must end in .json, which no target's name does: that rule refuses the input's name first
+    not_json = {"plan", "reconstruct"}
     for command, (argv, said) in commands.items():
-        assert refusal(argv, capsys, quiet=False) == (f"carve {command}: {said}; writing it would replace the input: give "
-                                         "another --out")
+        expected = (f"carve {command}: --out {target} names a .npy file; a plan is written as JSON (contract 2): give "
+                    "FILE.json" if command in not_json else
+                    f"carve {command}: {said}; writing it would replace the input: give another --out")
+        assert refusal(argv, capsys, quiet=False) == expected
     assert target.read_bytes() == before and plan.read_text() == "{}"
     part = tmp_path / "carve_2.mod"
     part.write_text("{}")
