@@ -16,6 +16,11 @@ feed down, and refuses one that rounds to 0); the nets' slowest trained feed is 
 5e-324 mm/s would make every time computed from it infinite."""
 FEED_RANGE = "the feeds a plan may hold, from RAPID's 0.1 mm/s step to its fastest speeddata, v7000"
 """Where `MIN_FEED_MM_S` and `MAX_FEED_MM_S` come from, in the words of a refusal."""
+MIN_CUT_FRAMES = 2
+"""The fewest frames a cut may hold: a gouge cut is a path, and one frame gives it no direction or length
+(RAPID would write it as a bare plunge and retract). The project's plans hold at least 3 (learned, Boolean
+and reconstructed plans of ``pattern:rosette``, ``groove`` and ``flutes`` at 2 mm pixels: 3, 3, 20), the
+workshop's sessions at least the 2 ``carve workshop --frames`` takes."""
 S_BEHIND_CHORD_MM = 0.01
 """How far a step of ``s_mm`` (the position along the cut) may fall short of the straight x, y distance
 between its frames. A path is never shorter than its chord, so only rounding is allowed; measured on the

@@ -83,7 +83,9 @@ def evaluate_plan(plan: Plan, target: Heightfield, seed: int = 0) -> tuple:
             true_surface = carved.depth_at(x, y)
             chip = np.maximum(edge - true_surface, 0.0)
             commanded.append((cut, x, y, true_surface, chip))
-        run = execute_plan(_sub_plan(plan, commanded), seed=seed)
+        # Wood that earlier cuts left (a stall) is cut into as deep as the plan's edge path runs, past any depth
+        # a plan or dataset may command: the carving is judged, not refused.
+        run = execute_plan(_sub_plan(plan, commanded), seed=seed, past_reach=True)
         out = run.outcomes
         strokes = []
         for c, (cut, x, y, true_surface, _) in enumerate(commanded):

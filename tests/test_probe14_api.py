@@ -8,14 +8,16 @@ import pytest
 
 from nets.dataset import grouped_kfold
 from nets.default_bundle import load_default_bundle
+from nets.dataset_extras import COMMAND_PAST_RADIUS_MM
 from nets.errors import DatasetError, NetsError
-from nets.workshop import Workshop, record_session
+from nets.frame_limits import MAX_FEED_MM_S, MIN_CUT_FRAMES, MIN_FEED_MM_S
+from nets.workshop import FrameCommands, Workshop, execute_plan, record_session
 from planner.belief import believed_surface
 from planner.errors import PlannerError
 from planner.evaluate import evaluate_plan
 from planner.plan import Plan
 from robot_model.errors import RobotModelError
-from robot_model.gouge import DEFAULT_GOUGE
+from robot_model.gouge import DEFAULT_GOUGE, MIN_WIDTH_MM, Gouge
 from robot_model.irb1600 import Robot
 from targets.board import Board
 from targets.heightfield import Heightfield
@@ -156,3 +158,69 @@ def test_predict_refuses_a_non_finite_input_by_row_and_column(forward, bad):
 
 def test_predict_still_takes_integer_lists(forward):
     assert forward.predict([[26, 0, 20, 2, 80, 40]]).shape == (1, len(forward.outputs))
+
+
+# --- S7: the workshop carves only what a plan or dataset may hold -----------------------------------
+
+def _constant_cuts(**change):
+    command = dict(n_cuts=3, frames_per_cut=20, tool_angle_deg=26.0, grain_angle_deg=0.0, feed_mm_s=20.0,
+                   target_depth_mm=2.0, target_length_mm=80.0)
+    command.update(change)
+    return FrameCommands.constant_cuts(**command)
+
+
+@pytest.mark.parametrize("change, words", [
+    (dict(frames_per_cut=1), "cut 0 (from frame 0) has 1 frame; a cut needs at least 2 frames"),
+    (dict(feed_mm_s=0.02), "feed_mm_s at frame 0 (cut 0) is 0.02; it must be in [0.1, 7000] mm/s"),
+    (dict(feed_mm_s=[20.0, 20.0, 9000.0]), "feed_mm_s at frame 40 (cut 2) is 9000.0; it must be in [0.1, 7000]"),
+    (dict(target_depth_mm=500.0), "target_depth_mm at frame 0 (cut 0) is 500.0; it must be <= 22 mm, the gouge's "
+                                  "radius (10 mm"),
+    (dict(target_length_mm=0.08), "target_length_mm at frame 0 (cut 0) is 0.08; it must be >= 1 mm"),
+])
+def test_the_workshop_refuses_commands_no_plan_or_dataset_holds(change, words):
+    with pytest.raises(NetsError) as error:
+        Workshop(species="lime", seed=0).carve(_constant_cuts(**change))
+    assert words in _one_line(error)
+
+
+def test_the_depth_bound_follows_the_gouge():
+    narrow = Gouge.of_size(3.0, 1.5)
+    with pytest.raises(NetsError, match=r"is 14.0; it must be <= 13.5 mm, the gouge's radius \(1.5 mm"):
+        Workshop(gouge=narrow, seed=0).carve(_constant_cuts(target_depth_mm=14.0))
+    deepest = DEFAULT_GOUGE.radius_mm + COMMAND_PAST_RADIUS_MM
+    assert Workshop(seed=0).carve(_constant_cuts(target_depth_mm=deepest)).tool_damaging.any()
+
+
+def test_the_bounds_are_the_plan_and_dataset_constants():
+    at_the_bounds = _constant_cuts(n_cuts=2, frames_per_cut=MIN_CUT_FRAMES, feed_mm_s=[MIN_FEED_MM_S, MAX_FEED_MM_S],
+                                   target_length_mm=MIN_WIDTH_MM)
+    assert Workshop(seed=0).carve(at_the_bounds).depth_mm.shape == (2 * MIN_CUT_FRAMES,)
+
+
+def _two_pass_plan(depth_mm=5.0):
+    """Pass 1 cuts 5 mm below a surface 20 mm down, where pass 0 carved nothing: 25 mm into the wood."""
+    def frames(y, surface):
+        return [{"x_mm": 12.5 + 5 * k, "y_mm": y, "heading_deg": 0.0, "s_mm": 2.5 + 5 * k, "grain_angle_deg": 0.0,
+                 "tool_angle_deg": 30.0, "depth_mm": depth_mm if surface else 2.0, "surface_mm": surface,
+                 "feed_mm_s": 10.0, "target_length_mm": 20.0} for k in range(4)]
+    return Plan.from_dict({"version": 1, "board": BOARD.to_dict(),
+                           "tool": {"name": DEFAULT_GOUGE.name, "width_mm": DEFAULT_GOUGE.width_mm,
+                                    "radius_mm": DEFAULT_GOUGE.radius_mm},
+                           "cuts": [{"id": "c0", "pass": 0, "frames": frames(15.0, 0.0)},
+                                    {"id": "c1", "pass": 1, "frames": frames(45.0, 20.0)}]})
+
+
+def test_evaluate_still_judges_a_plan_whose_edge_runs_past_the_gouges_reach():
+    # The plan is valid (each frame within the radius), but the wood left above pass 1 is 25 mm thick there.
+    evaluation, _ = evaluate_plan(_two_pass_plan(), Heightfield.flat(BOARD, 2.0))
+    assert evaluation.frames == 8 and evaluation.tool_damaging_frames > 0
+
+
+def test_execute_plan_refuses_that_depth_unless_told_it_is_the_plans_edge_path():
+    deep = _two_pass_plan().to_dict()
+    deep["cuts"] = [{**deep["cuts"][1], "frames": [{**f, "depth_mm": 25.0} for f in deep["cuts"][1]["frames"]]}]
+    with pytest.raises(NetsError, match="target_depth_mm at frame 0 .cut 0. is 25.0; it must be <= 22 mm"):
+        execute_plan(deep)
+    assert execute_plan(deep, past_reach=True).tool_damaging_frames > 0
+    with pytest.raises(NetsError, match="past_reach is 'yes', a str"):
+        execute_plan(deep, past_reach="yes")

@@ -4,7 +4,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from nets.dataset_extras import COMMAND_PAST_RADIUS_MM
 from nets.errors import NetsError
+from nets.frame_limits import FEED_RANGE, MAX_FEED_MM_S, MIN_CUT_FRAMES, MIN_FEED_MM_S
+from robot_model.gouge import MIN_WIDTH_MM, Gouge
 from robot_model.values import real_array, whole_number
 
 MAX_FRAMES = 5_000_000
@@ -126,6 +129,47 @@ class FrameCommands:
             i = int(np.flatnonzero(not_increasing)[0])
             raise NetsError(f"s_mm at frame {i} (cut {self.cut[i]}) is {float(self.s_mm[i])!r}; it must "
                             f"be > {float(self.s_mm[i - 1])!r} mm, the frame before it in the same cut")
+
+
+def check_carvable(commands: FrameCommands, gouge: Gouge, past_reach: bool = False) -> None:
+    """Refuse commands that no plan or dataset holds, before the workshop carves them with ``gouge``.
+
+    The workshop is the ground truth the nets learn from and plans are judged on, so it carves only what a
+    plan's frames (contract 2) and a dataset's rows (contract 1) may hold, by their own constants: cuts of at
+    least ``MIN_CUT_FRAMES`` frames, feeds in [``MIN_FEED_MM_S``, ``MAX_FEED_MM_S``], a commanded depth at most
+    ``COMMAND_PAST_RADIUS_MM`` past the gouge's radius (the deepest stall cut a session drives, twice over),
+    cuts at least ``MIN_WIDTH_MM`` long (the narrowest gouge's width: ``planner.passes`` plans no shorter
+    cut, as a gouge's edge leaves the wood as it enters). Tool angles that all read as radians, refused in a
+    dataset (``nets.dataset_units``), are carved: a gouge held below its bevel is a pose the physics answers
+    (no chip), not a number in another unit. ``past_reach`` lifts the depth rule alone, for
+    ``planner.evaluate``: the depths it commands are the plan's edge path below wood that earlier passes left
+    higher than planned (a stalled cut), as deep as the robot would really drive the gouge, not a number given.
+
+    Raises
+    ------
+    NetsError
+        At the first broken rule, naming the field, the frame and cut, the value and the limit.
+    """
+    layout = CutLayout(commands.cut)
+    short = np.flatnonzero(layout.counts < MIN_CUT_FRAMES)
+    if short.size:
+        first = int(layout.starts[short[0]])
+        raise NetsError(f"cut {commands.cut[first]} (from frame {first}) has {layout.counts[short[0]]} frame; a cut "
+                        f"needs at least {MIN_CUT_FRAMES} frames, as a plan's: one gives it no direction or length")
+    deepest = gouge.radius_mm + COMMAND_PAST_RADIUS_MM
+    for name, bad, limit in (
+            ("feed_mm_s", (commands.feed_mm_s < MIN_FEED_MM_S) | (commands.feed_mm_s > MAX_FEED_MM_S),
+             f"in [{MIN_FEED_MM_S:g}, {MAX_FEED_MM_S:g}] mm/s, {FEED_RANGE}"),
+            ("target_depth_mm", (commands.target_depth_mm > deepest) & (not past_reach),
+             f"<= {deepest:g} mm, the gouge's radius ({gouge.radius_mm:g} mm, the deepest a plan commands) and "
+             f"{COMMAND_PAST_RADIUS_MM:g} mm more, twice the deepest stall cut a workshop session commands"),
+            ("target_length_mm", commands.target_length_mm < MIN_WIDTH_MM,
+             f">= {MIN_WIDTH_MM:g} mm, as long as the narrowest gouge is wide: no gouge takes a shorter chip "
+             "(a length in metres?)")):
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise NetsError(f"{name} at frame {i} (cut {commands.cut[i]}) is {float(getattr(commands, name)[i])!r}; "
+                            f"it must be {limit}")
 
 
 class CutLayout:

@@ -61,7 +61,7 @@ class PlanExecution:
         return int((~self.outcomes.material_removal).sum())
 
 
-def execute_plan(plan: Mapping, seed: int = 0) -> PlanExecution:
+def execute_plan(plan: Mapping, seed: int = 0, past_reach: bool = False) -> PlanExecution:
     """Carve every cut of a plan (contract 2, parsed JSON) on the workshop.
 
     Parameters
@@ -71,6 +71,9 @@ def execute_plan(plan: Mapping, seed: int = 0) -> PlanExecution:
         its species (:func:`nets.workshop.woods.draw_wood`); without it, the nominal wood.
     seed : int
         Fixes the board's wood fields and its scatter.
+    past_reach : bool
+        Carve frame depths past the gouge's reach (see :meth:`Workshop.carve`) rather than refuse them:
+        ``planner.evaluate``'s depths are the cut into the true surface, deeper where earlier cuts stalled.
 
     Raises
     ------
@@ -112,7 +115,7 @@ def execute_plan(plan: Mapping, seed: int = 0) -> PlanExecution:
                              target_depth_mm=arrays["depth_mm"], target_length_mm=arrays["target_length_mm"],
                              x_mm=arrays["x_mm"], y_mm=arrays["y_mm"])
     workshop = Workshop.of_wood(wood, gouge=gouge, seed=seed)
-    outcomes = workshop.carve(commands, grain_direction_deg=grain_direction)
+    outcomes = workshop.carve(commands, grain_direction_deg=grain_direction, past_reach=past_reach)
     return PlanExecution(cut_ids, cut_of_frame, arrays["x_mm"], arrays["y_mm"], arrays["heading_deg"],
                          outcomes, _cutting_time_s(commands))
 

@@ -21,6 +21,7 @@ import numpy as np
 from nets.dataset import CutDataset
 from nets.domain import ExplorationDomain, latin_hypercube_cuts
 from nets.errors import NetsError
+from nets.frame_limits import MIN_CUT_FRAMES
 from nets.workshop.commands import MAX_FRAMES, CutLayout, FrameCommands
 from nets.workshop.designer_labels import simulated_designer_label
 from nets.workshop.physics import CuttingModel
@@ -134,8 +135,9 @@ def record_session(session: str, workshop: Workshop, n_cuts: int | None = None,
     n_cuts = DEFAULT_CUTS[session] if n_cuts is None else n_cuts
     if whole_number(n_cuts, "cuts", NetsError, "a whole number >= 1") < 1:
         raise NetsError(f"cuts is {n_cuts}; a session needs at least 1 cut")
-    if whole_number(frames_per_cut, "frames per cut", NetsError, "a whole number >= 2") < 2:
-        raise NetsError(f"frames per cut is {frames_per_cut}; a cut needs at least 2 frames")
+    if whole_number(frames_per_cut, "frames per cut", NetsError, f"a whole number >= {MIN_CUT_FRAMES}") \
+            < MIN_CUT_FRAMES:
+        raise NetsError(f"frames per cut is {frames_per_cut}; a cut needs at least {MIN_CUT_FRAMES} frames")
     if n_cuts * frames_per_cut > MAX_FRAMES:   # before any array is allocated for them
         raise NetsError(f"cuts {n_cuts} x frames per cut {frames_per_cut} is {n_cuts * frames_per_cut} frames; a "
                         f"session may record at most {MAX_FRAMES} frames (rows): give fewer cuts or frames")

@@ -6,11 +6,11 @@ import numpy as np
 
 from nets.errors import NetsError
 from nets.workshop.board import WoodBoard, WoodState
-from nets.workshop.commands import FrameCommands
+from nets.workshop.commands import FrameCommands, check_carvable
 from nets.workshop.physics import CuttingModel, FrameOutcomes, simulate_cuts
 from nets.workshop.species import Species, species_by_name
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
-from robot_model.values import MAX_SEED, finite_number, of_type, seed_number, whole_number
+from robot_model.values import MAX_SEED, boolean, finite_number, of_type, seed_number, whole_number
 
 if TYPE_CHECKING:
     from nets.workshop.woods import Wood
@@ -107,9 +107,13 @@ class Workshop:
             ring[on_board] = state.ring_factor
         return WoodState(density, deviation, ring)
 
-    def carve(self, commands: FrameCommands, grain_direction_deg: float = 0.0) -> FrameOutcomes:
+    def carve(self, commands: FrameCommands, grain_direction_deg: float = 0.0,
+              past_reach: bool = False) -> FrameOutcomes:
         """The true outcome of every frame of ``commands`` (simulated, no measurement noise), on boards whose grain
-        runs along ``grain_direction_deg`` (degrees, within one turn either way)."""
+        runs along ``grain_direction_deg`` (degrees, within one turn either way). Commands that no plan or
+        dataset may hold are refused first (:func:`nets.workshop.commands.check_carvable`; ``past_reach``
+        carves depths past the gouge's reach, as a plan's edge path meets wood left higher than planned)."""
         wood = self.wood_at(commands, grain_direction_deg)
+        check_carvable(commands, self.gouge, boolean(past_reach, "past_reach", NetsError))
         rng = np.random.default_rng([self.seed, _CARVE_STREAM])
         return simulate_cuts(commands, wood, self.species, self.gouge, self.model, rng)
