@@ -12,8 +12,8 @@ import math
 from nets.dataset_extras import GROOVE_WIDTH_PER_TOOL_WIDTH
 # The rules recorded and planned frames share, the executor's grain rule and tolerance among them: evaluate,
 # which carries plans out on the workshop, and every command that reads a plan here refuse the same plans.
-from nets.frame_limits import (ARC_OVER_CHORD, GRAIN_CONSISTENCY_DEG, HELD_MM, MAX_FEED_MM_S, MIN_FEED_MM_S,
-                               S_BEHIND_CHORD_MM, grain_angle_deg)
+from nets.frame_limits import (ARC_OVER_CHORD, GRAIN_CONSISTENCY_DEG, HELD_MM, MAX_FEED_MM_S, MIN_CUT_FRAMES,
+                               MIN_FEED_MM_S, S_BEHIND_CHORD_MM, grain_angle_deg)
 from planner.errors import PlannerError
 from robot_model.gouge import misstated_size
 from robot_model.irb1600 import VARIANTS
@@ -34,10 +34,6 @@ chord between frames 5 mm apart leaves a curve's tangent by asin(5 / 2R), 45 deg
 of 3.5 mm, far tighter than a 20 mm gouge follows (the groove pattern's S curve: 3.6 deg)."""
 MIN_TRAVEL_MM = 1e-6
 """Frames closer than this give no direction of travel to check a heading against."""
-MIN_CUT_FRAMES = 2
-"""A gouge cut is a path: one frame gives it no direction or length, and RAPID would write it as a bare
-plunge and retract. The project's plans hold at least 3 (learned, Boolean and reconstructed plans of
-``pattern:rosette``, ``groove`` and ``flutes`` at 2 mm pixels: 3, 3, 20)."""
 RUN_PAST_END_FRAMES_STEPS = 1.0
 """How far a cut may run before its first frame (``s_mm`` from 0) and past its last (to ``target_length_mm``),
 in the cut's longest step between frames. Frames sample the whole cut: the planners, the workshop's sessions

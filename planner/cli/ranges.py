@@ -15,15 +15,13 @@ import unicodedata
 
 from planner.plan_fields import UNSEEN_CATEGORIES
 from robot_model.gouge import MIN_WIDTH_MM
-from robot_model.values import a_type, shown
+from robot_model.values import MAX_SEED, a_type, shown
 
 _INTEGER = re.compile(r"[+-]?[0-9]+", re.ASCII)
 _DECIMAL = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?", re.ASCII)
 
 MAX_WORKERS = 256
 """Processes a command may start: far more than a machine's cores is a typing error, not a plan."""
-MAX_SEED = 2**32 - 1
-"""numpy's seeds are 32-bit."""
 
 
 class number:

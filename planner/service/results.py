@@ -24,14 +24,13 @@ from planner.service.isolation import one_line
 from planner.service.schemas import JobView, error_responses
 from robot_model.errors import CarvingError
 from robot_model.irb1600 import VARIANTS
+from robot_model.values import MAX_SEED
 
 LOG = logging.getLogger("planner.service")
 JOB_ID = re.compile(r"[0-9a-f]{32}")
 #: The RAPID main module's name, and so its file's: carve.mod (parts carve_2.mod, ...).
 MODULE_NAME = "carve"
 RESULTS_PER_JOB = 16
-#: The workshop's wood seeds: numpy's are 32-bit.
-MAX_SEED = 2 ** 32 - 1
 router = APIRouter()
 
 
