@@ -19,7 +19,8 @@ def add_parser(commands):
                     "--board-thickness-mm, the plan's board or the program's '! Board:' header line). Prints a "
                     "one-line summary and exits 0, or exits non-zero naming the first problem. Writes nothing.")
     parser.add_argument("module", metavar="FILE.mod")
-    parser.add_argument("--robot", choices=sorted(VARIANTS), default=DEFAULT_ROBOT, help="the IRB 1600 variant")
+    parser.add_argument("--robot", choices=sorted(VARIANTS), default=None,
+                        help=f"the IRB 1600 variant (default: the plan's, else {DEFAULT_ROBOT})")
     parser.add_argument("--max-speed-mm-s", type=ranges.TOOL_SPEED_MM_S, default=ISO_REDUCED_SPEED_MM_S,
                         help="tool-speed limit (default: ISO 10218-1's reduced speed, 250 mm/s)")
     parser.add_argument("--plan", metavar="PLAN.json", default=None,

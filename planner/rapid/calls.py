@@ -4,7 +4,9 @@ The checker follows the calls on a stack of its own, not by recursion, and stops
 a few lines would make it run for ever: a routine that calls itself, calls nested deeper than
 MAX_CALL_DEPTH, more than MAX_RUN_MOVES moves, or more than MAX_RUN_CALLS calls (routines calling
 each other that move nothing still multiply: twelve that each call the next ten times make 10^11
-calls from a 3 kB module).
+calls from a 3 kB module). The moves and calls each routine makes in turn are counted from its
+statements first, so a program past either limit is refused before one move is followed (a main
+calling a cut 200,000 times was followed for its first million moves).
 """
 
 from planner.rapid.reach import Move
@@ -25,6 +27,11 @@ MAX_RUN_MOVES / 2 calls; past that, calls that move nothing are multiplying."""
 _END = object()
 
 
+def _too_many_moves() -> tuple:
+    return ("structure", f"main runs more than {MAX_RUN_MOVES} moves through its calls; the checker follows at most "
+                         "that many, and checks none")
+
+
 def run_moves(routines: dict, steps: dict, main_module) -> tuple:
     """``(moves, problems)``: the moves in the order ``main`` runs them, and ``("structure", message)``
     for each routine that calls one already running (once per caller and callee), and for calls deeper
@@ -33,12 +40,13 @@ def run_moves(routines: dict, steps: dict, main_module) -> tuple:
 
     ``routines`` is ``{lower-case name: reader.Routine}``, ``steps`` each routine's statements as a
     ``reach.Move``, a lower-case routine name (a call) or None (neither). A call is refused as soon as
-    the calls its routine makes in turn (``_calls_within``) would take main past MAX_RUN_CALLS, so a
-    module of a few lines that would make billions of calls is refused without following them.
+    the calls its routine makes in turn (``_calls_within``) would take main past MAX_RUN_CALLS, or the
+    moves it runs past MAX_RUN_MOVES, so a module of a few lines that would make billions of calls, or a
+    main calling a cut 200,000 times, is refused without following them.
     """
     if "main" not in routines:
         return [], [("structure", f"{main_module.path.name} has no PROC main")]
-    within = _calls_within(steps)
+    within, moves_within = _calls_within(steps)
     moves, problems, n_calls, recursions = [], [], 0, set()
     calls = [("main", iter(steps["main"]))]
     while calls:
@@ -49,8 +57,7 @@ def run_moves(routines: dict, steps: dict, main_module) -> tuple:
         elif isinstance(step, Move):
             moves.append(step)
             if len(moves) > MAX_RUN_MOVES:
-                return [], problems + [("structure", f"main runs more than {MAX_RUN_MOVES} moves through its calls; "
-                                                     "the checker follows at most that many, and checks none")]
+                return [], problems + [_too_many_moves()]
         elif any(step == running for running, _ in calls):
             if (key, step) not in recursions:
                 recursions.add((key, step))
@@ -69,19 +76,22 @@ def run_moves(routines: dict, steps: dict, main_module) -> tuple:
                                                      + (f", and {callee} makes {made} calls in turn" if ahead else "")
                                                      + f"; the checker follows at most {MAX_RUN_CALLS} calls from "
                                                        "main, and checks no move")]
+            if len(moves) + (moves_within.get(step) or 0) > MAX_RUN_MOVES:   # refused before they are followed
+                return [], problems + [_too_many_moves()]
             calls.append((step, iter(steps[step])))
     return moves, problems
 
 
-def _calls_within(steps: dict) -> dict:
-    """``{routine: calls it makes in turn, all told}``, at most MAX_RUN_CALLS + 1, for each routine that
-    reaches no recursion; None for one that does (what it makes then depends on who called it).
+def _calls_within(steps: dict) -> tuple:
+    """``({routine: calls it makes in turn, all told}, {routine: moves it runs, its calls' included})``, each
+    at most its limit + 1, for each routine that reaches no recursion; None for one that does (what it makes
+    then depends on who called it).
 
     A depth-first walk by hand (a module may chain more routines than Python recurses): a routine
     calling one still being walked (itself included) closes a recursion, and so reaches one, as does
     every routine calling a routine that reaches one.
     """
-    within, walking = {}, set()
+    within, moves_within, walking = {}, {}, set()
     for root in steps:
         if root in within:
             continue
@@ -93,9 +103,14 @@ def _calls_within(steps: dict) -> dict:
             if step is _END:
                 stack.pop()
                 walking.discard(key)
-                made = [within.get(s) for s in steps[key] if isinstance(s, str)]   # None: still walking, or recursive
-                within[key] = None if None in made else min(sum(1 + m for m in made), MAX_RUN_CALLS + 1)
+                made = [(within.get(s), moves_within.get(s)) for s in steps[key] if isinstance(s, str)]
+                if any(calls is None for calls, _ in made):   # still walking, or recursive
+                    within[key] = moves_within[key] = None
+                    continue
+                within[key] = min(sum(1 + calls for calls, _ in made), MAX_RUN_CALLS + 1)
+                moves_within[key] = min(sum(isinstance(s, Move) for s in steps[key]) + sum(m for _, m in made),
+                                        MAX_RUN_MOVES + 1)
             else:
                 walking.add(step)
                 stack.append((step, iter(steps[step])))
-    return within
+    return within, moves_within

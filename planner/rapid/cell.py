@@ -7,16 +7,34 @@ plan names its cell, within WORKOBJECT_TOLERANCE_MM and WORKOBJECT_TOLERANCE_DEG
 frames, which ``plan_poses`` compares in the object frame, would be carved off the board the plan was
 checked on. An oframe is named as itself, not folded into the uframe: an edited oframe moves every
 target while the uframe still reads as the plan's.
+
+The robot of the cell is the plan's variant too, unless the caller names another (``checked_robot``):
+reach checked on the default variant said nothing of the robot the plan was planned for.
 """
 
 import numpy as np
 import pinocchio as pin
 
 from planner.reachability import RobotCell
+from planner.rapid.writer import DEFAULT_ROBOT
 
 WORKOBJECT_TOLERANCE_MM, WORKOBJECT_TOLERANCE_DEG = 0.01, 1e-4
 """How far a work object may sit from the plan's: render writes the origin to 0.001 mm and the
 quaternion to eight decimals (about 1e-6 deg)."""
+
+
+def checked_robot(robot, plan) -> tuple:
+    """``(robot, note, plan's variant)``: the variant to check on, ``robot`` where the caller names one, else the
+    plan's robot variant, else DEFAULT_ROBOT; where a named one is not the plan's, a line saying so and the plan's
+    variant (None, None else)."""
+    planned = plan.robot.get("variant") if plan is not None and plan.robot is not None else None
+    if robot is None:
+        return planned or DEFAULT_ROBOT, None, None
+    name = robot if isinstance(robot, str) else getattr(robot, "name", None)
+    if planned is None or name == planned:
+        return robot, None, None
+    return robot, (f"the plan's robot variant is {planned}, but reach and joint limits were checked on {name}, the "
+                   "robot asked for; leave it out to check on the plan's"), planned
 
 
 def workobject_problems(moves: list, plan) -> list:

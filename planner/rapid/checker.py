@@ -50,7 +50,7 @@ from pathlib import Path
 from planner.rapid.calls import MAX_CALL_DEPTH, run_moves  # noqa: F401 (MAX_CALL_DEPTH: callers name it from here)
 from planner.plan_checks import MIN_FEED_MM_S
 from planner.rapid.data import RapidDataError, typed, where
-from planner.rapid.cell import workobject_problems
+from planner.rapid.cell import checked_robot, workobject_problems
 from planner.rapid.cut_order import frame_order_problems, reorientation_problems
 from planner.rapid.entry import entry_problems
 from planner.rapid.heading import heading_problems
@@ -63,7 +63,7 @@ from planner.rapid.reader import Name, RapidSyntaxError, parse_module, program_p
 from planner.rapid.grammar import rapidchecker_messages
 from planner.rapid.tool_match import mixed_tool_notes, tool_notes
 from planner.rapid.syntax import MAX_NUM, PREDEFINED_ZONES, builtin_kind, identifier_problem
-from planner.rapid.writer import DEFAULT_ROBOT, ISO_REDUCED_SPEED_MM_S, PART_HEADER_LINES
+from planner.rapid.writer import ISO_REDUCED_SPEED_MM_S, PART_HEADER_LINES
 from nets.frame_limits import MAX_FEED_MM_S
 from planner.errors import PlannerError
 from planner.motion.arguments import plan_argument, robot_argument
@@ -110,11 +110,14 @@ class RapidReport:
         The board's thickness every target was held above (less its floor), and where it came
         from; None when no thickness was known, so no floor was checked.
     against_cell : bool
-        Whether every work object's uframe was held to the plan's robot cell (a plan that names none
-        leaves the board's place in the cell to the program).
+        Whether every work object's uframe was held to the plan's robot cell, on its robot (a plan that
+        names none leaves the board's place in the cell to the program; a robot asked for that is not the
+        plan's variant is a note).
     notes : tuple of str
         What passes but is worth saying, one line each: given the plan, each tooldata whose TCP is not
         the gouge carve rapid writes (``tool_match``; reach was checked with the module's).
+    plan_robot : str or None
+        The plan's robot variant where it is not ``robot`` (asked for by name), else None.
     """
 
     paths: tuple
@@ -128,6 +131,7 @@ class RapidReport:
     floor: tuple = None
     against_cell: bool = False
     notes: tuple = ()
+    plan_robot: str = None
 
     def is_success(self) -> bool:
         return not self.issues
@@ -146,6 +150,8 @@ class RapidReport:
                 + (", and no cut is faster than its planned feed and each plan frame is moved to once, in order, "
                    "where the plan puts the tool in the work object"
                    + (", which is the plan's robot cell" if self.against_cell
+                      else f", whose work object is the plan's, on {self.robot}, not the plan's {self.plan_robot}"
+                      if self.plan_robot
                       else " (whose place in the cell is not compared: the plan names no robot cell)")
                    if self.against_plan else "")
                 + (f"; every target is above the floor of a {self.floor[0]:g} mm board ({self.floor[1]}"
@@ -154,9 +160,10 @@ class RapidReport:
                    else "; the floor is not checked: no board thickness (give the plan or the thickness)"))
 
 
-def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_SPEED_MM_S,
+def check_rapid(path, robot=None, max_speed_mm_s: float = ISO_REDUCED_SPEED_MM_S,
                 margin_deg: float = JOINT_MARGIN_DEG, plan=None, board_thickness_mm: float = None) -> RapidReport:
-    """Check the program written to ``path`` on ``robot`` (a ``Robot`` or a variant's name).
+    """Check the program written to ``path`` on ``robot`` (a ``Robot`` or a variant's name; None: the plan's
+    robot variant, else ``writer.DEFAULT_ROBOT``: ``cell.checked_robot``).
 
     With ``plan`` (a ``planner.plan.Plan``, the one the program was written from), every MoveL
     must also run no faster than its frame's planned feed (``feeds``). Every target is held above
@@ -179,10 +186,11 @@ def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_S
     >>> report.is_success(), report.n_moves, report.speeds_mm_s
     (True, 5, (100.0, 15.0))
     """
-    robot = robot_argument(robot)
-    _check_limits(robot, max_speed_mm_s, margin_deg, board_thickness_mm)
     if plan is not None:
         plan_argument(plan)
+    robot, other_robot, plan_robot = checked_robot(robot, plan)
+    robot = robot_argument(robot)
+    _check_limits(robot, max_speed_mm_s, margin_deg, board_thickness_mm)
     paths = program_paths(path)
     issues, modules, texts = [], [], []
     for module_path in paths:
@@ -202,11 +210,11 @@ def check_rapid(path, robot=DEFAULT_ROBOT, max_speed_mm_s: float = ISO_REDUCED_S
     if two_thicknesses:
         issues.append(RapidIssue("floor", two_thicknesses))
     floor = None if board_lines or two_thicknesses else board_floor(board_thickness_mm, plan, texts[0])
-    notes = []
+    notes = [other_robot] if other_robot else []
     counts = _check_program(modules, robot, max_speed_mm_s, margin_deg, plan, floor, issues, notes) \
         if len(modules) == len(paths) else (0, 0, ())
     return RapidReport(tuple(paths), robot.name, *counts, max_speed_mm_s, tuple(issues), plan is not None, floor,
-                       plan is not None and plan.robot is not None, tuple(notes))
+                       plan is not None and plan.robot is not None and not other_robot, tuple(notes), plan_robot)
 
 
 def _check_limits(robot: Robot, max_speed_mm_s, margin_deg, board_thickness_mm) -> None:
@@ -230,7 +238,7 @@ def _check_limits(robot: Robot, max_speed_mm_s, margin_deg, board_thickness_mm) 
 
 def _part_of(text: str, path: Path) -> str | None:
     """Why the module ``text`` is to be checked through its program, not alone: it is a part of one, or None."""
-    found = PART_LINE.search("\n".join(text.split("\n")[:PART_HEADER_LINES]))
+    found = PART_LINE.search("\n".join(text.split("\n", PART_HEADER_LINES)[:PART_HEADER_LINES]))
     if found is None:
         return None
     main = path.with_name(f"{found[2]}{path.suffix}").name

@@ -35,18 +35,27 @@ def reorientation_problems(moves: list) -> list:
     A move is within cut K when it and the move before it go to cut K's approach, frames or retract
     (``cK_app``, ``cK_F``, ``cK_ret``); the turn is the angle between the two targets' orientations.
     """
-    problems = []
+    problems, checked = [], {}
     for before, move in zip(moves, moves[1:]):
-        first, second = _cut_and_frame(before.target.name), _cut_and_frame(move.target.name)
-        if (move.instruction.lower() != "movel" or first is None or second is None or first[0] != second[0]
-                or {first[1], second[1]} & set(AIR_TARGETS[1:])):
-            continue
-        angle = _angle_deg(before.target.rot_wxyz, move.target.rot_wxyz)
-        if angle > MAX_CUT_REORIENTATION_DEG:
-            problems.append(("reorientation", f"{move.label()}: turns the tool {angle:.4g} deg from "
-                                              f"{before.target.name}, within one cut; a MoveL within a cut may turn "
-                                              f"it at most {MAX_CUT_REORIENTATION_DEG:g} deg"))
+        pair = (id(before), id(move))   # the same pair each time its routine is called: checked once, named each time
+        if pair not in checked:
+            checked[pair] = _turn_problem(before, move)
+        problems += checked[pair]
     return problems
+
+
+def _turn_problem(before, move) -> list:
+    """The reorientation problem of the MoveL ``move`` from ``before``'s target, in a list, or an empty list."""
+    first, second = _cut_and_frame(before.target.name), _cut_and_frame(move.target.name)
+    if (move.instruction.lower() != "movel" or first is None or second is None or first[0] != second[0]
+            or {first[1], second[1]} & set(AIR_TARGETS[1:])):
+        return []
+    angle = _angle_deg(before.target.rot_wxyz, move.target.rot_wxyz)
+    if angle > MAX_CUT_REORIENTATION_DEG:
+        return [("reorientation", f"{move.label()}: turns the tool {angle:.4g} deg from {before.target.name}, "
+                                  "within one cut; a MoveL within a cut may turn it at most "
+                                  f"{MAX_CUT_REORIENTATION_DEG:g} deg")]
+    return []
 
 
 def frame_order_problems(moves: list, plan) -> list:

@@ -11,6 +11,7 @@ is ``[robhold, [trans, rot], [mass (kg), cog (mm), aom, ix, iy, iz (kg m^2)]]``;
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import pinocchio as pin
@@ -65,7 +66,12 @@ class Robtarget:
     source: str
 
     def pose(self) -> pin.SE3:
-        """The target in its work object (metres)."""
+        """The target in its work object (metres): a copy of the one worked out once (a target a program
+        moves to a million times through its calls is the same pose each time, 25 us to build)."""
+        return self._pose.copy()
+
+    @cached_property
+    def _pose(self) -> pin.SE3:
         return _pose(self.trans_mm, self.rot_wxyz)
 
 

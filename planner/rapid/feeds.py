@@ -114,13 +114,19 @@ def _header(text: str) -> str:
 
 BOARD_LINE = re.compile(r"^ *! Board:", re.M)
 """Any header line naming the board: ``render`` writes at most one."""
+MAX_LINES_NAMED = 10
+"""Board lines a refusal names by number; it counts them all."""
 
 
 def board_line_problem(text: str, module: str):
     """Why ``text``'s board lines are ambiguous (more than one ``! Board:`` line), or None."""
-    lines = [text[:found.start()].count("\n") + 1 for found in BOARD_LINE.finditer(text)]
+    lines, line, counted_to = [], 1, 0
+    for found in BOARD_LINE.finditer(text):   # counted on from the last: a count from the top each was quadratic
+        line, counted_to = line + text.count("\n", counted_to, found.start()), found.start()
+        lines.append(line)
     if len(lines) > 1:
-        return (f"{module} has {len(lines)} '! Board:' lines (lines {', '.join(map(str, lines))}); carve rapid writes at "
+        named = ", ".join(map(str, lines[:MAX_LINES_NAMED])) + (", ..." if len(lines) > MAX_LINES_NAMED else "")
+        return (f"{module} has {len(lines)} '! Board:' lines (lines {named}); carve rapid writes at "
                 "most one, so which board the floor is held to is ambiguous")
     header_lines = _header(text).count("\n") + 1
     if lines and lines[0] > header_lines:

@@ -35,32 +35,41 @@ def heading_problems(moves: list) -> list:
 
     ``moves`` are the ``reach.Move`` s in the order ``main`` runs them.
     """
-    problems = []
+    problems, checked = [], {}
     for before, move in zip(moves, moves[1:]):
-        start, end = np.asarray(before.target.trans_mm, float), np.asarray(move.target.trans_mm, float)
-        low, high = sorted((start[2], end[2]))
-        if move.instruction.lower() != "movel" or not (high <= IN_WOOD_MM and low < IN_WOOD_MM):
-            continue
-        dx, dy = end[:2] - start[:2]
-        travel_length_mm = math.hypot(dx, dy)
-        travel_deg = math.degrees(math.atan2(dy, dx))
-        for target in (before.target, move.target):
-            axis = target.pose().rotation[:, 2]
-            heading_length = math.hypot(axis[0], axis[1])
-            limit_deg = MAX_HEADING_OFF_TRAVEL_DEG + _rounding_deg(travel_length_mm, heading_length)
-            if limit_deg >= 180.0:
-                continue
-            heading_deg = math.degrees(math.atan2(axis[1], axis[0]))
-            off_deg = abs((heading_deg - travel_deg + 180.0) % 360.0 - 180.0)
-            if off_deg > limit_deg:
-                problems.append(("travel", f"{move.label()}: runs from {before.target.name} through the wood at "
-                                           f"{travel_deg:.1f} deg, {off_deg:.1f} deg off the tool's heading at "
-                                           f"{target.name} ({heading_deg:.1f} deg); a move in the wood must run "
-                                           f"within {MAX_HEADING_OFF_TRAVEL_DEG:g} deg of the heading at both its "
-                                           f"ends ({limit_deg:.4g} with the written rounding), the gouge driven "
-                                           "edge first, not heel first"))
-                break
+        # A pair of moves is the same pair each time its routine is called: checked once, named each time.
+        pair = (id(before), id(move))
+        if pair not in checked:
+            checked[pair] = _pair_problem(before, move)
+        problems += checked[pair]
     return problems
+
+
+def _pair_problem(before, move) -> list:
+    """The problem of the MoveL ``move`` from ``before``'s target, in a list, or an empty list."""
+    start, end = np.asarray(before.target.trans_mm, float), np.asarray(move.target.trans_mm, float)
+    low, high = sorted((start[2], end[2]))
+    if move.instruction.lower() != "movel" or not (high <= IN_WOOD_MM and low < IN_WOOD_MM):
+        return []
+    dx, dy = end[:2] - start[:2]
+    travel_length_mm = math.hypot(dx, dy)
+    travel_deg = math.degrees(math.atan2(dy, dx))
+    for target in (before.target, move.target):
+        axis = target.pose().rotation[:, 2]
+        heading_length = math.hypot(axis[0], axis[1])
+        limit_deg = MAX_HEADING_OFF_TRAVEL_DEG + _rounding_deg(travel_length_mm, heading_length)
+        if limit_deg >= 180.0:
+            continue
+        heading_deg = math.degrees(math.atan2(axis[1], axis[0]))
+        off_deg = abs((heading_deg - travel_deg + 180.0) % 360.0 - 180.0)
+        if off_deg > limit_deg:
+            return [("travel", f"{move.label()}: runs from {before.target.name} through the wood at "
+                               f"{travel_deg:.1f} deg, {off_deg:.1f} deg off the tool's heading at "
+                               f"{target.name} ({heading_deg:.1f} deg); a move in the wood must run "
+                               f"within {MAX_HEADING_OFF_TRAVEL_DEG:g} deg of the heading at both its "
+                               f"ends ({limit_deg:.4g} with the written rounding), the gouge driven "
+                               "edge first, not heel first")]
+    return []
 
 
 def _rounding_deg(travel_length_mm: float, heading_length: float) -> float:

@@ -102,17 +102,21 @@ past this many the program has failed whatever the rest do, and one more problem
 
 
 def check_moves(robot: Robot, moves: list, margin_deg: float) -> list:
-    """``(check, message)`` for every move that fails, in program order, up to MAX_UNSOLVED_MOVES unsolved."""
+    """``(check, message)`` for every move that fails, in program order, up to MAX_UNSOLVED_MOVES unsolved.
+
+    Every move is checked, but a solve, a MoveJ's height and a run of MoveL's joint path are each worked out
+    once for the same inputs (the tool, work object and target, and the joints it starts from) and looked up
+    after: a cut called 2,000 times is one solve per target and start, not 2,000 (0.6 ms a move)."""
     problems, segment, previous, solvers, frames = [], [], None, {}, {}
-    unsolved = 0
+    unsolved, solved, heights, paths = 0, {}, {}, {}
     for index, move in enumerate(moves + [None]):
         if unsolved >= MAX_UNSOLVED_MOVES and move is not None:
-            problems += _segment_problems(robot, segment, margin_deg)
+            problems += _segment_problems(robot, segment, margin_deg, paths)
             problems.append(("reach", f"{len(moves) - index} more moves not solved: {MAX_UNSOLVED_MOVES} targets "
                                       "before them have no joint solution, so the program fails whatever they do"))
             break
         if move is None or move.instruction.lower() == "movej":
-            problems += _segment_problems(robot, segment, margin_deg)
+            problems += _segment_problems(robot, segment, margin_deg, paths)
             segment = []
         if move is None:
             break
@@ -129,13 +133,20 @@ def check_moves(robot: Robot, moves: list, margin_deg: float) -> list:
             continue
         tool = ik.tool
         frame = move.wobj.frame
-        q, problem = _solve(robot, ik, frame * move.target.pose(), move.target.robconf, previous)
+        start = None if previous is None else previous.tobytes()
+        key = (move.tool.name, move.wobj.name, move.target.name, start)   # a name is one declaration's record
+        if key not in solved:
+            solved[key] = _solve(robot, ik, frame * move.target.pose(), move.target.robconf, previous)
+        q, problem = solved[key]
         if problem:
             problems.append((problem[0], f"{move.label()}: {problem[1]}"))
             unsolved += 1
             continue
         if move.instruction.lower() == "movej" and previous is not None:
-            low = lowest_tcp_mm(robot, tool, frame, previous, q)
+            leg = (move.tool.name, move.wobj.name, start, q.tobytes())
+            if leg not in heights:
+                heights[leg] = lowest_tcp_mm(robot, tool, frame, previous, q)
+            low = heights[leg]
             if low < 0.0:
                 problems.append(("air_move", f"{move.label()}: the MoveJ to it takes the TCP down to z = {low:.1f} mm "
                                              "in its work object, below the board's top (z = 0)"))
@@ -162,9 +173,14 @@ def _solve(robot: Robot, ik: InverseKinematics, target: pin.SE3, conf: tuple, pr
                                             f"{list(conf)} ({conf_.describe_cfx(conf[3])})")
 
 
-def _segment_problems(robot: Robot, segment: list, margin_deg: float) -> list:
+def _segment_problems(robot: Robot, segment: list, margin_deg: float, paths: dict) -> list:
+    """The joint path's problems of a run of MoveL, each named by its move; ``paths`` holds the issues of
+    each path already checked (by its joint angles: the issues depend on nothing else)."""
     if not segment:
         return []
-    report = check_joint_path(robot, np.array([q for _, q in segment]), margin_deg=margin_deg)
+    q_rad = np.array([q for _, q in segment])
+    key = (q_rad.shape, q_rad.tobytes())
+    if key not in paths:
+        paths[key] = check_joint_path(robot, q_rad, margin_deg=margin_deg).issues
     return [(issue.check, f"{segment[issue.frame][0].label()}: {issue.message.split(': ', 1)[1]}")
-            for issue in report.issues]
+            for issue in paths[key]]

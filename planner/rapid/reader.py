@@ -42,8 +42,9 @@ MODULE_SUFFIX = ".mod"
 #: Deepest list a value may nest: a tooldata nests 3, and each level is a recursive call.
 MAX_NESTING = 16
 # A number is ASCII digits (\d would take any script's, which float reads alike); one that runs on into
-# letters, digits (any script's), '_' or '.' is misspelled, and the whole run is one bad number.
-_TOKEN = re.compile(r"""(?P<space>[ \t\r]+) | (?P<newline>\n) | (?P<comment>![^\n]*)
+# letters, digits (any script's), '_' or '.' is misspelled, and the whole run is one bad number. Spaces and
+# line breaks are one token however many lines they span (``_Parser`` counts the lines).
+_TOKEN = re.compile(r"""(?P<space>[ \t\r\n]+) | (?P<comment>![^\n]*)
     | (?P<number>(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)(?![\w.]) | (?P<bad_number>\.?\d[\w.]*)
     | (?P<name>[A-Za-z_][A-Za-z0-9_]*) | (?P<string>"(?:[^"\\\n]|""|\\\\)*") | (?P<symbol>:=|[\[\](),;\\+-])""", re.X)
 _CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\u2028\u2029]")
@@ -51,6 +52,9 @@ _CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\u2028\u2029]")
 is no text a person wrote, and terminals act on escapes) and Unicode's line and paragraph separators
 (editors break lines there, RAPID does not); and, beyond ASCII, every format character (``_refused``)."""
 _STORAGE = ("CONST", "PERS", "VAR")
+_WHOLE_LINE_COMMENT = re.compile(r"^[ \t\r]*![^\n]*", re.MULTILINE)
+"""A line that holds a comment only: taken out in one pass before the tokens are read (its line break
+kept), so that a module of millions of them (a valid 56 MB one) is read in seconds, not a token at a time."""
 
 
 class RapidSyntaxError(PlannerError):
@@ -181,6 +185,7 @@ class _Parser:
             start = text.rfind("\n", 0, control.start()) + 1
             self.fail(f"control character U+{ord(control.group()):04X} in the module; a module holds printable "
                       "text, tabs and line breaks only", (text.count("\n", 0, start) + 1, control.start() - start + 1))
+        text = _WHOLE_LINE_COMMENT.sub("", text)   # rapidchecker skips comments: a tab before one is no fault
         position, line, line_start = 0, 1, 0
         while position < len(text):
             match = _TOKEN.match(text, position)
@@ -191,16 +196,16 @@ class _Parser:
             if kind == "bad_number":
                 self.fail(f"{match.group()!r} is not a number this reader reads: carve writes ASCII decimal digits, an "
                           "optional point and an exponent (no hex, no '_' between digits)", at)
-            if kind == "space" and position == line_start and "\t" in match.group() \
-                    and text[match.end():match.end() + 1] not in ("!", "\n", ""):   # rapidchecker skips comments
+            if kind == "space" and (breaks := match.group().count("\n")):
+                line, line_start = line + breaks, position + match.group().rindex("\n") + 1
+            if kind == "space" and line_start >= position and "\t" in text[line_start:match.end()] \
+                    and text[match.end():match.end() + 1] not in ("!", ""):   # rapidchecker skips comments
                 self.fail("a tab in the indentation; carve rapid indents with spaces, two a level (rapidchecker "
-                          "counts a tab as 8 columns, and would name it as bad indentation)", at)
+                          "counts a tab as 8 columns, and would name it as bad indentation)", (line, 1))
             if kind == "name" and match.group().upper() in RESERVED_WORDS and not match.group().isupper():
                 self.fail(f"{match.group()!r} is the keyword {match.group().upper()} not in upper case; carve rapid "
                           "writes keywords in upper case, the only case rapidchecker reads them in", at)
-            if kind == "newline":
-                line, line_start = line + 1, match.end()
-            elif kind not in ("space", "comment"):
+            if kind not in ("space", "comment"):
                 self.tokens.append((kind, match.group(), *at))
             position = match.end()
         self.tokens.append(("end", "end of file", line, position - line_start + 1))
