@@ -212,8 +212,8 @@ def _refuse_foreign_part(part: Path, k: int, path: Path):
                            "move it, or give another --out")
 
 
-def write_rapid(plan, path, robot=DEFAULT_ROBOT, tool: GougeTool = GougeTool(),
-                workobject: WorkObject = WorkObject(), settings: RapidSettings = RapidSettings()) -> RapidProgram:
+def write_rapid(plan, path, robot=None, tool: GougeTool = GougeTool(),
+                workobject: WorkObject | None = None, settings: RapidSettings = RapidSettings()) -> RapidProgram:
     """Check ``plan`` on ``robot`` and write it as RAPID to ``path`` (see ``rapid_program``); the module
     is named after the file."""
     path = file_path(path, "RAPID module path", PlannerError)
@@ -226,11 +226,14 @@ def write_rapid(plan, path, robot=DEFAULT_ROBOT, tool: GougeTool = GougeTool(),
     return program
 
 
-def rapid_program(plan, name: str = "carve", robot=DEFAULT_ROBOT, tool: GougeTool = GougeTool(),
-                  workobject: WorkObject = WorkObject(), settings: RapidSettings = RapidSettings()) -> RapidProgram:
+def rapid_program(plan, name: str = "carve", robot=None, tool: GougeTool = GougeTool(),
+                  workobject: WorkObject | None = None, settings: RapidSettings = RapidSettings()) -> RapidProgram:
     """The RAPID program of ``plan`` (a ``planner.plan.Plan``), every target checked first.
 
-    ``robot`` is a ``robot_model.Robot`` or a variant's name. Raises PlannerError for a tool the robot
+    ``robot`` is a ``robot_model.Robot`` or a variant's name, and ``workobject`` where the board stands; left
+    out, each is the plan's own cell (``Plan.robot``, the cell its strokes were checked in), else
+    ``DEFAULT_ROBOT`` and ``WorkObject()``. (They were the defaults whatever the plan said, so a plan checked
+    in another cell was written, and passed, in the default one.) Raises PlannerError for a tool the robot
     cannot carry (``payload.load_problem``), for a feed over ``settings.max_speed_mm_s``, for the first
     target that fails ``check_frames``, or for two cuts that no path of ``plan_transfer`` joins within
     ``settings.transfer``'s heights.
@@ -248,7 +251,13 @@ def rapid_program(plan, name: str = "carve", robot=DEFAULT_ROBOT, tool: GougeToo
     >>> program.modules[0].splitlines()[0]
     'MODULE demo'
     """
-    plan, robot = plan_argument(plan), robot_argument(robot)
+    plan = plan_argument(plan)
+    recorded = plan.robot or {}
+    robot = robot_argument(recorded.get("variant", DEFAULT_ROBOT) if robot is None else robot)
+    if workobject is None:
+        placed = recorded.get("workobject") or {}
+        workobject = WorkObject(tuple(placed.get("origin_mm", WorkObject.origin_mm)),
+                                placed.get("yaw_deg", WorkObject.yaw_deg))
     of_type(tool, GougeTool, "tool", PlannerError, "a robot_model.GougeTool")
     of_type(workobject, WorkObject, "workobject", PlannerError, "a robot_model.WorkObject")
     of_type(settings, RapidSettings, "settings", PlannerError, "a planner.rapid.writer.RapidSettings")
