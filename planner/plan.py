@@ -19,6 +19,7 @@ import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from nets.dataset_units import RADIANS_AT_MOST
 from nets.workshop.species import SPECIES
 from nets.workshop.woods import WOOD_SEED_MAX
 from planner.errors import PlannerError
@@ -29,6 +30,7 @@ from planner.plan_fields import (MAX_CUT_ID_CHARACTERS, BOARD_KEYS, CUT_KEYS, FR
 from targets.board import BOARD_FLOOR_MM, MAX_BOARD_MM, MAX_THICKNESS_MM
 from robot_model.files import atomic_output, bounded_input, file_path, missing_folder
 from robot_model.json_input import MAX_JSON_DEPTH, load_json
+from robot_model.values import a_type
 
 PLAN_VERSION = 1
 MAX_PLAN_BYTES = 256 * 1024 * 1024
@@ -148,6 +150,7 @@ class Plan:
         if not isinstance(simulated, bool):
             raise PlannerError(f"simulated_predictions of the plan is {shown(simulated)}; it must be true or false "
                                "(whether the predictions come from the simulated workshop's nets)")
+        _check_text_keys(data, "the plan's top level")
         check_keys(data, TOP_KEYS, "the plan's top level")
         board = _section(data, "board", ("length_mm", "width_mm", "thickness_mm", "grain_direction_deg"), BOARD_KEYS)
         for key, high in (("length_mm", MAX_BOARD_MM), ("width_mm", MAX_BOARD_MM), ("thickness_mm", MAX_THICKNESS_MM)):
@@ -272,11 +275,23 @@ def _cuts(cuts, board, tool) -> list:
                 raise PlannerError(f"s_mm in {where} is {frame['s_mm']!r}, not past frame {f - 1}'s "
                                    f"{frames[f - 1]['s_mm']!r}; a cut's frames run forward along it")
         parsed.append(Cut(cut_id, int(pass_index), tuple(frames)))   # an int: a numpy one is no JSON
-    # Every frame's own fields first, then each cut's frames together: a fault in one frame is named
-    # as such, not hidden behind a rule between frames of an earlier cut.
+    # Every frame's own fields first, then the plan's angle unit, then each cut's frames together: a fault
+    # in one frame is named as such, and radians are not named as a steep descent, behind a rule between frames.
+    _check_angle_unit(parsed)
     for cut in parsed:
         check_cut(list(cut.frames), cut.id, board)
     return parsed
+
+
+def _check_angle_unit(cuts):
+    """Refuse a plan whose every tool angle is at most pi/2, in radians, as a dataset is (``nets.dataset_units``):
+    each lies within [0, 90] deg, but a gouge cut stands 15 to 60 deg off the board, and evaluate would judge
+    such a plan as cuts that remove nothing, the robot as frames it cannot reach."""
+    angles = [frame["tool_angle_deg"] for cut in cuts for frame in cut.frames]
+    if angles and 0 < max(angles) <= RADIANS_AT_MOST:
+        raise PlannerError(f"every tool_angle_deg of the plan is at most {max(angles):.4g} ({len(angles)} frames); a "
+                           f"gouge cut stands 15 to 60 deg off the board, and {RADIANS_AT_MOST:.4g} is 90 deg in "
+                           "radians: are they radians? give degrees")
 
 
 def _check_wood_seed(value):
@@ -286,9 +301,19 @@ def _check_wood_seed(value):
                            "or absent (the species' nominal wood)")
 
 
+def _check_text_keys(mapping, where: str):
+    """Refuse a key of ``mapping`` that is not text: JSON keys are text, so `Plan.save` would write ``5`` back
+    as ``"5"``, and the plan on file would not be the plan that was checked."""
+    for key in mapping:
+        if not isinstance(key, str):
+            raise PlannerError(f"{where} has the key {shown(key)}, {a_type(key)}; every key in a plan must be "
+                               "text, as in JSON")
+
+
 def _check_finite(value, where: str):
     """Refuse a NaN or infinite float anywhere inside ``value``, naming its path (e.g. ``cuts[0].frames[2]``),
-    and nesting deeper than a plan file may (so that what is read here also loads back from its file)."""
+    a key that is not text (`_check_text_keys`), and nesting deeper than a plan file may (so that what is read
+    here also loads back from its file)."""
     stack = [(value, where, 2)]   # a part of the plan is inside the plan's own object: level 2
     while stack:   # a loop, not a recursion: an object built in memory may nest deeper than Python recurses
         item, path, level = stack.pop()
@@ -298,6 +323,7 @@ def _check_finite(value, where: str):
             shown = path if len(path) <= 80 else path[:77] + "..."
             raise PlannerError(f"plan {shown} nests arrays and objects deeper than {MAX_JSON_DEPTH} levels")
         if isinstance(item, dict):
+            _check_text_keys(item, f"plan {path}")
             stack.extend((child, f"{path}.{key if str(key).isidentifier() else repr(key)}", level + 1)
                          for key, child in item.items())
         elif isinstance(item, (list, tuple)):
