@@ -45,6 +45,10 @@ from targets.heightfield import Heightfield
 from targets.io import PATTERN_PREFIX, load_target, shown_value
 from targets.metrics import REGION_TOLERANCE_MM, target_region
 
+DEFAULT_LABEL_MARGIN = 1.0
+"""The designer labels' margin in logits when none is given (``carve plan --label-margin``, ``plan_target``'s
+``label_margin``): a logit of 1 is a probability of 0.73 kept on, or 0.27 kept off."""
+
 
 def load_bundle(models=None) -> ModelBundle:
     """A model bundle from a folder, or the one shipped with the package."""
@@ -110,9 +114,9 @@ class PlannedCarving:
 def plan_target(target, models=None, planner: str = "learned", pixel_mm: float | None = None,
                 depth_mm: float | None = None, board: Board | None = None, workers: int | None = None,
                 progress: bool = False, robot: RobotCell | str | None = "irb1600-10-1.45", avoid_labels=(),
-                want_labels=(), label_margin: float | None = 1.0, label_weight: float = 0.0,
+                want_labels=(), label_margin: float | None = DEFAULT_LABEL_MARGIN, label_weight: float = 0.0,
                 wood_seed: int | None = None, passes: PassSettings = PassSettings(),
-                guard: bool = True, solver: str = "ipopt") -> PlannedCarving:
+                guard: bool = True, solver: str | None = None) -> PlannedCarving:
     """Plan a target from any source of contract 3.
 
     Parameters
@@ -137,7 +141,8 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
         Designer labels the bundle has learned (``carve train --labels``) that the learned
         planner keeps off, e.g. ``("rough_surface",)``, or on.
     label_margin : float or None
-        Each such label's margin constraint, in logits (None for none).
+        Each such label's margin constraint, in logits (None for none); another than the default
+        (`DEFAULT_LABEL_MARGIN`) without labels is refused, as it would be ignored.
     label_weight : float
         The weight of a cost on each such label's probability (0 for none).
     wood_seed : int, optional
@@ -147,10 +152,11 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
         The finishing allowance, the finishing scallop and the shortest cut (:mod:`planner.passes`).
     guard : bool
         Check the learned plan against the Boolean and constant plans of the same layout in the
-        nets' belief and return the better (:mod:`planner.guard`).
-    solver : {"ipopt", "sqp"}
-        The learned planner's stroke solver: IPOPT, or SQP on OSQP handing over to IPOPT where it
-        does not converge (:mod:`planner.stroke.sqp`).
+        nets' belief and return the better (:mod:`planner.guard`). Only the learned planner has one:
+        False with another is refused.
+    solver : {"ipopt", "sqp"}, optional
+        The learned planner's stroke solver: IPOPT (the default), or SQP on OSQP handing over to IPOPT
+        where it does not converge (:mod:`planner.stroke.sqp`). Given with another planner, it is refused.
     """
     of_type(robot, (RobotCell, str, type(None)), "robot", PlannerError,
             "a planner.reachability.RobotCell, a robot's name (str) or None")
@@ -158,16 +164,25 @@ def plan_target(target, models=None, planner: str = "learned", pixel_mm: float |
     guard, progress = boolean(guard, "guard", PlannerError), boolean(progress, "progress", PlannerError)
     if workers is not None:   # carve plan's own range, so that the API and the CLI take the same values
         ranges.WORKERS.check(workers, "workers", PlannerError)
-    if solver not in SOLVERS:   # checked here: only the learned planner reaches the stroke solver
+    if solver is not None and solver not in SOLVERS:   # checked here: only the learned planner reaches the solver
         raise PlannerError(f"the stroke solver is {shown(solver)}; choose one of {', '.join(SOLVERS)}")
-    if solver != "ipopt" and planner != "learned":
+    # What only the learned planner, or the labels, use: given to another it would be ignored without a word.
+    if solver is not None and planner != "learned":
         raise PlannerError(f"solver {solver!r} is the learned planner's stroke solver; the {planner} planner solves no "
                            "stroke NLP: leave solver out")
+    if not guard and planner != "learned":
+        raise PlannerError(f"guard is False, which turns off the learned planner's guard (its plan checked against the "
+                           f"Boolean and constant plans); the {planner} planner has no guard: leave guard out")
+    solver = solver or "ipopt"
     if models is not None and planner == "boolean":
         raise PlannerError(f"models is {shown_value(models)}, the model bundle of the learned and constant planners; "
                            "the boolean planner uses no bundle: leave models out")
     avoid_labels, want_labels = (name_sequence(labels, what, PlannerError, "label names", ("rough_surface",))
                                  for labels, what in ((avoid_labels, "avoid_labels"), (want_labels, "want_labels")))
+    margin_given = not (isinstance(label_margin, (int, float)) and label_margin == DEFAULT_LABEL_MARGIN)
+    if margin_given and not (avoid_labels or want_labels):
+        raise PlannerError(f"label_margin is {shown(label_margin)}, the margin of avoid_labels and want_labels, but "
+                           "neither is given: leave label_margin out")
     designer_constraints, designer_costs = designer_label_terms(avoid_labels, want_labels, label_margin, label_weight)
     if (designer_constraints or designer_costs) and planner != "learned":
         raise PlannerError(f"designer labels steer the learned planner; the {planner} planner does not use them")

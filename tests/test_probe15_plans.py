@@ -58,3 +58,43 @@ def test_save_refuses_a_plan_built_with_a_key_that_is_not_text(tmp_path):
     with pytest.raises(PlannerError, match=r"is not written: plan board has the key 5, an int"):
         plan.save(tmp_path / "p.json")
     assert not (tmp_path / "p.json").exists()
+
+
+PLAN_ARGS = ["plan", "--target", "pattern:groove", "--pixel-mm", "4", "--planner", "boolean", "--out"]
+
+
+@pytest.mark.parametrize("options, message", [
+    (["--solver", "ipopt"], "--solver ipopt is the learned planner's stroke solver; --planner boolean solves no stroke "
+                            "NLP: leave --solver out"),
+    (["--no-guard"], "--no-guard turns off the learned planner's guard (its plan checked against the Boolean and "
+                     "constant plans); --planner boolean has no guard: leave --no-guard out"),
+    (["--label-margin", "2"], "--label-margin 2 is the margin of the labels of --avoid-label and --want-label, but "
+                              "neither is given: leave --label-margin out"),
+    (["--label-margin", "off"], "--label-margin off is the margin of the labels"),
+])
+def test_carve_plan_refuses_an_option_the_boolean_planner_cannot_use(options, message, tmp_path, capsys):
+    from tests.cli_refusal import refusal
+
+    assert message in refusal(PLAN_ARGS + [tmp_path / "p.json"] + options, capsys)
+    assert not (tmp_path / "p.json").exists()
+
+
+def test_carve_plan_refuses_a_label_margin_without_labels_for_the_learned_planner(tmp_path, capsys):
+    from tests.cli_refusal import refusal
+
+    argv = ["plan", "--target", "pattern:groove", "--pixel-mm", "4", "--out", tmp_path / "p.json", "--label-margin", "2"]
+    assert "--label-margin 2 is the margin of the labels" in refusal(argv, capsys)
+
+
+@pytest.mark.parametrize("options, message", [
+    (dict(solver="ipopt"), "solver 'ipopt' is the learned planner's stroke solver; the boolean planner solves no "
+                           "stroke NLP: leave solver out"),
+    (dict(guard=False), "guard is False, which turns off the learned planner's guard"),
+    (dict(label_margin=2.0), "label_margin is 2.0, the margin of avoid_labels and want_labels, but neither is given"),
+    (dict(label_margin=None), "label_margin is None, the margin of avoid_labels"),
+])
+def test_plan_target_refuses_an_option_the_boolean_planner_cannot_use(options, message):
+    from planner.api import plan_target
+
+    with pytest.raises(PlannerError, match="^" + message.replace("(", r"\(").replace(")", r"\)")):
+        plan_target("pattern:groove", planner="boolean", pixel_mm=4.0, robot=None, **options)

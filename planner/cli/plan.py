@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from planner.api import check_carves, check_has_region, with_wood_seed
+from planner.api import DEFAULT_LABEL_MARGIN, check_carves, check_has_region, with_wood_seed
 from planner.cli.robot_options import add_robot_options, robot_cell
 from planner.cli.wood_options import add_wood_seed_option
 from planner.panel import PLANNERS, PanelSettings, plan_panel
@@ -37,7 +37,7 @@ def add_parser(commands):
     parser.add_argument("--stroke-time-limit-s", type=ranges.STROKE_TIME_S, default=STROKE_TIME_LIMIT_S, metavar="S",
                         help="solver time the learned planner may spend on one stroke; a stroke that runs out is "
                              f"dropped and noted in the plan (default {STROKE_TIME_LIMIT_S:g} s)")
-    parser.add_argument("--solver", choices=SOLVERS, default="ipopt",
+    parser.add_argument("--solver", choices=SOLVERS, default=None,   # None: not given, IPOPT (refused off the learned planner)
                         help="the learned planner's stroke solver: ipopt, or sqp (SQP on OSQP, handing over to IPOPT "
                              "where it does not converge; default ipopt)")
     defaults = PassSettings()
@@ -62,7 +62,7 @@ def add_parser(commands):
                         help="designer labels to keep off, e.g. rough_surface: every ensemble member's logit <= -margin")
     parser.add_argument("--want-label", nargs="+", default=(), type=ranges.label, metavar="LABEL",
                         help="designer labels to keep on, e.g. crisp_edge: every ensemble member's logit >= margin")
-    parser.add_argument("--label-margin", type=_margin, default=1.0, metavar="M",
+    parser.add_argument("--label-margin", type=_margin, default=None, metavar="M",   # None: not given, 1
                         help="the designer labels' margin in logits (default 1; 'off' for no margin constraint)")
     parser.add_argument("--label-weight", type=ranges.WEIGHT, default=0.0, metavar="W",
                         help="weight of a cost on each designer label's probability (default 0: none)")
@@ -80,6 +80,17 @@ def run(args):
     if args.models is not None and args.planner == "boolean":
         raise PlannerError(f"--models {args.models} is the model bundle of the learned and constant planners; "
                            "--planner boolean uses no bundle: leave --models out")
+    # Options only another planner, or the labels, use: given here they would be ignored without a word.
+    margin_given = args.label_margin if args.label_margin in (None, "off") else f"{args.label_margin:g}"
+    if args.label_margin is not None and not (args.avoid_label or args.want_label):
+        raise PlannerError(f"--label-margin {margin_given} is the margin of the labels of --avoid-label and "
+                           "--want-label, but neither is given: leave --label-margin out")
+    if args.solver is not None and args.planner != "learned":
+        raise PlannerError(f"--solver {args.solver} is the learned planner's stroke solver; --planner {args.planner} "
+                           "solves no stroke NLP: leave --solver out")
+    if args.no_guard and args.planner != "learned":
+        raise PlannerError(f"--no-guard turns off the learned planner's guard (its plan checked against the Boolean "
+                           f"and constant plans); --planner {args.planner} has no guard: leave --no-guard out")
     if args.finish_allowance_mm < MIN_FINISH_ALLOWANCE_MM:   # before the target and the bundle are read
         raise PlannerError(f"--finish-allowance-mm {args.finish_allowance_mm:g} is under {MIN_FINISH_ALLOWANCE_MM:g} "
                            "mm, the depth a cut must reach to remove material a scan resolves: thinner stock leaves "
@@ -93,20 +104,18 @@ def run(args):
     from planner.stroke.costs import DEFAULT_COSTS
     from planner.stroke.designer import designer_label_terms
 
-    constraints, costs = designer_label_terms(args.avoid_label, args.want_label, args.label_margin, args.label_weight)
+    margin = DEFAULT_LABEL_MARGIN if args.label_margin is None else None if args.label_margin == "off" else args.label_margin
+    constraints, costs = designer_label_terms(args.avoid_label, args.want_label, margin, args.label_weight)
     if (constraints or costs) and args.planner != "learned":
         raise PlannerError(f"--avoid-label and --want-label steer the learned planner; --planner {args.planner} does "
                            "not use them")
     if args.label_weight and not (args.avoid_label or args.want_label):
         raise PlannerError(f"--label-weight {args.label_weight:g} weighs the labels of --avoid-label and --want-label, "
                            "but neither is given")
-    if args.solver != "ipopt" and args.planner != "learned":
-        raise PlannerError(f"--solver {args.solver} is the learned planner's stroke solver; --planner {args.planner} "
-                           "solves no stroke NLP: leave --solver out")
     bundle = ModelBundle.load(args.models or DEFAULT_BUNDLE_DIR) if args.planner != "boolean" else None
     settings = PanelSettings(workers=args.workers, robot=robot_cell(args), stroke_costs=DEFAULT_COSTS + costs,
                              stroke_constraints=DEFAULT_CONSTRAINTS + constraints,
-                             stroke_time_limit_s=args.stroke_time_limit_s, stroke_solver=args.solver,
+                             stroke_time_limit_s=args.stroke_time_limit_s, stroke_solver=args.solver or "ipopt",
                              guard=not args.no_guard,
                              passes=PassSettings(finish_allowance_mm=args.finish_allowance_mm,
                                                  finish_scallop_mm=args.finish_scallop_mm, min_cut_mm=args.min_cut_mm))
@@ -125,7 +134,7 @@ def run(args):
 
 
 def _margin(text):
-    """A margin in logits, or ``off``."""
+    """A margin in logits, or ``off`` (kept as the word: None is the option not given)."""
     if text == "off":
-        return None
+        return text
     return ranges.LABEL_MARGIN(text)
