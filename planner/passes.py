@@ -40,6 +40,13 @@ remove material a scan resolves (``TOLERANCES.removal_depth_mm``, 0.2 mm; the wo
 cut ``material_removal`` 0). Thinner stock leaves the finishing pass no chip to take, and hides none of a
 roughing layer's error; a smaller value is an allowance in metres (0.0008 for 0.8 mm), not a setting."""
 
+MIN_FINISH_SCALLOP_MM = 0.02
+"""The least ``finish_scallop_mm`` accepted (mm): the IRB 1600's position repeatability (0.02 mm, its data
+sheet; docs/robot.md, "Repeatability"). The robot places neighbouring finishing strokes no closer to where
+they are aimed than that, so a lower ridge is none it can leave, only ever closer strokes (1.3 mm apart at
+0.02 mm for the 20 mm sweep 9, 0.04 mm at 0.00002 mm); a smaller value is a height in metres (0.00015 for
+0.15 mm), not a setting."""
+
 
 @dataclass(frozen=True)
 class PassSettings:
@@ -55,7 +62,8 @@ class PassSettings:
         How far over the shallowest trusted cut the allowance is kept at least (mm).
     finish_scallop_mm : float
         Height of the ridge the gouge's round section may leave between neighbouring finishing
-        strokes (mm); sets the finishing stepover.
+        strokes (mm); sets the finishing stepover. At least ``MIN_FINISH_SCALLOP_MM`` (0.02 mm, the
+        robot's position repeatability).
     min_cut_mm : float
         The shortest cut planned (mm). A gouge enters the wood over a few millimetres
         (``depth / tan(tool angle)``: 4 mm for 2 mm at 26 deg) and breaks the chip off as it
@@ -78,6 +86,10 @@ class PassSettings:
             raise PlannerError(f"pass setting finish_allowance_mm is {self.finish_allowance_mm!r} mm; it must be >= "
                                f"{MIN_FINISH_ALLOWANCE_MM:g} mm, the depth a cut must reach to remove material a scan "
                                "resolves: thinner stock leaves the finishing pass no chip (an allowance in metres?)")
+        if self.finish_scallop_mm < MIN_FINISH_SCALLOP_MM:
+            raise PlannerError(f"pass setting finish_scallop_mm is {self.finish_scallop_mm!r} mm; it must be >= "
+                               f"{MIN_FINISH_SCALLOP_MM:g} mm, the robot's position repeatability: it leaves no lower "
+                               "ridge between strokes (a height in metres?)")
         if self.min_cut_mm < MIN_CUT_FLOOR_MM:
             raise PlannerError(f"pass setting min_cut_mm is {self.min_cut_mm!r} mm; it must be >= "
                                f"{MIN_CUT_FLOOR_MM:g} mm, as long as the narrowest carving gouge is wide: no gouge takes "

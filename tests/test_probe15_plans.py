@@ -98,3 +98,26 @@ def test_plan_target_refuses_an_option_the_boolean_planner_cannot_use(options, m
 
     with pytest.raises(PlannerError, match="^" + message.replace("(", r"\(").replace(")", r"\)")):
         plan_target("pattern:groove", planner="boolean", pixel_mm=4.0, robot=None, **options)
+
+
+def test_carve_plan_refuses_a_finishing_scallop_in_metres_before_any_work(tmp_path, capsys):
+    from tests.cli_refusal import refusal
+
+    argv = PLAN_ARGS + [tmp_path / "p.json", "--finish-scallop-mm", "0.00015", "--target", tmp_path / "missing.npy"]
+    argv = [a for k, a in enumerate(argv) if k not in (1, 2)]   # a target that does not exist: never read
+    assert refusal(argv, capsys) == ("carve plan: --finish-scallop-mm 0.00015 is under 0.02 mm, the robot's position "
+                                     "repeatability: it leaves no lower ridge between finishing strokes (a height in "
+                                     "metres?)")
+
+
+@pytest.mark.parametrize("scallop, refused", [(0.00015, True), (0.0199, True), (0.02, False), (0.15, False)])
+def test_pass_settings_hold_the_scallop_to_the_robots_repeatability(scallop, refused):
+    from planner.passes import MIN_FINISH_SCALLOP_MM, PassSettings
+
+    assert MIN_FINISH_SCALLOP_MM == 0.02
+    if refused:
+        with pytest.raises(PlannerError, match=rf"^pass setting finish_scallop_mm is {scallop!r} mm; it must be >= "
+                                               r"0\.02 mm, the robot's position repeatability"):
+            PassSettings(finish_scallop_mm=scallop)
+    else:
+        assert PassSettings(finish_scallop_mm=scallop).finish_scallop_mm == scallop

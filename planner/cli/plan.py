@@ -6,7 +6,7 @@ from planner.api import DEFAULT_LABEL_MARGIN, check_carves, check_has_region, wi
 from planner.cli.robot_options import add_robot_options, robot_cell
 from planner.cli.wood_options import add_wood_seed_option
 from planner.panel import PLANNERS, PanelSettings, plan_panel
-from planner.passes import MIN_FINISH_ALLOWANCE_MM, PassSettings
+from planner.passes import MIN_FINISH_ALLOWANCE_MM, MIN_FINISH_SCALLOP_MM, PassSettings
 from planner.strategies import STROKE_TIME_LIMIT_S
 from planner.stroke.problem import SOLVERS
 from targets.io import load_target
@@ -48,7 +48,8 @@ def add_parser(commands):
                              "trained on where that is more)")
     parser.add_argument("--finish-scallop-mm", type=ranges.FINISH_SCALLOP_MM, default=defaults.finish_scallop_mm, metavar="MM",
                         help="ridge height the finishing strokes may leave between them; sets their stepover "
-                             f"(default {defaults.finish_scallop_mm:g} mm)")
+                             f"(default {defaults.finish_scallop_mm:g} mm; at least {MIN_FINISH_SCALLOP_MM:g} mm, "
+                             "the robot's position repeatability)")
     parser.add_argument("--min-cut-mm", type=ranges.MIN_CUT_MM, default=defaults.min_cut_mm, metavar="MM",
                         help=f"the shortest cut planned (default {defaults.min_cut_mm:g} mm); shorter strokes are left "
                              "out and noted")
@@ -95,6 +96,10 @@ def run(args):
         raise PlannerError(f"--finish-allowance-mm {args.finish_allowance_mm:g} is under {MIN_FINISH_ALLOWANCE_MM:g} "
                            "mm, the depth a cut must reach to remove material a scan resolves: thinner stock leaves "
                            "the finishing pass no chip (an allowance in metres?)")
+    if args.finish_scallop_mm < MIN_FINISH_SCALLOP_MM:
+        raise PlannerError(f"--finish-scallop-mm {args.finish_scallop_mm:g} is under {MIN_FINISH_SCALLOP_MM:g} mm, "
+                           "the robot's position repeatability: it leaves no lower ridge between finishing strokes "
+                           "(a height in metres?)")
     if not Path(args.out).parent.is_dir():
         raise PlannerError(f"cannot write plan {args.out}: {missing_folder(args.out)}")
     refuse_output_over_inputs(args.out, [args.target], PlannerError)
