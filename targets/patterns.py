@@ -24,6 +24,7 @@ margin), every pattern leaves a margin of 15 mm round the board uncarved.
 import numpy as np
 
 from robot_model.gouge import DEFAULT_GOUGE
+from robot_model.values import finite_number, of_type, shown
 from targets.board import Board
 from targets.carving import Stroke, carve
 from targets.errors import TargetError
@@ -44,20 +45,25 @@ def pattern(name: str, pixel_mm: float | None = None, depth_mm: float | None = N
     >>> hf.shape, round(hf.max_depth_mm, 1)
     ((200, 300), 3.0)
     """
+    # Types first, as load_target checks them: numpy's isfinite on a str and a tuple's missing length_mm name neither
+    # the argument nor what it should be. A name is shown shortened: it may be any length an operator typed.
+    of_type(name, str, "pattern name", TargetError, f"a str, one of {', '.join(sorted(PATTERNS))}")
     if name not in PATTERNS:
-        raise TargetError(f"pattern {name!r} is unknown; the built-in patterns are {', '.join(sorted(PATTERNS))}")
+        raise TargetError(f"pattern {shown(name)} is unknown; the built-in patterns are {', '.join(sorted(PATTERNS))}")
     build, default_depth = PATTERNS[name]
-    board = board or Board()
-    pixel = DEFAULT_PIXEL_MM if pixel_mm is None else pixel_mm
-    depth = default_depth if depth_mm is None else depth_mm
-    if not np.isfinite(depth) or depth <= 0:
+    board = Board() if board is None else of_type(board, Board, "board", TargetError, "a targets.board.Board or None")
+    pixel = DEFAULT_PIXEL_MM if pixel_mm is None else finite_number(pixel_mm, "pixel size (pixel_mm)", TargetError,
+                                                                     "a finite number > 0 mm")
+    depth = default_depth if depth_mm is None else finite_number(depth_mm, "pattern depth", TargetError,
+                                                                  "a finite number > 0 mm")
+    if depth <= 0:
         raise TargetError(f"pattern depth is {depth!r}; it must be a finite number > 0 mm")
     if depth <= REGION_TOLERANCE_MM:
         raise TargetError(f"pattern depth (--depth-mm) is {depth!r} mm; it must be more than {REGION_TOLERANCE_MM:g} mm, "
                           "the depth below which a pixel is not part of the target (targets.metrics."
                           "REGION_TOLERANCE_MM): a shallower pattern carves nothing")
     for size, name_ in ((board.length_mm, "length"), (board.width_mm, "width")):
-        if not np.isfinite(pixel) or pixel <= 0 or abs(size / pixel - round(size / pixel)) > 1e-6:
+        if pixel <= 0 or abs(size / pixel - round(size / pixel)) > 1e-6:
             raise TargetError(f"pixel size {pixel!r} mm must be > 0 and divide the board's {name_} ({size:g} mm)")
     flat = Heightfield.flat(board, pixel)
     built = build(flat, depth)
