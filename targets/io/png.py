@@ -19,6 +19,7 @@ import numpy as np
 from PIL import Image, PngImagePlugin, UnidentifiedImageError
 
 from robot_model.files import atomic_output
+from robot_model.values import shown
 from targets.board import SPECIES_NAMES, Board
 from targets.errors import TargetError
 from targets.heightfield import MAX_CELLS, MAX_PIXEL_MM, MIN_PIXEL_MM, Heightfield
@@ -109,9 +110,8 @@ def read(path, pixel_mm: float | None = None, depth_mm: float | None = None, boa
         stored = {name: value for name, value in stored.items() if value is not None}
         if "species" in fields:
             if fields["species"] not in SPECIES_NAMES:
-                shown = repr(fields["species"])[:40]
-                raise TargetError(f"the text field {KEY}species of {path} is {shown}; it must be one of "
-                                  f"{', '.join(SPECIES_NAMES)}")
+                raise TargetError(f"the text field {KEY}species of {path} is {shown(fields['species'])}; it must be "
+                                  f"one of {', '.join(SPECIES_NAMES)}")
             stored["species"] = fields["species"]
         try:
             board = Board(depth.shape[1] * pixel_mm, depth.shape[0] * pixel_mm, **stored)
@@ -272,8 +272,8 @@ def _check_colour_key(pixels: np.ndarray, mode: str, chunks: PngChunks, path) ->
     clear = np.all(samples == np.array(key, float) * FULL_SCALE[mode] / largest, axis=-1)
     if clear.any():
         i, j = np.argwhere(clear)[0]
-        shown = " ".join(map(str, key))
-        raise TargetError(f"{path} has a tRNS chunk that makes {chunks.colour_name} {shown} of {largest} transparent, "
+        key_text = " ".join(map(str, key))
+        raise TargetError(f"{path} has a tRNS chunk that makes {chunks.colour_name} {key_text} of {largest} transparent, "
                           f"and {clear.sum()} pixels hold it, the first [{i}, {j}]; a heightmap must be fully opaque: "
                           "give a grayscale image without transparency")
 
@@ -287,6 +287,13 @@ def _field(fields: dict, name: str, path):
     if not _DECIMAL.fullmatch(text):
         raise TargetError(f"{path} text field {KEY}{name} is {text[:40]!r}; it must be a number written in plain "
                           "decimal digits, without spaces")
+    mantissa = re.split("[eE]", text)[0]
+    if "n" not in mantissa.lower() and math.isinf(float(mantissa)):
+        # 400 digits read as inf: said as written, as the dataset reader does, not as a word the field does not hold.
+        # An exponent past 308 (1e999) is read as inf and refused by the field's range, its "e999" plain to see.
+        raise TargetError(f"{path} text field {KEY}{name} is {shown(text)} ({len(text)} characters), more digits than "
+                          f"a double holds (past the largest, {np.finfo(np.float64).max:.3g}); it is out of range for "
+                          "every field: carve target writes each as a float's repr")
     return float(text)
 
 
@@ -300,9 +307,9 @@ def _write_picture(heightfield: Heightfield, path) -> None:
     FigureCanvasAgg(figure)
     axes = figure.add_subplot()
     # origin "lower" shows the board from above in its own frame: x to the right, y up.
-    shown = axes.imshow(heightfield.depth_mm, origin="lower", extent=(0, board.length_mm, 0, board.width_mm),
+    picture = axes.imshow(heightfield.depth_mm, origin="lower", extent=(0, board.length_mm, 0, board.width_mm),
                         cmap="viridis_r", vmin=0.0, interpolation="nearest")
-    figure.colorbar(shown, ax=axes, label="removal depth (mm)")
+    figure.colorbar(picture, ax=axes, label="removal depth (mm)")
     axes.set(xlabel="x (mm)", ylabel="y (mm)",
              title=f"target on a {board.length_mm:g} x {board.width_mm:g} mm board, "
                    f"max depth {heightfield.max_depth_mm:.3g} mm")
