@@ -14,10 +14,11 @@ GLB_JSON, GLB_BIN = b"JSON", b"BIN\x00"
 
 def check_glb(path) -> None:
     """Refuse a GLB that lies about its own layout, before trimesh reads it (glTF 2.0 specification,
-    "Binary glTF Layout"): the header's length must be the file's; the JSON chunk is read as every JSON
-    input of the project is (:func:`robot_model.json_input.load_json`: nesting within 64 levels, no key
-    twice in an object); and each embedded buffer's ``byteLength`` must fit in the BIN chunk that holds it,
-    as each buffer view must fit in its buffer, or the geometry read is not the geometry the file claims."""
+    "Binary glTF Layout"): the header's length must be the file's, and each chunk must end within it; the
+    JSON chunk is read as every JSON input of the project is (:func:`robot_model.json_input.load_json`:
+    nesting within 64 levels, no key twice in an object); and each embedded buffer's ``byteLength`` must fit
+    in the BIN chunk that holds it, as each buffer view must fit in its buffer, or the geometry read is not
+    the geometry the file claims."""
     with open(path, "rb") as file:
         header = file.read(20)
         if len(header) < 12 or header[:4] != GLB_MAGIC:
@@ -30,9 +31,12 @@ def check_glb(path) -> None:
         if len(header) < 20 or header[16:20] != GLB_JSON:
             return   # trimesh refuses a GLB without its JSON chunk first
         json_bytes = int.from_bytes(header[12:16], "little")
+        _check_chunk_fits("JSON", json_bytes, len(header), actual, path)
         text = file.read(json_bytes)
         binary = file.read(8)
         binary_bytes = int.from_bytes(binary[:4], "little") if binary[4:8] == GLB_BIN else 0
+        if binary_bytes:
+            _check_chunk_fits("BIN", binary_bytes, len(header) + json_bytes + len(binary), actual, path)
     try:
         document = load_json(text.decode("utf-8"), f"the JSON chunk of {path}", TargetError)
     except UnicodeDecodeError as error:
@@ -65,6 +69,16 @@ def check_glb(path) -> None:
                               f"{owner}, which holds {size}; a buffer view must lie within its buffer")
     _check_accessors(document, views, path)
     _check_gltf_indices(document, path)
+
+
+def _check_chunk_fits(kind: str, length: int, start: int, file_bytes: int, path) -> None:
+    """Refuse a chunk whose length runs past the end of the file: glTF 2.0 ("Binary glTF Layout", Chunks) makes
+    a chunk its 8-byte length and type followed by that many bytes of data, within the file's length. Read as
+    given, a JSON chunk too long takes in the BIN chunk after it, and is then blamed on its bytes."""
+    if start + length > file_bytes:
+        raise TargetError(f"the {kind} chunk of {path} gives its length as {length} bytes from byte {start}, reaching "
+                          f"byte {start + length}, but the file is {file_bytes} bytes; a GLB chunk must lie within the "
+                          "file (glTF 2.0, Binary glTF Layout)")
 
 
 #: Bytes of each glTF component type and values of each element type (glTF 2.0, section 3.6.2, "Accessors").
