@@ -11,13 +11,13 @@ This is the only module of ``nets`` that imports CasADi, and no other module of 
 imports it, so the rest of the package works without CasADi installed.
 """
 
-import operator
 import re
 
 import casadi as ca
 import numpy as np
 
 from nets.errors import NetsError
+from robot_model.values import whole_number
 
 
 def _softplus(z):
@@ -237,13 +237,20 @@ def _activation(activation):
     return ACTIVATIONS[activation]
 
 
+MAX_COLUMNS = 100_000
+"""The most frames (columns) a net or domain is exported for. The planner's largest stroke problem is 64
+frames (planner.strategies.FRAME_BUCKETS, checked against this by a test); measured on the default bundle's
+forward net (2026-12-25), 100,000 columns took 1.3 s to build and 0.4 GB to evaluate, growing in proportion,
+so 10**9 asked CasADi for hundreds of GB and failed inside it with std::bad_alloc."""
+
+
 def _checked_columns(n_columns):
-    try:
-        n = operator.index(n_columns)
-    except TypeError:
-        raise NetsError(f"n_columns is {n_columns!r}; it must be an integer >= 1") from None
+    n = whole_number(n_columns, "n_columns", NetsError, f"a whole number from 1 to {MAX_COLUMNS:,}")
     if n < 1:
         raise NetsError(f"n_columns is {n}; it must be >= 1 (one column per frame)")
+    if n > MAX_COLUMNS:
+        raise NetsError(f"n_columns is {n:,}; it must be at most {MAX_COLUMNS:,} (nets.casadi_export.MAX_COLUMNS): "
+                        "one column per frame, and the planner's stroke problems are of tens of frames")
     return n
 
 
