@@ -121,3 +121,34 @@ def test_pass_settings_hold_the_scallop_to_the_robots_repeatability(scallop, ref
             PassSettings(finish_scallop_mm=scallop)
     else:
         assert PassSettings(finish_scallop_mm=scallop).finish_scallop_mm == scallop
+
+
+@pytest.mark.parametrize("stem, problem", [
+    ("MoveL", "'MoveL' is the name of a RAPID instruction"),
+    ("9x", "'9x' must start with a letter and hold only letters, digits and underscores"),
+    ("\u00f1", "'\u00f1' must start with a letter"),
+    ("a" * 40, f"'{'a' * 40}' is 40 characters long; RAPID allows at most 32"),
+    ("module", "'module' is a RAPID reserved word"),
+])
+def test_carve_rapid_refuses_an_out_that_is_no_module_name_before_reading_the_plan(stem, problem, tmp_path, capsys):
+    from tests.cli_refusal import refusal
+
+    out = tmp_path / f"{stem}.mod"
+    said = refusal(["rapid", tmp_path / "missing.json", "--out", out], capsys)
+    assert said.startswith(f"carve rapid: --out {out} cannot name the module, which is named after the file: {problem}")
+    assert said.endswith("an ASCII letter, then ASCII letters, digits or _, at most 32 characters; no reserved word, nor "
+                         "a RAPID instruction's or function's name, which it would hide: give another --out")
+    assert not out.exists()
+
+
+def test_write_rapid_and_rapid_program_refuse_a_name_they_would_rename(tmp_path):
+    from planner.rapid.writer import rapid_program, write_rapid
+
+    with pytest.raises(PlannerError, match=r"cannot name the module, which is named after the file: '9x' must start"):
+        write_rapid(PLAN, tmp_path / "9x.mod")
+    with pytest.raises(PlannerError, match=r"^the program's name cannot name its main module: 'MoveL' is the name"):
+        rapid_program(PLAN, "MoveL")
+    with pytest.raises(PlannerError, match=r"^the module name 'main' is also the name of a routine or data"):
+        write_rapid(PLAN, tmp_path / "main.mod")
+    assert not list(tmp_path.iterdir())
+    assert write_rapid(PLAN, tmp_path / "Flutes_1.mod").modules[0].splitlines()[0] == "MODULE Flutes_1"

@@ -6,6 +6,7 @@ from pathlib import Path
 from planner.errors import PlannerError
 from planner.plan import Plan
 from planner.rapid.reader import MODULE_SUFFIX
+from planner.rapid.syntax import MODULE_NAME_RULE, module_name_problem
 from planner.rapid.writer import ISO_REDUCED_SPEED_MM_S, RapidSettings, write_rapid
 from planner.cli.robot_options import add_robot_options, cell_overrides, robot_cell
 from planner.cli import ranges
@@ -40,6 +41,10 @@ def run(args):
         raise PlannerError(f"--out {args.out} is not named {MODULE_SUFFIX}; the program is written as a RAPID "
                            f"module, FILE{MODULE_SUFFIX} (parts FILE_2{MODULE_SUFFIX}, ...), as check-rapid and a "
                            "controller's module loader read it (a .prg or .sys is another kind of file)")
+    problem = module_name_problem(Path(args.out).stem)
+    if problem:   # before the plan is read and solved
+        raise PlannerError(f"--out {args.out} cannot name the module, which is named after the file: {problem}; "
+                           f"{MODULE_NAME_RULE}: give another --out")
     plan = Plan.load(args.plan)
     air = min(RapidSettings.air_speed_mm_s, args.max_speed_mm_s)   # a lower limit slows the air moves too
     settings = RapidSettings(max_speed_mm_s=args.max_speed_mm_s, air_speed_mm_s=air, max_lines=args.max_lines)

@@ -57,7 +57,10 @@ def render_program(name: str, robot: str, cuts: tuple, tool, workobject, setting
     feeds = sorted({float(v) for cut in cuts for v in cut.feed_mm_s[1:]})
     taken = {n.lower() for b in blocks for n in b["names"]} | {n.lower() for n in (TOOL, WOBJ, AIR, "main")}
     if name.lower() in taken | {speed_name(v).lower() for v in feeds} or re.fullmatch(r"part\d+", name.lower()):
-        name = identifier(name + "_mod")   # RAPID names share one namespace, modules included
+        # Renamed, the module on the controller would not be the one the file names.
+        raise PlannerError(f"the module name {name!r} is also the name of a routine or data of the program (RAPID "
+                           "names share one namespace, modules included, in any case): give the program another "
+                           "name (the file another stem)")
     speeds = [(AIR, settings.air_speed_mm_s)] + [(speed_name(v), v) for v in feeds]
     data = [_tooldata(tool), _wobjdata(workobject)] + [f"CONST speeddata {speed} := [{number(v, 1)}, {_SPEED_TAIL}];"
                                                        for speed, v in speeds]

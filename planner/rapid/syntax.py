@@ -73,6 +73,24 @@ def identifier_problem(name: str) -> str | None:
     return None
 
 
+MODULE_NAME_RULE = (f"a RAPID module name is an identifier (ABB, RAPID kernel): an ASCII letter, then ASCII letters, "
+                    f"digits or _, at most {MAX_IDENTIFIER} characters; no reserved word, nor a RAPID instruction's or "
+                    "function's name, which it would hide")
+"""The rule a program's module name is held to, for the refusals that name it."""
+
+
+def module_name_problem(name: str) -> str | None:
+    """Why ``name`` cannot name a module of the program (`MODULE_NAME_RULE`), or None when it can.
+
+    Examples
+    --------
+    >>> module_name_problem("flutes") is None, module_name_problem("MoveL")
+    (True, "'MoveL' is the name of a RAPID instruction")
+    """
+    kind = builtin_kind(name)
+    return identifier_problem(name) or (f"{name!r} is the name of a RAPID {kind}" if kind else None)
+
+
 def identifier(text: str, max_length: int = MAX_IDENTIFIER) -> str:
     """A valid identifier made from any text: other characters become ``_``, then it is cut to length.
 

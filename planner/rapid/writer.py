@@ -24,10 +24,10 @@ from planner.rapid.payload import load_problem
 from planner.rapid.reader import MODULE_SUFFIX
 from planner.rapid.render import render_program
 from planner.rapid.robconf import robconf
-from planner.rapid.syntax import PREDEFINED_ZONES, identifier, part_path
+from planner.rapid.syntax import MODULE_NAME_RULE, PREDEFINED_ZONES, module_name_problem, part_path
 from robot_model import BoardFrames, GougeTool, WorkObject, check_frames
 from robot_model.files import atomic_output, file_path
-from robot_model.values import of_type
+from robot_model.values import a_type, of_type, shown
 from robot_model.workobject import board_over_base
 
 DEFAULT_ROBOT = "irb1600-10-1.45"
@@ -215,13 +215,17 @@ def _refuse_foreign_part(part: Path, k: int, path: Path):
 def write_rapid(plan, path, robot=None, tool: GougeTool = GougeTool(),
                 workobject: WorkObject | None = None, settings: RapidSettings = RapidSettings()) -> RapidProgram:
     """Check ``plan`` on ``robot`` and write it as RAPID to ``path`` (see ``rapid_program``); the module
-    is named after the file."""
+    is named after the file, whose name must be a module's (`planner.rapid.syntax.MODULE_NAME_RULE`)."""
     path = file_path(path, "RAPID module path", PlannerError)
     if path.suffix.lower() != MODULE_SUFFIX:   # check-rapid reads FILE.mod only; a module named otherwise it refuses
         kind = f"a {path.suffix} file" if path.suffix else "a file without a suffix"
         raise PlannerError(f"RAPID module path {path} names {kind}; a module is written as FILE{MODULE_SUFFIX}, the name "
                            f"check-rapid reads (and its parts FILE_2{MODULE_SUFFIX}, ...)")
-    program = rapid_program(plan, identifier(path.stem), robot, tool, workobject, settings)
+    problem = module_name_problem(path.stem)
+    if problem:   # renamed (mMoveL, m9x, cut to 32), the module on the controller would not be the file's
+        raise PlannerError(f"RAPID module path {path} cannot name the module, which is named after the file: "
+                           f"{problem}; {MODULE_NAME_RULE}: give another file name")
+    program = rapid_program(plan, path.stem, robot, tool, workobject, settings)
     program.write(path)
     return program
 
@@ -252,6 +256,9 @@ def rapid_program(plan, name: str = "carve", robot=None, tool: GougeTool = Gouge
     'MODULE demo'
     """
     plan = plan_argument(plan)
+    if not isinstance(name, str) or module_name_problem(name):
+        problem = module_name_problem(name) if isinstance(name, str) else f"{shown(name)} is {a_type(name)}, not text"
+        raise PlannerError(f"the program's name cannot name its main module: {problem}; {MODULE_NAME_RULE}")
     recorded = plan.robot or {}
     robot = robot_argument(recorded.get("variant", DEFAULT_ROBOT) if robot is None else robot)
     if workobject is None:
