@@ -204,7 +204,7 @@ def refuse_output_over_inputs(output, inputs, error=CarvingError, option: str = 
     refuse_unprintable_name(output, error, option)
     output = Path(output)
     for source in inputs:
-        if source is None or not Path(source).exists():
+        if source is None or not _exists(source):
             continue
         if _same_file(output, source):
             raise error(f"{option} {output} is the input {source} itself; writing it would replace the input: "
@@ -212,6 +212,15 @@ def refuse_output_over_inputs(output, inputs, error=CarvingError, option: str = 
         if folder and output.is_dir() and Path(source).resolve().is_relative_to(output.resolve()):
             raise error(f"{option} {output} holds the input {source}; writing the folder would replace it whole: "
                         f"give another {option}")
+
+
+def _exists(source) -> bool:
+    """Whether ``source`` names something on the file system; a name the system cannot hold (a part over 255
+    bytes, ``pattern:`` and a long name) names nothing there, and its reader says what is wrong with it."""
+    try:
+        return Path(source).exists()
+    except OSError:   # ENAMETOOLONG: Path.exists only swallows "no such file"
+        return False
 
 
 def file_path(value, what: str, error=CarvingError) -> Path:

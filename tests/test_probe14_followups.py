@@ -27,3 +27,15 @@ def test_write_rapid_writes_a_plan_in_its_own_cell_by_default(plan_in_another_ce
 def test_a_cell_given_still_overrides_the_plans(plan_in_another_cell):
     moved = rapid_program(plan_in_another_cell, "cut", workobject=WorkObject((940.0, -150.0, 50.0), 90.0))
     assert "[940,-150,50]" in moved.modules[0].replace(" ", "")
+
+
+def test_a_target_name_too_long_for_the_file_system_is_refused_in_a_short_line(capsys, tmp_path):
+    from cli_refusal import refusal
+
+    message = refusal(["plan", "--target", "pattern:" + "x" * 100_000, "--planner", "boolean",
+                       "--out", tmp_path / "p.json"], capsys)
+    assert len(message) < 400 and "pattern" in message
+    message = refusal(["target", tmp_path / ("y" * 300 + ".npy"), "--pixel-mm", "4", "--out", tmp_path / "t.npy"],
+                      capsys)
+    assert len(message) < 400 and "File name too long" in message
+    assert list(tmp_path.iterdir()) == []

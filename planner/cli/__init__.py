@@ -15,6 +15,7 @@ import sys
 
 from robot_model.errors import CarvingError
 from robot_model.files import file_in_the_way
+from robot_model.values import shown
 
 SUBCOMMANDS = ("demo", "workshop", "dataset", "import-recording", "train", "paper", "target", "plan", "evaluate",
                "rapid", "check-rapid", "reconstruct", "serve", "batch")
@@ -99,7 +100,8 @@ def main(argv=None) -> int:
 
 
 def _filename(error: OSError) -> str:
-    return f" {error.filename!r}" if error.filename else ""
+    # shortened: a name the file system refuses as too long may be any length (a 100 kB argument)
+    return f" {shown(str(error.filename))}" if error.filename else ""
 
 
 def _stdout_closed() -> bool:
