@@ -152,3 +152,18 @@ def test_write_rapid_and_rapid_program_refuse_a_name_they_would_rename(tmp_path)
         write_rapid(PLAN, tmp_path / "main.mod")
     assert not list(tmp_path.iterdir())
     assert write_rapid(PLAN, tmp_path / "Flutes_1.mod").modules[0].splitlines()[0] == "MODULE Flutes_1"
+
+
+@pytest.mark.parametrize("given, said", [
+    (PLAN, r"^plan is a Plan \(Plan\(board=.*\); execute_plan takes a plan as a dict \(contract 2, parsed JSON\): its "
+           r"to_dict\(\) gives the plan's dict$"),
+    ("small.json", r"^plan is a str \('small\.json'\); .*: a path is no plan: read the JSON file first \(json\.load\)$"),
+    ([1], r"^plan is a list \(\[1\]\); execute_plan takes a plan as a dict"),
+])
+def test_execute_plan_names_the_type_it_was_given(given, said):
+    from nets.errors import NetsError
+    from nets.workshop import execute_plan
+
+    with pytest.raises(NetsError, match=said):
+        execute_plan(given)
+    assert len(execute_plan(PLAN.to_dict()).outcomes.tool_damaging) == len(FRAMES)   # its dict is carved

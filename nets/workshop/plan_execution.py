@@ -7,6 +7,7 @@ edge's commanded depth below the wood surface the cut meets.
 """
 
 from dataclasses import dataclass
+from pathlib import PurePath
 from typing import Mapping
 
 import numpy as np
@@ -18,6 +19,7 @@ from nets.workshop.physics import FrameOutcomes
 from nets.workshop.woods import check_wood_seed, draw_wood
 from nets.workshop.workshop import Workshop
 from robot_model.gouge import DEFAULT_GOUGE, Gouge
+from robot_model.values import a_type, shown
 
 PLAN_VERSION = 1
 _FRAME_FIELDS = ("x_mm", "y_mm", "heading_deg", "s_mm", "grain_angle_deg", "tool_angle_deg",
@@ -80,7 +82,13 @@ def execute_plan(plan: Mapping, seed: int = 0, past_reach: bool = False) -> Plan
     NetsError
         For a plan that breaks contract 2, naming the cut, the frame and the field.
     """
-    version = plan.get("version") if isinstance(plan, Mapping) else None
+    if not isinstance(plan, Mapping):   # named as what it is: "version is None" sent a caller looking for a field
+        hint = ("its to_dict() gives the plan's dict" if callable(getattr(plan, "to_dict", None)) else
+                "a path is no plan: read the JSON file first (json.load)" if isinstance(plan, (str, PurePath)) else
+                "a plan's dict is parsed JSON with version, board, tool and cuts")
+        raise NetsError(f"plan is {a_type(plan)} ({shown(plan)}); execute_plan takes a plan as a dict (contract 2, "
+                        f"parsed JSON): {hint}")
+    version = plan.get("version")
     if isinstance(version, bool) or version != PLAN_VERSION:   # true == 1 in Python, not in a plan
         raise NetsError(f"plan version is {version!r}; this workshop executes version {PLAN_VERSION}")
     board = _section(plan, "board", ("grain_direction_deg", "species"))
