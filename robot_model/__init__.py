@@ -3,17 +3,32 @@ the board as a work object, inverse kinematics and the reach, limit and singular
 
 This is the leaf package: it imports nothing else from the project, and ``targets``,
 ``nets`` and ``planner`` may all use it.
+
+The names below are loaded when first used (PEP 562): ``import robot_model.errors`` (the error classes every
+package raises, and every refusal of the command line meets) then costs no Pinocchio, which takes a third
+of a second to load.
 """
 
-from robot_model.errors import CarvingError, RobotModelError
-from robot_model.gouge import DEFAULT_GOUGE, Gouge
-from robot_model.irb1600 import VARIANTS, Robot, RobotVariant
-from robot_model.kinematics import (FrameIssue, FrameReport, IKResult, InverseKinematics, check_frames,
-                                    check_joint_path)
-from robot_model.tolerances import TOLERANCES, Tolerances
-from robot_model.tool import GougeTool
-from robot_model.workobject import BoardFrames, WorkObject
+import importlib
 
-__all__ = ["CarvingError", "RobotModelError", "Gouge", "DEFAULT_GOUGE", "TOLERANCES", "Tolerances",
-           "Robot", "RobotVariant", "VARIANTS", "GougeTool", "WorkObject", "BoardFrames",
-           "InverseKinematics", "IKResult", "FrameIssue", "FrameReport", "check_frames", "check_joint_path"]
+_WHERE = {"CarvingError": "errors", "RobotModelError": "errors", "Gouge": "gouge", "DEFAULT_GOUGE": "gouge",
+          "TOLERANCES": "tolerances", "Tolerances": "tolerances", "Robot": "irb1600", "RobotVariant": "irb1600",
+          "VARIANTS": "irb1600", "GougeTool": "tool", "WorkObject": "workobject", "BoardFrames": "workobject",
+          "InverseKinematics": "kinematics", "IKResult": "kinematics", "FrameIssue": "kinematics",
+          "FrameReport": "kinematics", "check_frames": "kinematics", "check_joint_path": "kinematics"}
+"""Each public name and the module of this package that defines it."""
+
+__all__ = list(_WHERE)
+
+
+def __getattr__(name: str):
+    module = _WHERE.get(name)
+    if module is None:
+        raise AttributeError(f"module 'robot_model' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"robot_model.{module}"), name)
+    globals()[name] = value   # once: later lookups are plain
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_WHERE))
