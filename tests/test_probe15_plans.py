@@ -167,3 +167,21 @@ def test_execute_plan_names_the_type_it_was_given(given, said):
     with pytest.raises(NetsError, match=said):
         execute_plan(given)
     assert len(execute_plan(PLAN.to_dict()).outcomes.tool_damaging) == len(FRAMES)   # its dict is carved
+
+
+@pytest.mark.parametrize("thick, said", [
+    ("0.04", "the '! Board:' line says 0.04 mm thick, thinner than the 2 mm every cut must leave under it (carve rapid "
+             "writes no such board): is the thickness in metres? No floor is read from it"),
+    ("30", "the '! Board:' line says 30 mm thick, which puts the floor at z -28 mm, but also that no target is lower "
+           "than z -38 mm; the line is at odds with itself"),
+])
+def test_check_rapid_reads_a_board_line_in_metres_as_such_and_prints_one_minus(thick, said, tmp_path, capsys):
+    from planner.rapid.writer import write_rapid
+    from tests.cli_refusal import refusal
+
+    path = tmp_path / "p.mod"
+    write_rapid(PLAN, path)
+    text = path.read_text()
+    assert ", 40 mm thick," in text
+    path.write_text(text.replace(", 40 mm thick,", f", {thick} mm thick,", 1))
+    assert refusal(["check-rapid", path], capsys).startswith(f"carve check-rapid: p.mod line 5: {said}")

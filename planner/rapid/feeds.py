@@ -135,13 +135,17 @@ def board_line_problem(text: str, module: str):
     if lines and board_thickness_comment(text) is None:
         return (f"{module} line {lines[0]}: the '! Board:' line does not name the thickness as carve rapid writes it "
                 "('..., T mm thick, ...' in ASCII digits), so the floor cannot be read from it")
+    thickness = board_thickness_comment(text) if lines else None
+    if thickness is not None and thickness < BOARD_FLOOR_MM:   # carve rapid writes no plan that leaves no floor
+        return (f"{module} line {lines[0]}: the '! Board:' line says {thickness:g} mm thick, thinner than the "
+                f"{BOARD_FLOOR_MM:g} mm every cut must leave under it (carve rapid writes no such board): is the "
+                "thickness in metres? No floor is read from it")
     lowest = LOWEST_CLAIM.search(_header(text))
     if lines and lowest is not None:
-        thickness = board_thickness_comment(text)
         if abs(float(lowest.group(1)) - (thickness - BOARD_FLOOR_MM)) > 2e-3:   # each written to 0.001 mm
             # carve rapid writes both from one board: an edit of one alone is a line at odds with itself
             return (f"{module} line {lines[0]}: the '! Board:' line says {thickness:g} mm thick, which puts the floor "
-                    f"at z -{thickness - BOARD_FLOOR_MM:g} mm, but also that no target is lower than z "
+                    f"at z {BOARD_FLOOR_MM - thickness:g} mm, but also that no target is lower than z "
                     f"-{float(lowest.group(1)):g} mm; the line is at odds with itself, so no floor is read from it")
     return None
 
