@@ -141,11 +141,11 @@ def test_carve_rapid_refuses_an_out_that_is_no_module_name_before_reading_the_pl
     assert not out.exists()
 
 
-def test_write_rapid_and_rapid_program_refuse_a_name_they_would_rename(tmp_path):
+def test_rapid_program_refuses_a_name_that_is_no_module_name_or_the_programs_own(tmp_path):
     from planner.rapid.writer import rapid_program, write_rapid
 
-    with pytest.raises(PlannerError, match=r"cannot name the module, which is named after the file: '9x' must start"):
-        write_rapid(PLAN, tmp_path / "9x.mod")
+    with pytest.raises(PlannerError, match=r"^the program's name cannot name its main module: '9x' must start"):
+        rapid_program(PLAN, "9x")
     with pytest.raises(PlannerError, match=r"^the program's name cannot name its main module: 'MoveL' is the name"):
         rapid_program(PLAN, "MoveL")
     with pytest.raises(PlannerError, match=r"^the module name 'main' is also the name of a routine or data"):
