@@ -1,5 +1,5 @@
-"""A whole cut dataset whose numbers read as another unit or convention: tool angles in radians, depths
-in metres, feeds in mm/min, forces in kN, frames numbered from 1.
+"""A whole cut dataset whose numbers read as another unit or convention: tool angles in radians, depths,
+widths or carved lengths in metres, feeds in mm/min, forces in kN, frames numbered from 1.
 
 Each column's own range (``nets.dataset_rules``) lets such a file through, as its values are small: a
 tool angle of 0.5 is inside [0, 90] deg, a depth of 0.002 is a depth. Taken together they are no carving.
@@ -8,9 +8,12 @@ every tool angle is at most pi/2 (1.571, 90 deg in radians) holds radians. A cut
 any scan resolves (0.2 mm, robot_model.tolerances), so a file whose every commanded depth is under
 0.01 holds metres; so does one whose every measured depth is under 0.01 while ``MIN_REMOVED_FRAMES`` or
 more frames are labelled ``material_removal`` 1 (a groove at least 0.2 mm deep, docs/workshop.md section
-5). The workshop's fastest feed is 60 mm/s (its robot-only session's widest range; a human carver's is
-about 30 mm/s), so a file whose every feed is over ``MM_PER_MIN_ABOVE`` holds mm/min. And a frame cutting
-``CUTTING_DEPTH_MM`` deep or more takes at least
+5). Such a groove is wider than the scan resolves, so a file whose every width on ``MIN_REMOVED_FRAMES`` or
+more removed frames is under `NARROWEST_GROOVE_MM` holds metres; and a groove runs under every frame labelled
+removed, so a cut's carved length reaches from the first such frame to the last: a file whose every cut
+carved under `LENGTH_OVER_SPAN` of that distance holds metres. The workshop's fastest feed is 60 mm/s (its
+robot-only session's widest range; a human carver's is about 30 mm/s), so a file whose every feed is over
+``MM_PER_MIN_ABOVE`` holds mm/min. And a frame cutting ``CUTTING_DEPTH_MM`` deep or more takes at least
 ``MIN_CUTTING_FORCE_N`` (the lightest 1 mm cut, a 3 mm veiner in balsa, takes about 4 N by the
 workshop's force law), so forces under it on every such frame are kN; ``nets.recordings.force_checks``
 holds a force log to the same rule. Contract 1 numbers a cut's frames from 0; one cut may have lost its
@@ -22,6 +25,7 @@ import math
 import numpy as np
 
 from nets.errors import DatasetError
+from robot_model.tolerances import TOLERANCES
 
 CUTTING_DEPTH_MM = 1.0
 MIN_CUTTING_FORCE_N = 1.0
@@ -32,6 +36,21 @@ MIN_REMOVED_FRAMES = 10
 are read as metres. The scan measures depth with an SD of 0.15 mm (docs/workshop.md section 7), so a frame
 whose groove is just 0.2 mm deep reads under 0.01 mm with probability 0.10 (1.27 SD); ten such frames
 together with probability 1e-10, which no file the workshop or the importer writes reaches by chance."""
+NARROWEST_GROOVE_MM = TOLERANCES.removal_depth_mm
+"""A file whose every width_mm on its frames labelled ``material_removal`` 1 (``MIN_REMOVED_FRAMES`` or more)
+is under this (mm) holds metres: a groove at least 0.2 mm deep is never narrower than the scan resolves. The
+narrowest gouge accepted (1 mm, ``robot_model.gouge.MIN_WIDTH_MM``) of radius 0.5 mm cuts 0.8 mm wide at that
+depth; the workshop's narrowest removed frame is 1.28 mm (measured over every species, seeds 0 and 1, gouges
+of 3, 20 and 60 mm, in the human, robot and robot-only sessions); the scan's width error has an SD of 0.25 mm
+(docs/workshop.md section 7). In metres the workshop's widest groove (91 mm, from a 60 mm gouge in pine) reads 0.091, and any groove under
+200 mm reads under this."""
+LENGTH_OVER_SPAN = 0.1
+"""A file whose every cut with two or more frames labelled ``material_removal`` 1 has a length_mm under this
+share of the distance (s_mm) between its first and last such frame holds metres. The groove runs under them
+all, so the carved length is at least that distance, less the scan's length error (SD 0.4 mm,
+docs/workshop.md section 7): the workshop's cuts carve 0.91 to 2.3 times it (measured as for
+`NARROWEST_GROOVE_MM`), the importer's at least the whole commanded length along the track; in metres they
+read about 0.001 times it."""
 MM_PER_MIN_ABOVE = 120.0
 """A file whose every feed_mm_s is over this (mm/s) holds mm/min: twice the fastest feed any session of the
 workshop cuts (60 mm/s, the top of the robot-only session's range, nets.workshop.sessions.WideRange; its
@@ -41,7 +60,8 @@ refused, and none in mm/s."""
 
 
 def check_units(columns: dict, source: str) -> None:
-    """Refuse a dataset whose tool angles, depths, feeds or forces all read as another unit, naming it."""
+    """Refuse a dataset whose tool angles, depths, widths, lengths, feeds or forces all read as another unit,
+    naming it."""
     angle = columns["tool_angle_deg"]
     if np.nanmax(angle) <= RADIANS_AT_MOST and np.nanmax(angle) > 0:
         raise DatasetError(f"every tool_angle_deg of {source} is at most {np.nanmax(angle):.4g}; a gouge cut stands "
@@ -57,6 +77,7 @@ def check_units(columns: dict, source: str) -> None:
         raise DatasetError(f"every depth_mm of {source} is under {METRES_BELOW:g} (at most {np.nanmax(depth):.4g}), "
                            f"yet {int(removed.sum())} frames are labelled material_removal 1, a groove at least 0.2 mm "
                            "deep: are they metres? give millimetres")
+    _check_outcome_lengths(columns, source)
     feed = columns["feed_mm_s"]
     if np.nanmin(feed) > MM_PER_MIN_ABOVE:
         raise DatasetError(f"every feed_mm_s of {source} is over {MM_PER_MIN_ABOVE:g} (at least {np.nanmin(feed):.4g}); "
@@ -73,3 +94,31 @@ def check_units(columns: dict, source: str) -> None:
         raise DatasetError(f"no cut of {source} has a frame 0: the smallest frame is {int(frame[row])} (row {row + 1}, "
                            f"cut {columns['cut_id'][row]!r}); contract 1 numbers the frames of a cut from 0: are they "
                            "numbered from 1? number them from 0")
+
+
+def _check_outcome_lengths(columns: dict, source: str) -> None:
+    """Refuse widths, or carved lengths, that all read as metres against the frames labelled removed."""
+    removed = columns["material_removal"] == 1
+    width = columns["width_mm"][removed]
+    if removed.sum() >= MIN_REMOVED_FRAMES and 0 < width.max() < NARROWEST_GROOVE_MM:
+        raise DatasetError(f"every width_mm of {source} on its {int(removed.sum())} frames labelled material_removal 1 "
+                           f"is under {NARROWEST_GROOVE_MM:g} (at most {width.max():.4g}); a groove at least "
+                           f"{TOLERANCES.removal_depth_mm:g} mm deep is never narrower than a scan resolves: are they "
+                           "metres? give millimetres")
+    cut, row_of = np.unique(columns["cut_id"][removed], return_inverse=True)
+    s_mm = columns["s_mm"][removed]
+    first, last = np.full(cut.size, np.inf), np.full(cut.size, -np.inf)
+    np.minimum.at(first, row_of, s_mm)
+    np.maximum.at(last, row_of, s_mm)
+    length = np.zeros(cut.size)
+    length[row_of] = columns["length_mm"][removed]   # one length on every row of a cut (nets.dataset_rules)
+    spanned = last > first   # two or more removed frames: s_mm rises along a cut
+    ratio = np.full(cut.size, -np.inf)
+    ratio[spanned] = length[spanned] / (last - first)[spanned]
+    if spanned.any() and ratio.max() < LENGTH_OVER_SPAN:
+        nearest = int(np.argmax(ratio))
+        raise DatasetError(f"every cut of {source} with material removed carved a length_mm under "
+                           f"{LENGTH_OVER_SPAN:g} times the distance between its first and last frame labelled "
+                           f"material_removal 1 (at most {ratio[nearest]:.4g} times: cut {cut[nearest]!r}, "
+                           f"{length[nearest]:.4g} over {last[nearest] - first[nearest]:.4g} mm); the groove runs "
+                           "under all of them: are they metres? give millimetres")
