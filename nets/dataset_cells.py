@@ -18,6 +18,14 @@ from nets.errors import DatasetError
 
 PRINTABLE_TEXT = "text without control or format characters (NUL, line breaks, tabs, escapes, direction overrides)"
 """The rule for every text cell, in the words of a refusal."""
+NON_EMPTY_TEXT = "non-empty text"
+UNPADDED_TEXT = "text without leading or trailing spaces"
+MAX_NAME_CHARACTERS = 100
+"""The longest ``cut_id`` or ``session`` read: a name (``human-0001``, ``robot-only``; the workshop's are at most
+12 characters), echoed in every refusal that names its cut and printed in the dataset's summary, not a text. A
+plan's cut ids are held to the same (``planner.plan_fields.MAX_CUT_ID_CHARACTERS``; a test holds the two equal,
+as ``nets`` does not import ``planner``)."""
+NAME_LENGTH = f"a name of at most {MAX_NAME_CHARACTERS} characters"
 
 _CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f]")
 #: Unicode categories never printed as themselves: controls, format characters (U+202E, U+200B,
@@ -47,6 +55,61 @@ def refuse_first(ok: np.ndarray, message: Callable[[int], str]) -> None:
         rows = "rows break" if more > 1 else "row breaks"
         suffix = f" ({more} more {rows} this rule)" if more else ""
         raise DatasetError(message(int(bad[0])) + suffix)
+
+
+def shown_text(text: str, limit: int = MAX_NAME_CHARACTERS) -> str:
+    """``repr(text)`` for a refusal, or its ends and length where it is longer than ``limit`` characters: a
+    cell of 5,000 characters would make a line of as many.
+
+    Examples
+    --------
+    >>> shown_text("lime"), shown_text("x" * 5000)
+    ("'lime'", "'xxxxxxxxxxxx'...'xxxx' (5000 characters)")
+    """
+    return repr(text) if len(text) <= limit else f"{text[:12]!r}...{text[-4:]!r} ({len(text)} characters)"
+
+
+def checked_text(name: str, raw, where: Where, requirement: str) -> np.ndarray:
+    """A text column of contract 1 (``cut_id``, ``session``) as an object array of ``str``, shape (n,), refused
+    at the first cell that is blank, hidden, padded, longer than `MAX_NAME_CHARACTERS` or a respelling of
+    another; ``requirement`` is the column's rule in the words of a refusal ("non-empty text")."""
+    text = np.array([str(value) for value in raw], dtype=object)
+
+    def refuse_unless(ok: np.ndarray, rule: str) -> None:
+        refuse_first(ok, lambda row: f"{name} in row {row + 1}{where.of(row)} is {shown_text(text[row])}; "
+                                     f"it must be {rule}")
+
+    refuse_unless(np.fromiter((bool(value.strip()) for value in text), bool, len(text)), requirement)
+    # NUL, line breaks and terminal escapes would be echoed raw into messages and reports, and
+    # split one cut across what look like two sessions; a direction override or an invisible
+    # format character makes two different ids print alike, or reorders the message around them.
+    refuse_unless(printable_cells(text), PRINTABLE_TEXT)
+    # 'c0 ' and 'c0' print alike but would be two cuts (or sessions), split silently.
+    refuse_unless(np.fromiter((value == value.strip() for value in text), bool, len(text)), UNPADDED_TEXT)
+    refuse_unless(np.fromiter(map(len, text), np.int64, len(text)) <= MAX_NAME_CHARACTERS, NAME_LENGTH)
+    if twins := spelling_twins(text):
+        first, row = twins
+        raise DatasetError(f"{name} in rows {first + 1} and {row + 1}{where.of(first, row)} is "
+                           f"{ascii(text[first])} and {ascii(text[row])}: one text under Unicode NFC "
+                           "normalisation spelled with different code points, which would be counted apart; "
+                           "write it one way")
+    return text
+
+
+def broken_name_rule(text: str) -> str | None:
+    """The rule of `checked_text` that one name (a ``session`` given as an option, say) breaks, in the words of
+    a refusal, or None where it keeps them all.
+
+    Examples
+    --------
+    >>> broken_name_rule("recorded") is None, broken_name_rule("a\x1b")
+    (True, 'text without control or format characters (NUL, line breaks, tabs, escapes, direction overrides)')
+    """
+    for broken, rule in ((not text.strip(), NON_EMPTY_TEXT), (hidden_characters(text), PRINTABLE_TEXT),
+                         (text != text.strip(), UNPADDED_TEXT), (len(text) > MAX_NAME_CHARACTERS, NAME_LENGTH)):
+        if broken:
+            return rule
+    return None
 
 
 def hidden_characters(text: str) -> bool:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nets.dataset_cells import PRINTABLE_TEXT, Where, plain_decimal_text, printable_cells, refuse_first
+from nets.dataset_cells import PRINTABLE_TEXT, Where, plain_decimal_text, printable_cells, refuse_first, shown_text
 from nets.errors import DatasetError
 from nets.frame_limits import ARC_OVER_CHORD, GRAIN_CONSISTENCY_DEG, HELD_MM, S_BEHIND_CHORD_MM, grain_angle_deg
 from robot_model.gouge import MAX_WIDTH_MM, size_in_name
@@ -83,7 +83,7 @@ def check_extras(columns: dict[str, np.ndarray], first: np.ndarray, where: Where
         if values.dtype == object and name != "cut_id" and name != "session":   # those two: their own rule
             # A NUL or an escape would be echoed raw into reports and terminals, as in the contract's text.
             refuse_first(printable_cells(values), lambda row, name=name, values=values: (
-                f"{name} in row {row + 1}{where.of(row)} is {values[row]!r}; it must be {PRINTABLE_TEXT}"))
+                f"{name} in row {row + 1}{where.of(row)} is {shown_text(values[row])}; it must be {PRINTABLE_TEXT}"))
     _check_per_cut(columns, first, where, ("session",) + PER_CUT_EXTRAS)
     _check_one_spelling(columns, where)
     _check_numbers(columns, first, where)
@@ -124,8 +124,8 @@ def _check_one_spelling(columns: dict[str, np.ndarray], where: Where) -> None:
             other = seen.setdefault(text.casefold(), row)
             if other != row:
                 raise DatasetError(f"{name} in rows {other + 1} and {row + 1}{where.of(other, row)} is "
-                                   f"{values[other]!r} and {text!r}: one name in two cases, which would be "
-                                   "counted as two; write it one way")
+                                   f"{shown_text(values[other])} and {shown_text(text)}: one name in two cases, which "
+                                   "would be counted as two; write it one way")
 
 
 def _check_numbers(columns: dict[str, np.ndarray], first: np.ndarray, where: Where) -> None:
@@ -144,7 +144,7 @@ def _check_numbers(columns: dict[str, np.ndarray], first: np.ndarray, where: Whe
         if values.dtype == object:   # an extra is read as text where one of its cells is not a number
             numeric = np.fromiter((_is_number(value) for value in values), bool, len(values))
             refuse_first(numeric, lambda row, name=name, values=values, unit=unit: (
-                f"{name} in row {row + 1}{where.of(row)} is {values[row]!r}; it must be a number ({unit})"))
+                f"{name} in row {row + 1}{where.of(row)} is {shown_text(values[row])}; it must be a number ({unit})"))
             values = values.astype(np.float64)
         refuse_first(~np.isinf(values), lambda row, name=name, values=values, unit=unit: (
             f"{name} in row {row + 1}{where.of(row)} is {float(values[row])!r}; it must be a finite number ({unit})"))
@@ -308,20 +308,20 @@ def _check_outcomes_against_tool(columns: dict[str, np.ndarray], where: Where) -
                                        GROOVE_DEPTH_PER_TOOL_RADIUS, "radius")):
         values = columns[name]
         refuse_first(values <= bound, lambda row, name=name, values=values, bound=bound, per=per, measure=measure: (
-            f"{name} in row {row + 1}{where.of(row)} is {float(values[row])!r}, more than tool {tool[row]!r} "
+            f"{name} in row {row + 1}{where.of(row)} is {float(values[row])!r}, more than tool {shown_text(tool[row])} "
             f"carves: it must be <= {bound[row]:g} mm, {per:g} times the tool's {measure} "
             f"({(width_of if measure == 'width' else radius_of)[row]:g} mm), which tear-out and a buried edge "
             "stay within"))
     command = columns["target_depth_mm"]
     refuse_first(command <= radius_of + COMMAND_PAST_RADIUS_MM, lambda row: (
         f"target_depth_mm in row {row + 1}{where.of(row)} is {float(command[row])!r}, deeper than tool "
-        f"{tool[row]!r} is driven: it must be <= {radius_of[row] + COMMAND_PAST_RADIUS_MM:g} mm, the tool's radius "
-        f"({radius_of[row]:g} mm, the deepest a plan commands) and {COMMAND_PAST_RADIUS_MM:g} mm more, twice the "
+        f"{shown_text(tool[row])} is driven: it must be <= {radius_of[row] + COMMAND_PAST_RADIUS_MM:g} mm, the tool's "
+        f"radius ({radius_of[row]:g} mm, the deepest a plan commands) and {COMMAND_PAST_RADIUS_MM:g} mm more, twice the "
         "deepest stall cut a workshop session commands"))
 
 
 def _shown(value) -> str:
-    return repr(value) if isinstance(value, str) else repr(float(value))
+    return shown_text(value) if isinstance(value, str) else repr(float(value))
 
 
 def _is_number(value: str) -> bool:

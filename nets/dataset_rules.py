@@ -21,8 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nets.dataset_cells import (PRINTABLE_TEXT, Where, plain_decimal_text, printable_cells, refuse_first,
-                                spelling_twins)
+from nets.dataset_cells import NON_EMPTY_TEXT, Where, checked_text, plain_decimal_text, refuse_first, shown_text
 from nets.dataset_extras import GROOVE_WIDTH_PER_TOOL_WIDTH, check_extras
 from nets.dataset_units import check_units
 from nets.errors import DatasetError
@@ -70,7 +69,7 @@ class ColumnRule:
     @property
     def requirement(self) -> str:
         """The rule in the words of a refusal, e.g. ``"> 0 mm/s"`` or ``"0 or 1"``."""
-        named = {"text": "non-empty text", "int": "a non-negative integer", "0/1": "0 or 1"}
+        named = {"text": NON_EMPTY_TEXT, "int": "a non-negative integer", "0/1": "0 or 1"}
         if self.unit in named:
             return named[self.unit]
         if self.high < math.inf:
@@ -212,23 +211,7 @@ def _converted(rule: ColumnRule, raw, where: Where) -> np.ndarray:
                                f"it must be {requirement}")
 
     if rule.unit == "text":
-        text = np.array([str(value) for value in raw], dtype=object)
-        blank = np.fromiter((not value.strip() for value in text), bool, len(text))
-        refuse_unless(~blank, lambda row: repr(text[row]), rule.requirement)
-        # NUL, line breaks and terminal escapes would be echoed raw into messages and reports, and
-        # split one cut across what look like two sessions; a direction override or an invisible
-        # format character makes two different ids print alike, or reorders the message around them.
-        refuse_unless(printable_cells(text), lambda row: repr(text[row]), PRINTABLE_TEXT)
-        # 'c0 ' and 'c0' print alike but would be two cuts (or sessions), split silently.
-        padded = np.fromiter((value != value.strip() for value in text), bool, len(text))
-        refuse_unless(~padded, lambda row: repr(text[row]), "text without leading or trailing spaces")
-        if twins := spelling_twins(text):
-            first, row = twins
-            raise DatasetError(f"{rule.name} in rows {first + 1} and {row + 1}{where.of(first, row)} is "
-                               f"{ascii(text[first])} and {ascii(text[row])}: one text under Unicode NFC "
-                               "normalisation spelled with different code points, which would be counted apart; "
-                               "write it one way")
-        return text
+        return checked_text(rule.name, raw, where, rule.requirement)
     values = _floats(raw)
     parsed = np.ones(len(raw), bool)
     if values is None:  # only a column with unreadable values pays for reading them one by one
@@ -253,7 +236,7 @@ def _converted(rule: ColumnRule, raw, where: Where) -> np.ndarray:
         if parsed[row] and np.isinf(values[row]) and isinstance(raw[row], str) and "inf" not in raw[row].lower():
             # 400 digits (or 1e400) read as inf: say what was written, not a word it does not hold
             text = raw[row].strip()
-            written = _quoted(text) if len(text) <= 24 else f"{text[:12]!r}...{text[-4:]!r} ({len(text)} characters)"
+            written = shown_text(text, 24)
             return f"{written} (past the largest double, {np.finfo(np.float64).max:.3g})"
         return repr(float(values[row])) if parsed[row] and not misspelled[row] else _quoted(raw[row])
 
@@ -402,7 +385,7 @@ def first_appearance(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _quoted(value) -> str:
-    return repr(str(value)) if isinstance(value, str) else repr(value)
+    return shown_text(str(value)) if isinstance(value, str) else repr(value)
 
 
 def _read_only(array: np.ndarray) -> np.ndarray:

@@ -1,4 +1,5 @@
-"""The import's own refusals of what the recording says about itself: a board's size and where its cuts lie,
+"""The import's own refusals of what the recording says about itself (and of the names its rows will hold): a
+board's size and where its cuts lie,
 a plain-layout take written in another length unit, and a scan that shows none of the cuts.
 
 Each names the likely cause (a size in metres, a take in centimetres, holes in the scan) rather than the
@@ -6,9 +7,12 @@ step where it first shows; the steps' own checks stay in their modules.
 """
 
 import dataclasses
+import os
+from pathlib import Path
 
 import numpy as np
 
+from nets.dataset_cells import broken_name_rule, shown_text
 from nets.dataset_extras import MAX_BOARD_MM, OFF_BOARD_MM
 from nets.errors import RecordingError
 from nets.recordings.board_frame import ClampedBoard
@@ -23,6 +27,28 @@ from robot_model.gouge import MIN_WIDTH_MM
 def check_positive(name: str, value, unit: str):
     if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
         raise RecordingError(f"{name} is {value!r}; it must be a number > 0 {unit}")
+
+
+LONGEST_CUT_NUMBER = "-0000000"
+"""How the importer numbers a cut after its prefix (``-001``), at its longest: seven digits number ten million
+cuts, more than a take holds (a day's take at a cut a second is 86,400)."""
+
+
+def check_names(session, cut_id_prefix, take) -> None:
+    """Refuse a ``session`` (``--session``), or a cut-id prefix (``cut_id_prefix``, else the stem of the file
+    ``take``), that would write a text cell contract 1 refuses (``nets.dataset_cells.broken_name_rule``): checked
+    before any file is read, and blamed on the setting or the take's name, not on the rows made from it."""
+    if not isinstance(session, str) or (rule := broken_name_rule(session)):
+        shown = shown_text(session) if isinstance(session, str) else repr(session)
+        raise RecordingError(f"session (--session) is {shown}; it must be {rule or 'a str'}: it is the session "
+                             "column of every row")
+    stem = Path(take).stem if isinstance(take, (str, os.PathLike)) else ""   # else read_mocap refuses the take
+    prefix = f"{cut_id_prefix or stem}"
+    if rule := broken_name_rule(prefix + LONGEST_CUT_NUMBER):
+        what = f"cut_id_prefix {shown_text(prefix)}" if cut_id_prefix else f"the name of the take {take}"
+        raise RecordingError(f"{what} makes cut ids {shown_text(prefix + '-001')} and on, of up to "
+                             f"{len(prefix + LONGEST_CUT_NUMBER)} characters; a cut id must be {rule}"
+                             + ("" if cut_id_prefix else ": rename the take"))
 
 
 def check_board_side(name: str, value) -> None:

@@ -40,8 +40,8 @@ from nets.recordings.cut_detection import CutDetection, find_cuts
 from nets.recordings.cut_frames import cut_frames
 from nets.recordings.fiducials import read_fiducials
 from nets.recordings.force_log import ForceLog, read_force_log
-from nets.recordings.import_checks import (check_board_side, check_cuts_on_board, check_positive, refuse_plain_unit,
-                                           refuse_unseen_cuts)
+from nets.recordings.import_checks import (check_board_side, check_cuts_on_board, check_names, check_positive,
+                                           refuse_plain_unit, refuse_unseen_cuts)
 from nets.recordings.mocap import read_mocap
 from nets.recordings.pivot import PivotCalibration, calibrate_pivot
 from nets.recordings.scan_measure import GrooveGauge
@@ -231,6 +231,7 @@ def import_recording(mocap_path, force_path, scan_path=None, *, pivot_path=None,
     """
     if fiducials_path is not None and scan_path is None:
         raise RecordingError(f"fiducials {fiducials_path} were given without a scan; they register a scan to the board")
+    check_names(settings.session, settings.cut_id_prefix, mocap_path)
     recording = read_mocap(mocap_path)
     check_take_rate(recording)
     pivot, tip = _tip(pivot_path, tip_mm, setup.tool_body)
