@@ -15,7 +15,6 @@ import sys
 
 from robot_model.errors import CarvingError
 from robot_model.files import file_in_the_way
-from robot_model.values import shown
 
 SUBCOMMANDS = ("demo", "workshop", "dataset", "import-recording", "train", "paper", "target", "plan", "evaluate",
                "rapid", "check-rapid", "reconstruct", "serve", "batch")
@@ -99,9 +98,18 @@ def main(argv=None) -> int:
     return EXIT_BAD_INPUT
 
 
+SHOWN_NAME_CHARACTERS = 300
+"""How much of a file name a refusal shows: a path a user types is shorter; one the file system refuses as too
+long may be any length (a 100 kB argument), and is shown by its start and length."""
+
+
 def _filename(error: OSError) -> str:
-    # shortened: a name the file system refuses as too long may be any length (a 100 kB argument)
-    return f" {shown(str(error.filename))}" if error.filename else ""
+    if not error.filename:
+        return ""
+    name = repr(error.filename)
+    if len(name) <= SHOWN_NAME_CHARACTERS:
+        return f" {name}"
+    return f" {name[:SHOWN_NAME_CHARACTERS]}... ({len(str(error.filename))} characters)"
 
 
 def _stdout_closed() -> bool:
