@@ -13,7 +13,7 @@ so their keys are not looked at here (their numbers are checked).
 import difflib
 import unicodedata
 
-from nets.dataset_cells import HIDDEN_CATEGORIES
+from nets.dataset_cells import HIDDEN_CATEGORIES, MAX_NAME_CHARACTERS
 from planner.errors import PlannerError
 from planner.plan_checks import FRAME_FIELDS, WORKOBJECT_KEYS, shown
 
@@ -24,9 +24,10 @@ CUT_KEYS = ("id", "pass", "frames")
 FRAME_KEYS = FRAME_FIELDS + ("surface_mm", "predicted", "measured")
 NOTE_KEYS = ("stroke", "action", "reason")
 ROBOT_KEYS = ("variant", "workobject")
-MAX_CUT_ID_CHARACTERS = 100
-"""The longest cut id read: a name (``p0-c0001-2``; the planner's are 12 characters), written into the
-comment line of its RAPID routine and into every refusal that names the cut, not a text."""
+MAX_CUT_ID_CHARACTERS = MAX_NAME_CHARACTERS
+"""The longest cut id read, as a dataset's (``nets.dataset_cells.MAX_NAME_CHARACTERS``): a name (``p0-c0001-2``;
+the planner's are 12 characters), written into the comment line of its RAPID routine and into every refusal
+that names the cut, not a text."""
 MAX_PLANNER_CHARACTERS = 100
 """The longest ``planner`` name read: a name (``learned``, ``reconstructed``, another program's), not a text."""
 TYPO_CUTOFF = 0.85
