@@ -170,14 +170,17 @@ def test_an_uploaded_rgb_png_is_read_through_the_clis_reader(server, tmp_path):
             "are 200, 90, 200; a heightmap is grey" in response.json()["detail"])
 
 
-def test_a_module_named_as_a_rapid_instruction_is_renamed_by_carve_rapid_and_refused_by_check_rapid(tmp_path):
-    """Probe 9 (S6): carve rapid --out MoveL.mod wrote MODULE MoveL, and check-rapid passed it."""
+def test_a_module_named_as_a_rapid_instruction_is_refused_by_write_rapid_and_by_check_rapid(tmp_path):
+    """Probe 9 (S6): carve rapid --out MoveL.mod wrote MODULE MoveL, and check-rapid passed it; it was then
+    renamed mMoveL without a word (probe 15), and is now refused by its rule."""
+    from planner.errors import PlannerError
     from planner.rapid.writer import write_rapid
     from rapid_edits import replaced_once, report_on
     from test_probe4_rapid import MODULE, PLAN
 
-    write_rapid(PLAN, tmp_path / "MoveL.mod")
-    assert (tmp_path / "MoveL.mod").read_text().splitlines()[0] == "MODULE mMoveL"
+    with pytest.raises(PlannerError, match=r"'MoveL' is the name of a RAPID instruction"):
+        write_rapid(PLAN, tmp_path / "MoveL.mod")
+    assert not (tmp_path / "MoveL.mod").exists()
     text = replaced_once("MODULE probe", "MODULE MoveL", MODULE)
     assert [(issue.check, issue.message) for issue in report_on(text, tmp_path, PLAN).issues] == [
         ("name", "MODULE MoveL (probe.mod line 1): name 'MoveL' is that of a RAPID instruction (ABB, RAPID "

@@ -234,7 +234,11 @@ def test_names_from_user_input_never_become_code(code, tmp_path):
     plan = Plan(board=board, tool={"name": code, "width_mm": 20, "radius_mm": 10}, planner=code,
                 cuts=(Cut(code, 0, _frames(100.0, 15.0)), Cut(code + "2", 0, _frames(120.0, 12.5))),
                 notes=({"stroke": code, "action": code, "reason": code},))
-    text = assert_program_is_safe(plan, tmp_path, name="evil\"; Stop;.mod")
+    # a file name that is no module name is refused, not made into one (carve rapid and write_rapid alike)
+    with pytest.raises(PlannerError, match=r"cannot name the module, which is named after the file"):
+        write_rapid(plan, tmp_path / "evil\"; Stop;.mod")
+    assert not (tmp_path / "evil\"; Stop;.mod").exists()
+    text = assert_program_is_safe(plan, tmp_path, name="evil.mod")
     assert text is not None and "\r" not in text
     code = "\n".join(line.split("!")[0] for line in text.splitlines())   # comments hold the ids, sanitised
     for piece in ('"; MoveJ', "MoveJ Evil", "Stop;", "WaitTime 99", ":=wEvil", "PROC main()\n  Stop"):

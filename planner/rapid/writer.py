@@ -24,7 +24,7 @@ from planner.rapid.payload import load_problem
 from planner.rapid.reader import MODULE_SUFFIX
 from planner.rapid.render import render_program
 from planner.rapid.robconf import robconf
-from planner.rapid.syntax import MODULE_NAME_RULE, PREDEFINED_ZONES, identifier, module_name_problem, part_path
+from planner.rapid.syntax import MODULE_NAME_RULE, PREDEFINED_ZONES, module_name_problem, part_path
 from robot_model import BoardFrames, GougeTool, WorkObject, check_frames
 from robot_model.files import atomic_output, file_path
 from robot_model.values import a_type, of_type, shown
@@ -215,14 +215,18 @@ def _refuse_foreign_part(part: Path, k: int, path: Path):
 def write_rapid(plan, path, robot=None, tool: GougeTool = GougeTool(),
                 workobject: WorkObject | None = None, settings: RapidSettings = RapidSettings()) -> RapidProgram:
     """Check ``plan`` on ``robot`` and write it as RAPID to ``path`` (see ``rapid_program``); the module
-    is named after the file, made a RAPID identifier (``planner.rapid.syntax.identifier``; ``carve rapid`` refuses
-    a file name that is none, `planner.rapid.syntax.MODULE_NAME_RULE`)."""
+    is named after the file, whose name must be one (`planner.rapid.syntax.MODULE_NAME_RULE`), as ``carve rapid``
+    holds it: a name made into one (``MoveL.mod`` as ``MODULE mMoveL``) is a module the user did not name."""
     path = file_path(path, "RAPID module path", PlannerError)
     if path.suffix.lower() != MODULE_SUFFIX:   # check-rapid reads FILE.mod only; a module named otherwise it refuses
         kind = f"a {path.suffix} file" if path.suffix else "a file without a suffix"
         raise PlannerError(f"RAPID module path {path} names {kind}; a module is written as FILE{MODULE_SUFFIX}, the name "
                            f"check-rapid reads (and its parts FILE_2{MODULE_SUFFIX}, ...)")
-    program = rapid_program(plan, identifier(path.stem), robot, tool, workobject, settings)
+    problem = module_name_problem(path.stem)
+    if problem:
+        raise PlannerError(f"RAPID module path {path} cannot name the module, which is named after the file: {problem}; "
+                           f"{MODULE_NAME_RULE}")
+    program = rapid_program(plan, path.stem, robot, tool, workobject, settings)
     program.write(path)
     return program
 
