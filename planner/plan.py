@@ -19,7 +19,7 @@ import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from nets.dataset_units import RADIANS_AT_MOST
+from nets.dataset_units import METRES_BELOW, RADIANS_AT_MOST
 from nets.workshop.species import SPECIES
 from nets.workshop.woods import WOOD_SEED_MAX
 from planner.errors import PlannerError
@@ -175,6 +175,9 @@ class Plan:
         if not isinstance(tool.get("name", ""), str):
             raise PlannerError(f"name in plan tool is {shown(tool['name'])}; it must be text")
         check_text(tool.get("name", ""), "name", "plan tool")
+        if len(tool.get("name", "")) > MAX_CUT_ID_CHARACTERS:   # a name (gouge-9-20), as a cut id is, not a text
+            raise PlannerError(f"name in plan tool is {shown(tool['name'])} ({len(tool['name'])} characters); a tool's "
+                               f"name is a name of at most {MAX_CUT_ID_CHARACTERS} characters")
         check_tool_name(tool)
         robot = data.get("robot")
         _check_finite(robot, "robot")   # its depth before its keys: a key it may not hold is no reason to read deeper
@@ -277,14 +280,15 @@ def _cuts(cuts, board, tool) -> list:
         parsed.append(Cut(cut_id, int(pass_index), tuple(frames)))   # an int: a numpy one is no JSON
     # Every frame's own fields first, then the plan's angle unit, then each cut's frames together: a fault
     # in one frame is named as such, and radians are not named as a steep descent, behind a rule between frames.
-    _check_angle_unit(parsed)
+    _check_unit_slips(parsed)
     for cut in parsed:
         check_cut(list(cut.frames), cut.id, board)
     return parsed
 
 
-def _check_angle_unit(cuts):
-    """Refuse a plan whose every tool angle is at most pi/2, in radians, as a dataset is (``nets.dataset_units``):
+def _check_unit_slips(cuts):
+    """Refuse a plan whose every tool angle is at most pi/2, in radians, or every depth under 0.01, in metres, as a
+    dataset is (``nets.dataset_units``):
     each lies within [0, 90] deg, but a gouge cut stands 15 to 60 deg off the board, and evaluate would judge
     such a plan as cuts that remove nothing, the robot as frames it cannot reach."""
     angles = [frame["tool_angle_deg"] for cut in cuts for frame in cut.frames]
@@ -292,6 +296,13 @@ def _check_angle_unit(cuts):
         raise PlannerError(f"every tool_angle_deg of the plan is at most {max(angles):.4g} ({len(angles)} frames); a "
                            f"gouge cut stands 15 to 60 deg off the board, and {RADIANS_AT_MOST:.4g} is 90 deg in "
                            "radians: are they radians? give degrees")
+    # Depths in metres, as a dataset's commanded depths are held (nets.dataset_units): a cut of 10 um carves
+    # nothing a scan resolves, and RAPID would write targets 0.002 mm into the wood (probe 16).
+    depths = [frame["depth_mm"] for cut in cuts for frame in cut.frames]
+    if depths and 0 < max(depths) < METRES_BELOW:
+        raise PlannerError(f"every depth_mm of the plan is under {METRES_BELOW:g} (at most {max(depths):.4g}, "
+                           f"{len(depths)} frames); a cut of 10 um carves nothing a scan resolves: are they metres? "
+                           "give millimetres")
 
 
 def _check_wood_seed(value):
