@@ -33,3 +33,11 @@ def test_a_tool_name_longer_than_a_name_is_refused_shortened():
                                            r"a name of at most 100 characters") as refused:
         Plan.from_dict(json.loads(json.dumps(plan_data(tool_name="g" * 100_000))))
     assert len(str(refused.value)) < 300
+
+
+def test_rapid_settings_hold_speeds_to_rapids_fastest_speeddata():
+    from planner.rapid.writer import RapidSettings
+
+    assert RapidSettings(max_speed_mm_s=7000.0).max_speed_mm_s == 7000.0
+    with pytest.raises(PlannerError, match=r"max_speed_mm_s is 15000; it must be at most 7000 mm/s, RAPID's fastest"):
+        RapidSettings(max_speed_mm_s=15000)

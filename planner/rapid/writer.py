@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nets.frame_limits import MAX_FEED_MM_S
 from planner.errors import PlannerError
 from planner.motion.arguments import plan_argument, robot_argument
 from planner.motion.transfer import TransferSettings, plan_transfer
@@ -74,6 +75,10 @@ class RapidSettings:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise PlannerError(f"RAPID setting {name} is {value!r}; it must be a finite number > 0")
+        for name in ("max_speed_mm_s", "air_speed_mm_s"):   # a speed past v7000, RAPID's fastest, is no speeddata
+            if getattr(self, name) > MAX_FEED_MM_S:
+                raise PlannerError(f"RAPID setting {name} is {getattr(self, name)!r}; it must be at most "
+                                   f"{MAX_FEED_MM_S:g} mm/s, RAPID's fastest predefined speeddata (v7000)")
         if self.air_speed_mm_s > self.max_speed_mm_s:
             raise PlannerError(f"RAPID setting air_speed_mm_s is {self.air_speed_mm_s}; it must be <= "
                                f"max_speed_mm_s, {self.max_speed_mm_s} mm/s")
