@@ -1,5 +1,6 @@
 """The robot cell options that ``carve plan`` and ``carve rapid`` share: variant and board placement."""
 
+from planner.errors import PlannerError
 from planner.reachability import RobotCell
 from robot_model import Robot, WorkObject
 from robot_model.irb1600 import VARIANTS
@@ -23,6 +24,12 @@ def add_robot_options(parser, *, allow_none: bool) -> None:
 def robot_cell(args, recorded: dict | None = None) -> RobotCell | None:
     """The cell the options name, filling what they leave out from a plan's ``robot`` record."""
     if args.robot == "none":
+        given = [option for option, value in (("--board-origin-mm", args.board_origin_mm),
+                                              ("--board-yaw-deg", args.board_yaw_deg)) if value is not None]
+        if given:   # they place the board in a cell that is not there: dropped, the plan would record no cell
+            raise PlannerError(f"{' and '.join(given)} {'place' if len(given) > 1 else 'places'} the board in the robot's "
+                               "cell, but --robot none plans "
+                               f"without one: leave {'them' if len(given) > 1 else 'it'} out, or name a robot")
         return None
     base = RobotCell.from_dict(recorded) if recorded else None
     variant = args.robot or (base.robot.variant.name if base else DEFAULT_VARIANT)
