@@ -299,6 +299,9 @@ def save_dataset(dataset: CutDataset, path: str | os.PathLike) -> Path:
         When the target's directory does not exist or the file cannot be written.
     """
     path = Path(path)
+    if path.suffix.lower() != ".csv":   # one format, as carve workshop --out holds it: a .json of CSV rows misleads
+        raise DatasetError(f"cut dataset {path} ends in {path.suffix or 'no suffix'}; a cut dataset is written as CSV "
+                           "(contract 1): give a file ending in .csv")
     if not path.parent.is_dir():
         raise DatasetError(f"cannot save cut dataset {path}: directory {path.parent} does "
                            "not exist")

@@ -18,3 +18,17 @@ def test_a_board_placed_in_no_robots_cell_is_refused(placing, named, tmp_path, c
     message = refusal([*PLAN, *placing, "--out", out], capsys, quiet=False)
     assert f"carve plan: {named} the board in the robot's cell, but --robot none plans without one" in message
     assert not out.exists()
+
+
+def test_a_cut_dataset_is_saved_only_as_csv(tmp_path):
+    from nets.dataset import save_dataset
+    from nets.errors import DatasetError
+    from nets.workshop import Workshop
+    from nets.workshop.sessions import record_session
+
+    data = record_session("human", Workshop(seed=0), n_cuts=1)
+    for name in ("runs.json", "runs.txt", "runs"):
+        with pytest.raises(DatasetError, match=r"a cut dataset is written as CSV \(contract 1\): give a file ending in"):
+            save_dataset(data, tmp_path / name)
+    assert list(tmp_path.iterdir()) == []
+    assert save_dataset(data, tmp_path / "runs.CSV").exists()
