@@ -4,8 +4,9 @@ mm/min, every depth in metres with material removed, a commanded depth far past 
 import numpy as np
 import pytest
 
+from dataset_edits import changed, human_columns, written
+
 from cli_refusal import refusal
-from nets.dataset import CutDataset, save_dataset
 from nets.dataset_extras import COMMAND_PAST_RADIUS_MM
 from nets.dataset_units import METRES_BELOW, MIN_REMOVED_FRAMES, MM_PER_MIN_ABOVE
 from nets.errors import DatasetError
@@ -17,23 +18,12 @@ from robot_model.gouge import Gouge
 @pytest.fixture(scope="module")
 def human():
     """The probe's base.csv: three human cuts of the default gouge (gouge-9-20, radius 10 mm)."""
-    data = record_session("human", Workshop(seed=0), n_cuts=3, seed=0)
-    return {name: np.array(data[name]) for name in data.column_names}
-
-
-def changed(columns, **new):
-    return CutDataset({**columns, **new})
+    return human_columns()
 
 
 def test_every_feed_in_mm_per_min_is_refused_naming_the_unit(human, tmp_path, capsys):
     # feed_mm_min.csv: every feed 900, within the per-frame [0.1, 7000] mm/s
-    path = tmp_path / "feed_mm_min.csv"
-    save_dataset(changed(human), path)
-    header, *rows = [line.split(",") for line in path.read_text().splitlines()]
-    feed = header.index("feed_mm_s")
-    for row in rows:
-        row[feed] = "900"
-    path.write_text("".join(",".join(row) + "\n" for row in [header] + rows))
+    path = written(human, tmp_path / "feed_mm_min.csv", "feed_mm_s", ["900"] * len(human["feed_mm_s"]))
     assert refusal(["dataset", path], capsys) == (
         f"carve dataset: every feed_mm_s of {path} is over 120 (at least 900); no session of the workshop cuts faster "
         "than 60 mm/s: are they mm/min? give mm/s")

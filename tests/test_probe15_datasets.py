@@ -4,8 +4,9 @@
 import numpy as np
 import pytest
 
+from dataset_edits import changed, human_columns, written
+
 from cli_refusal import refusal, with_options
-from nets.dataset import CutDataset, save_dataset
 from nets.dataset_cells import MAX_NAME_CHARACTERS
 from nets.dataset_units import LENGTH_OVER_SPAN, MIN_REMOVED_FRAMES, NARROWEST_GROOVE_MM
 from nets.errors import DatasetError, RecordingError
@@ -22,23 +23,8 @@ from test_recordings_cli import SAMPLE, sample_arguments
 @pytest.fixture(scope="module")
 def human():
     """The probe's base.csv: three human cuts of the default gouge, 60 frames all labelled removed."""
-    data = record_session("human", Workshop(seed=0), n_cuts=3, seed=0)
-    return {name: np.array(data[name]) for name in data.column_names}
+    return human_columns()
 
-
-def changed(columns, **new):
-    return CutDataset({**columns, **new})
-
-
-def written(columns, path, name, cells):
-    """The dataset ``columns`` saved to ``path`` with the cells of column ``name`` replaced by ``cells`` as text,
-    which the dataset itself would refuse to hold."""
-    save_dataset(CutDataset(columns), path)
-    header, *rows = [line.split(",") for line in path.read_text().splitlines()]
-    for row, cell in zip(rows, cells):
-        row[header.index(name)] = str(cell)
-    path.write_text("".join(",".join(row) + "\n" for row in [header] + rows))
-    return path
 
 
 def test_every_width_in_metres_is_refused_naming_the_unit(human, tmp_path, capsys):
